@@ -24,6 +24,7 @@ pub mod linalg;
 pub mod output;
 pub mod response;
 pub mod scenario;
+pub mod shared;
 pub mod solver;
 pub mod stats;
 pub mod traffic;

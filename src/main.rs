@@ -85,7 +85,12 @@ fn main() -> ExitCode {
             for cause in e.chain().skip(1) {
                 eprintln!("  caused by: {cause}");
             }
-            ExitCode::from(2)
+            // 3: a campaign that finished with too many failed samples; 2: any other error
+            if e.downcast_ref::<wvb::campaign::TooManyFailed>().is_some() {
+                ExitCode::from(3)
+            } else {
+                ExitCode::from(2)
+            }
         }
     }
 }

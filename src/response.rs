@@ -5,13 +5,16 @@
 //! same side (its maximum if the static peak is positive, its minimum otherwise), and
 //! (1 + I) = dynamic peak / static peak.
 
-/// Running extremes of one response quantity.
+/// Running extremes of one response quantity, and the times (s) the dynamic extremes occurred.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Peaks {
     pub static_max: f64,
     pub static_min: f64,
     pub dynamic_max: f64,
     pub dynamic_min: f64,
+    /// Times of `dynamic_max` and `dynamic_min` (s; NaN before the first record).
+    pub t_dynamic_max: f64,
+    pub t_dynamic_min: f64,
 }
 
 impl Default for Peaks {
@@ -21,17 +24,35 @@ impl Default for Peaks {
             static_min: f64::INFINITY,
             dynamic_max: f64::NEG_INFINITY,
             dynamic_min: f64::INFINITY,
+            t_dynamic_max: f64::NAN,
+            t_dynamic_min: f64::NAN,
         }
     }
 }
 
 impl Peaks {
+    /// Records the static and dynamic values at time `t` (s).
     #[inline]
-    pub fn record(&mut self, static_value: f64, dynamic_value: f64) {
+    pub fn record(&mut self, t: f64, static_value: f64, dynamic_value: f64) {
         self.static_max = self.static_max.max(static_value);
         self.static_min = self.static_min.min(static_value);
-        self.dynamic_max = self.dynamic_max.max(dynamic_value);
-        self.dynamic_min = self.dynamic_min.min(dynamic_value);
+        if dynamic_value > self.dynamic_max {
+            self.dynamic_max = dynamic_value;
+            self.t_dynamic_max = t;
+        }
+        if dynamic_value < self.dynamic_min {
+            self.dynamic_min = dynamic_value;
+            self.t_dynamic_min = t;
+        }
+    }
+
+    /// Time (s) of the dynamic peak.
+    pub fn t_dynamic_peak(&self) -> f64 {
+        if self.static_max.abs() >= self.static_min.abs() {
+            self.t_dynamic_max
+        } else {
+            self.t_dynamic_min
+        }
     }
 
     /// Static peak (signed).
@@ -87,11 +108,15 @@ mod tests {
     #[test]
     fn peaks_follow_the_static_sign() {
         let mut p = Peaks::default();
-        for (s, d) in [(0.0, 0.1), (-2.0, -2.5), (0.5, 0.9)] {
-            p.record(s, d);
+        for (t, (s, d)) in [(0.0, 0.1), (-2.0, -2.5), (0.5, 0.9)]
+            .into_iter()
+            .enumerate()
+        {
+            p.record(t as f64, s, d);
         }
         assert_eq!(p.static_peak(), -2.0);
         assert_eq!(p.dynamic_peak(), -2.5);
+        assert_eq!(p.t_dynamic_peak(), 1.0);
         assert!((p.impact_factor() - 1.25).abs() < 1e-15);
     }
 }

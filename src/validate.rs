@@ -9,10 +9,11 @@ use anyhow::Result;
 
 use crate::bridge::config::{girder, midspan_points, GirderConfig, SectionConfig};
 use crate::bridge::eigen::{self, EigenMethod, EigenRequest};
-use crate::bridge::model::{Element, FeModel, Link, PointMass, G};
+use crate::bridge::model::{Element, FeModel, Link, PointMass};
 use crate::bridge::{Damping, ModalBasis, Quantity, ResponsePoint};
 use crate::field::RoadProfile;
 use crate::linalg::{determinant, DMat, Lu};
+use crate::shared::GRAVITY as G;
 use crate::solver::{
     simulate, Coupling, Direction, Event, ModalExtras, NoLoads, Placement, SimResult, SolverOptions,
 };

@@ -254,10 +254,10 @@ fn toll_fixture_filled_from_table2() {
 /// k-th moment of the template factor f = exp(σZ − σ²/2), Z standard normal truncated to ±3:
 /// E[f^k] = exp(k(k−1)σ²/2)·(Φ(3 − kσ) − Φ(−3 − kσ))/(Φ(3) − Φ(−3)).
 fn factor_moment(cov: f64, k: f64) -> f64 {
-    use wvb::traffic::dist::normal_cdf;
+    use wvb::stats::special::norm_cdf;
     let s = (1.0 + cov * cov).ln().sqrt();
-    (0.5 * k * (k - 1.0) * s * s).exp() * (normal_cdf(3.0 - k * s) - normal_cdf(-3.0 - k * s))
-        / (normal_cdf(3.0) - normal_cdf(-3.0))
+    (0.5 * k * (k - 1.0) * s * s).exp() * (norm_cdf(3.0 - k * s) - norm_cdf(-3.0 - k * s))
+        / (norm_cdf(3.0) - norm_cdf(-3.0))
 }
 
 #[test]
@@ -274,7 +274,7 @@ fn toll_day_gvw_matches_template_variability() {
             .filter(|r| r.n_axles() == n)
             .map(|r| r.gvw_n())
             .collect();
-        let (m, sd) = wvb::traffic::dist::mean_sd(&x);
+        let (m, sd) = wvb::stats::summary::mean_std(&x);
         // SE of the mean = CoV·g/√n; 4 SE.
         let se = 0.2 * g / (x.len() as f64).sqrt();
         assert!(

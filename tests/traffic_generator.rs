@@ -1,7 +1,8 @@
 //! Generator statistics against the model, determinism, no overlap, and fit recovery.
 use std::path::PathBuf;
 
-use wvb::traffic::dist::{ks_statistic, mean_sd};
+use wvb::stats::gof::ks_statistic;
+use wvb::stats::summary::mean_std;
 use wvb::traffic::{generate, try_fit, FitOptions, FleetModel, Headway, PerBlock, VehicleRecord};
 
 fn data(p: &str) -> PathBuf {
@@ -128,7 +129,7 @@ fn class_shares_and_gvw_match_the_model() {
             .map(|r| r.gvw_n())
             .collect();
         let n = g.len() as f64;
-        let (mean, sd) = mean_sd(&g);
+        let (mean, sd) = mean_std(&g);
         // Truncation bounds lie > 5 sd from every component: the untruncated moments apply.
         let (mm, ms) = (c.gvw_n.mean(), c.gvw_n.sd());
         // SE of the mean σ/√n; SE of the sd σ·√((κ − 1)/(4n)) with the sample kurtosis κ; 4 SE.
@@ -436,6 +437,6 @@ fn follow_rule_keeps_the_flow_profile() {
     }
     assert_no_overlap(&recs, m.no_overlap_length_m);
     // Followers never speed past their leader within the bridge, so speeds can only go down.
-    let (vm, _) = mean_sd(&recs.iter().map(|r| r.speed_mps).collect::<Vec<_>>());
+    let (vm, _) = mean_std(&recs.iter().map(|r| r.speed_mps).collect::<Vec<_>>());
     assert!(vm < 24.5, "mean speed {vm}");
 }

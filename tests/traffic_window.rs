@@ -176,7 +176,7 @@ fn generator_windows_are_deterministic_and_follow_the_profile() {
                 .len() as f64
         })
         .collect();
-    let (mean, sd) = wvb::traffic::dist::mean_sd(&counts);
+    let (mean, sd) = wvb::stats::summary::mean_std(&counts);
     let days = wvb::traffic::generate(&m, 24.0 * reps as f64, 2);
     let n9 = days
         .iter()

@@ -33,7 +33,8 @@ use serde::{Deserialize, Serialize};
 
 use super::elements::{norm, BeamSection};
 use super::modal::ResponsePoint;
-use super::model::{Element, FeModel, Link, G};
+use super::model::{Element, FeModel, Link};
+use crate::shared::GRAVITY;
 
 /// The `[bridge.cable_stayed]` section (every key optional; defaults: Sutong).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -676,9 +677,9 @@ impl CableStayedConfig {
         }
 
         // cables: main-span cables first (their forces fix the side-span ones)
-        let mu_g = self.deck_mass_per_length() * G;
+        let mu_g = self.deck_mass_per_length() * GRAVITY;
         let sigma = c.stress_ratio * c.fpu;
-        let w_per_area = c.density * c.sheath_factor * G; // N/m per m² of area
+        let w_per_area = c.density * c.sheath_factor * GRAVITY; // N/m per m² of area
         for (ti, &xt) in towers_x.iter().enumerate() {
             // direction from the tower into the main span and into the side span
             let (dir_main, dir_side) = if ti == 0 { (1.0, -1.0) } else { (-1.0, 1.0) };
@@ -788,7 +789,7 @@ impl CableStayed {
             let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
             let l = norm(d);
             for &nd in nodes {
-                f[6 * nd + 2] -= mu * G * l / 2.0;
+                f[6 * nd + 2] -= mu * GRAVITY * l / 2.0;
             }
             // tension pulls each end toward the other
             for i in 0..3 {
@@ -797,7 +798,7 @@ impl CableStayed {
             }
         }
         for pm in &m.masses {
-            f[6 * pm.node + 2] -= pm.mass * G;
+            f[6 * pm.node + 2] -= pm.mass * GRAVITY;
         }
         f
     }

@@ -246,12 +246,30 @@ pub struct BridgeConfig {
     /// Response points; default: the middle of every span of a girder.
     #[serde(default)]
     pub response_points: Vec<ResponsePoint>,
-    /// Lateral positions of the lane centrelines (m), lane 1 first (default: one lane at Y = 0).
-    #[serde(default)]
-    pub lanes: Vec<f64>,
+    /// Lateral positions of the lane centrelines (m), lane 1 first (absent: one lane at Y = 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lanes: Option<Vec<f64>>,
 }
 
 impl BridgeConfig {
+    /// Number of deck lanes (1 when `lanes` is absent).
+    pub fn lane_count(&self) -> usize {
+        self.lanes.as_ref().map_or(1, Vec::len)
+    }
+
+    /// Centreline Y (m) of deck lane `lane` (1-based), if it exists.
+    pub fn lane_y(&self, lane: usize) -> Option<f64> {
+        match &self.lanes {
+            None => (lane == 1).then_some(0.0),
+            Some(l) => lane.checked_sub(1).and_then(|i| l.get(i)).copied(),
+        }
+    }
+
+    /// The lane centrelines (m): `lanes`, or one lane at Y = 0.
+    pub fn lane_ys(&self) -> Vec<f64> {
+        self.lanes.clone().unwrap_or_else(|| vec![0.0])
+    }
+
     /// Builds the FE model (girder or frame); None for an imported basis.
     pub fn fe_model(&self) -> Result<Option<FeModel>> {
         let n_kinds = [

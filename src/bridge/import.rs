@@ -27,7 +27,9 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 use serde::Deserialize;
 
-use super::modal::{Damping, DeckShapes, ModalBasis, ModeInfo, Quantity, ResponseShape};
+use super::modal::{
+    Damping, DeckShapes, ModalBasis, ModeDirection, ModeInfo, Quantity, ResponseShape, Symmetry,
+};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -240,13 +242,11 @@ fn build(f: BasisFile, damping: &Damping) -> Result<ModalBasis> {
             }
             let t: f64 = fr.iter().sum::<f64>().max(f64::MIN_POSITIVE);
             fr.iter_mut().for_each(|v| *v /= t);
-            let dir = ["longitudinal", "lateral", "vertical", "torsion"][(1..4)
-                .max_by(|&a, &b| fr[a].partial_cmp(&fr[b]).unwrap())
-                .unwrap()];
+            let dir = ModeDirection::dominant(&fr);
             ModeInfo {
                 frequency_hz: f.modes[n].frequency_hz,
-                direction: dir.into(),
-                symmetry: String::new(),
+                direction: dir,
+                symmetry: Symmetry::Mixed,
                 fractions: fr,
             }
         })

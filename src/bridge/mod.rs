@@ -10,4 +10,4 @@ pub mod modal;
 pub mod model;
 
 pub use config::BridgeConfig;
-pub use modal::{Damping, ModalBasis, Quantity, ResponsePoint};
+pub use modal::{Damping, ModalBasis, ModeDirection, Quantity, ResponsePoint, Symmetry};

@@ -28,6 +28,14 @@ impl Quantity {
             Quantity::Moment => "moment",
         }
     }
+
+    /// SI unit of the quantity as written in the tables' `unit` column: `m` or `N·m`.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Quantity::Displacement => "m",
+            Quantity::Moment => "N·m",
+        }
+    }
 }
 
 /// A named point on the deck where responses are recorded.
@@ -106,14 +114,71 @@ impl Damping {
     }
 }
 
+/// The dominant motion of a mode (largest share of its kinetic energy).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModeDirection {
+    Longitudinal,
+    Lateral,
+    Vertical,
+    Torsion,
+}
+
+impl ModeDirection {
+    /// Lower-case name used in tables.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ModeDirection::Longitudinal => "longitudinal",
+            ModeDirection::Lateral => "lateral",
+            ModeDirection::Vertical => "vertical",
+            ModeDirection::Torsion => "torsion",
+        }
+    }
+
+    /// The direction with the largest of the energy fractions [longitudinal, lateral, vertical,
+    /// torsion].
+    pub fn dominant(fractions: &[f64; 4]) -> Self {
+        let k = (0..4)
+            .max_by(|&a, &b| fractions[a].total_cmp(&fractions[b]))
+            .unwrap_or(2);
+        [
+            Self::Longitudinal,
+            Self::Lateral,
+            Self::Vertical,
+            Self::Torsion,
+        ][k]
+    }
+}
+
+/// Symmetry of a mode's dominant deck component about the deck centre.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Symmetry {
+    Symmetric,
+    Antisymmetric,
+    /// Neither dominates (or not determined).
+    Mixed,
+}
+
+impl Symmetry {
+    /// Name used in tables ("" for mixed).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Symmetry::Symmetric => "symmetric",
+            Symmetry::Antisymmetric => "antisymmetric",
+            Symmetry::Mixed => "",
+        }
+    }
+}
+
 /// What a mode mostly does.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModeInfo {
     pub frequency_hz: f64,
-    /// Dominant direction: "vertical", "lateral", "torsion" or "longitudinal".
-    pub direction: String,
-    /// "symmetric" or "antisymmetric" about the deck centre, or "" when neither dominates.
-    pub symmetry: String,
+    /// Dominant direction.
+    pub direction: ModeDirection,
+    /// Symmetry about the deck centre.
+    pub symmetry: Symmetry,
     /// Kinetic-energy fractions in [longitudinal, lateral, vertical, torsion].
     pub fractions: [f64; 4],
 }
@@ -449,17 +514,15 @@ fn describe(model: &FeModel, full: &[Vec<f64>], omega: &[f64], deck: &DeckShapes
             }
             let total: f64 = f.iter().sum::<f64>().max(f64::MIN_POSITIVE);
             f.iter_mut().for_each(|v| *v /= total);
-            let (dir, c) = match (0..4)
-                .max_by(|&a, &b| f[a].partial_cmp(&f[b]).unwrap())
-                .unwrap()
-            {
-                0 => ("longitudinal", None),
-                1 => ("lateral", Some(V)),
-                2 => ("vertical", Some(W)),
-                _ => ("torsion", Some(TH)),
+            let dir = ModeDirection::dominant(&f);
+            let c = match dir {
+                ModeDirection::Longitudinal => None,
+                ModeDirection::Lateral => Some(V),
+                ModeDirection::Vertical => Some(W),
+                ModeDirection::Torsion => Some(TH),
             };
             // symmetry of the dominant deck component about the deck centre
-            let symmetry = c.map_or(String::new(), |c| {
+            let symmetry = c.map_or(Symmetry::Mixed, |c| {
                 let (mut s, mut a) = (0.0, 0.0);
                 for k in 0..deck.x.len() {
                     let xm = 2.0 * mid - deck.x[k];
@@ -475,16 +538,16 @@ fn describe(model: &FeModel, full: &[Vec<f64>], omega: &[f64], deck: &DeckShapes
                     a += (p - q).powi(2);
                 }
                 if s > 4.0 * a {
-                    "symmetric".into()
+                    Symmetry::Symmetric
                 } else if a > 4.0 * s {
-                    "antisymmetric".into()
+                    Symmetry::Antisymmetric
                 } else {
-                    String::new()
+                    Symmetry::Mixed
                 }
             });
             ModeInfo {
                 frequency_hz: w / (2.0 * std::f64::consts::PI),
-                direction: dir.into(),
+                direction: dir,
                 symmetry,
                 fractions: f,
             }

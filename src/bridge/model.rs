@@ -7,9 +7,7 @@
 use anyhow::{bail, Result};
 
 use super::elements::{self, BeamSection};
-
-/// Gravitational acceleration (m/s²).
-pub const G: f64 = 9.81;
+use crate::shared::GRAVITY;
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum Element {
@@ -364,7 +362,7 @@ impl FeModel {
                     let (p1, p2) = (self.nodes[nodes[0]], self.nodes[nodes[1]]);
                     let lh = ((p2[0] - p1[0]).powi(2) + (p2[1] - p1[1]).powi(2)).sqrt();
                     let e_eff = if *ernst && *tension > 0.0 {
-                        elements::ernst_modulus(*e, *a, mass_per_length * G, lh, *tension)
+                        elements::ernst_modulus(*e, *a, mass_per_length * GRAVITY, lh, *tension)
                     } else {
                         *e
                     };

@@ -1,94 +1,146 @@
-//! Aggregation of a campaign: grouping, quantiles and distribution fits of (1 + I) per span ×
-//! point × quantity, the design-code comparison, and the manifest.
+//! Aggregation of a campaign: the distribution fits of (1 + I) per span × point × quantity, the
+//! design-code comparison, and the manifest.
 //!
-//! The samples are read with polars lazy scans (a glob over one or many Parquet files), so the
-//! same code serves a merged `samples.parquet` and a directory of part or shard files. Only rows
-//! with status `ok` and a finite (1 + I) enter the statistics; the others are counted.
+//! The samples are read grouped by [`crate::output::samples::groups`] (a polars lazy scan), so
+//! the same code serves a merged `samples.parquet` and a glob of part or shard files. Only rows
+//! with status `ok` enter the statistics; the others are counted per status and reported.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::{anyhow, bail, Context, Result};
-use polars::prelude::{
-    col, lit, DataType, LazyFrame, PlRefPath, ScanArgsParquet, SortMultipleOptions,
-};
+use anyhow::{anyhow, bail, Result};
 use serde::{Deserialize, Serialize};
 
-use super::store::ShardInfo;
-use super::CampaignConfig;
-use crate::bridge::ModalBasis;
+use super::store::{read_json, write_json, RunId, ShardInfo};
+use crate::output::samples::{groups, mean_axles_per_vehicle, status_counts, Group, SampleStatus};
 use crate::output::table::{Column, Table};
-use crate::scenario::Scenario;
+use crate::scenario::{CampaignConfig, Scenario};
 use crate::stats::dist::ContinuousDistribution;
 use crate::stats::summary::{summarise, SummaryOptions};
 use crate::stats::{codes, gof};
 
-/// `manifest.json` of a finished campaign.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+/// The manifest's file name.
+pub const MANIFEST: &str = "manifest.json";
+
+/// `manifest.json` of a finished campaign (written last: its presence marks the campaign
+/// complete). Read it with [`Manifest::read`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
     pub wvb_version: String,
     pub scenario_name: String,
     pub scenario_hash: String,
+    /// The campaign's fingerprint (scenario, traffic input, wvb version, seed, samples).
+    pub fingerprint: String,
     /// The scenario as parsed (canonical TOML, with the run's overrides).
     pub scenario: String,
     /// Directory its relative paths resolve against.
     pub scenario_dir: String,
+    /// The traffic input file and the hash of its bytes.
+    pub traffic_file: Option<String>,
+    pub traffic_hash: Option<String>,
     pub campaign_seed: u64,
     pub samples: u64,
     pub samples_ok: u64,
     pub samples_failed: u64,
     pub samples_empty: u64,
+    /// Samples per status (`ok`, `empty`, `not_converged`, …).
+    pub samples_by_status: BTreeMap<String, u64>,
+    /// Failed share = samples_failed / samples, and the campaign's limit.
+    pub failed_share: f64,
+    pub max_failed_share: f64,
+    /// True when failed_share > max_failed_share: the run exited non-zero.
+    pub failed_share_exceeded: bool,
+    /// Record rows skipped by `[traffic] lenient = true`, and by `[traffic.filter]`.
+    pub records_skipped: u64,
+    pub records_filtered: u64,
+    /// Records (or fleet classes) run as moving forces by `[campaign] unbuildable`, by reason.
+    pub vehicles_mapped: BTreeMap<String, u64>,
     pub shards: u64,
-    /// Wall time per computed sample times the threads that ran it (CPU-seconds per sample).
+    /// CPU seconds per computed sample: process CPU time (getrusage, all threads) over the samples.
     pub time_per_sample_s: f64,
+    /// Total process CPU time of the sample loops (s).
+    pub cpu_s: f64,
     pub threads: Vec<usize>,
     pub start_time: String,
     pub end_time: String,
+    /// First vertical bending frequency of the bridge (Hz) and the span lengths (m) used by the
+    /// design-code comparison (so `wvb fit` needs no modal basis).
+    pub f1_hz: f64,
+    pub span_lengths_m: BTreeMap<String, f64>,
+    /// Plausibility warnings about the inputs and results.
+    pub warnings: Vec<String>,
+}
+
+/// What the campaign knows that the manifest records beyond the shard records.
+#[derive(Debug, Clone, Default)]
+pub struct CampaignFacts {
+    pub scenario: String,
+    pub scenario_dir: String,
+    pub max_failed_share: f64,
+    pub records_skipped: u64,
+    pub records_filtered: u64,
+    pub vehicles_mapped: BTreeMap<String, u64>,
+    pub f1_hz: f64,
+    pub span_lengths_m: BTreeMap<String, f64>,
+    pub warnings: Vec<String>,
 }
 
 impl Manifest {
-    pub fn from_shards(
-        infos: &[ShardInfo],
-        scenario: String,
-        scenario_dir: String,
-        table: &Table,
-    ) -> Self {
-        let run = &infos[0].run;
-        let (mut ok, mut failed, mut empty) = (0u64, 0u64, 0u64);
-        if let (Some(Column::U64(id)), Some(Column::Str(st))) =
-            (table.column("sample_id"), table.column("status"))
-        {
-            let mut last = None;
-            for (i, s) in id.iter().zip(st) {
-                if last == Some(*i) {
-                    continue;
-                }
-                last = Some(*i);
-                match s.as_str() {
-                    "ok" => ok += 1,
-                    "empty" => empty += 1,
-                    _ => failed += 1,
-                }
-            }
-        }
-        let cpu: f64 = infos.iter().map(|i| i.elapsed_s * i.threads as f64).sum();
+    /// Reads a campaign directory's manifest.
+    pub fn read(dir: &Path) -> Result<Manifest> {
+        read_json(&dir.join(MANIFEST))
+    }
+
+    /// Writes it (atomically).
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        write_json(&dir.join(MANIFEST), self)
+    }
+
+    /// The manifest of merged shards and their samples table.
+    pub fn from_shards(infos: &[ShardInfo], facts: CampaignFacts, table: &Table) -> Result<Self> {
+        let run: &RunId = &infos[0].run;
+        let counts = status_counts(table)?;
+        let get = |s: SampleStatus| counts.get(&s).copied().unwrap_or(0);
+        let (ok, empty) = (get(SampleStatus::Ok), get(SampleStatus::Empty));
+        let failed: u64 = counts
+            .iter()
+            .filter(|(s, _)| s.is_failure())
+            .map(|(_, n)| n)
+            .sum();
+        let cpu: f64 = infos.iter().map(|i| i.cpu_s).sum();
         let computed: u64 = infos.iter().map(|i| i.computed_samples).sum();
-        Self {
-            wvb_version: env!("CARGO_PKG_VERSION").into(),
+        let failed_share = failed as f64 / run.samples.max(1) as f64;
+        Ok(Self {
+            wvb_version: run.wvb_version.clone(),
             scenario_name: run.scenario_name.clone(),
             scenario_hash: run.scenario_hash.clone(),
-            scenario,
-            scenario_dir,
+            fingerprint: run.fingerprint(),
+            scenario: facts.scenario,
+            scenario_dir: facts.scenario_dir,
+            traffic_file: run.traffic_file.clone(),
+            traffic_hash: run.traffic_hash.clone(),
             campaign_seed: run.seed,
             samples: run.samples,
             samples_ok: ok,
             samples_failed: failed,
             samples_empty: empty,
+            samples_by_status: counts
+                .iter()
+                .map(|(s, n)| (s.as_str().to_string(), *n))
+                .collect(),
+            failed_share,
+            max_failed_share: facts.max_failed_share,
+            failed_share_exceeded: failed_share > facts.max_failed_share,
+            records_skipped: facts.records_skipped,
+            records_filtered: facts.records_filtered,
+            vehicles_mapped: facts.vehicles_mapped,
             shards: run.shard.count,
             time_per_sample_s: if computed > 0 {
                 cpu / computed as f64
             } else {
                 f64::NAN
             },
+            cpu_s: cpu,
             threads: infos.iter().map(|i| i.threads).collect(),
             start_time: infos
                 .iter()
@@ -100,67 +152,50 @@ impl Manifest {
                 .map(|i| i.end_time.clone())
                 .max()
                 .unwrap_or_default(),
-        }
+            f1_hz: facts.f1_hz,
+            span_lengths_m: facts.span_lengths_m,
+            warnings: facts.warnings,
+        })
     }
-}
 
-/// One group's values of (1 + I) and its failure count.
-struct Group {
-    span: String,
-    point: String,
-    quantity: String,
-    values: Vec<f64>,
-    n_excluded: u64,
-}
-
-/// Reads the (1 + I) groups with a polars lazy scan of `pattern` (a file or a glob).
-fn groups(pattern: &str) -> Result<Vec<Group>> {
-    let lf = LazyFrame::scan_parquet(PlRefPath::new(pattern), ScanArgsParquet::default())
-        .map_err(|e| anyhow!("scanning {pattern}: {e}"))?;
-    let ok = col("status")
-        .eq(lit("ok"))
-        .and(col("impact_factor").is_finite());
-    let df = lf
-        .group_by([col("span"), col("point"), col("quantity")])
-        .agg([
-            col("impact_factor").filter(ok.clone()).alias("values"),
-            ok.not().sum().alias("n_excluded"),
-        ])
-        .sort(
-            ["span", "point", "quantity"],
-            SortMultipleOptions::default(),
-        )
-        .collect()
-        .map_err(|e| anyhow!("aggregating {pattern}: {e}"))?;
-    let span = df.column("span")?.str()?.clone();
-    let point = df.column("point")?.str()?.clone();
-    let quantity = df.column("quantity")?.str()?.clone();
-    let excluded = df.column("n_excluded")?.cast(&DataType::UInt64)?;
-    let excluded = excluded.u64()?.clone();
-    let lists = df.column("values")?.list()?.clone();
-    let mut out = Vec::new();
-    for i in 0..df.height() {
-        let values: Vec<f64> = match lists.get_as_series(i) {
-            Some(s) => s.f64()?.into_no_null_iter().collect(),
-            None => vec![],
-        };
-        out.push(Group {
-            span: span.get(i).unwrap_or("").to_string(),
-            point: point.get(i).unwrap_or("").to_string(),
-            quantity: quantity.get(i).unwrap_or("").to_string(),
-            values,
-            n_excluded: excluded.get(i).unwrap_or(0),
-        });
+    /// The `[campaign]` settings of the manifest's scenario (parsed, no modal basis built).
+    pub fn campaign_config(&self) -> Result<CampaignConfig> {
+        let sc = Scenario::parse(&self.scenario, "the scenario recorded in manifest.json")?;
+        sc.campaign
+            .ok_or_else(|| anyhow!("the manifest's scenario has no [campaign]"))
     }
-    Ok(out)
 }
 
 /// Recomputes `fits.parquet` and `codes.parquet` of a campaign directory from its
-/// `samples.parquet`. `known` supplies the scenario, basis and campaign settings; without it they
-/// are rebuilt from `manifest.json`.
-pub fn fit_directory(
+/// `samples.parquet`, with the settings, first frequency and span lengths of its manifest.
+pub fn fit_directory(dir: &Path) -> Result<()> {
+    let m = Manifest::read(dir)?;
+    let cfg = m.campaign_config()?;
+    write_fits(dir, &cfg, m.f1_hz, &m.span_lengths_m, &provenance_of(&m))
+}
+
+/// The provenance metadata of a finished campaign's tables.
+pub fn provenance_of(m: &Manifest) -> BTreeMap<String, String> {
+    let mut p = BTreeMap::new();
+    p.insert("wvb_version".into(), m.wvb_version.clone());
+    p.insert("wvb_scenario_hash".into(), m.scenario_hash.clone());
+    p.insert(
+        "wvb_records_hash".into(),
+        m.traffic_hash.clone().unwrap_or_default(),
+    );
+    p.insert("wvb_campaign_seed".into(), m.campaign_seed.to_string());
+    p.insert(super::store::META_CAMPAIGN.into(), m.fingerprint.clone());
+    p.insert("wvb_created".into(), crate::shared::civil::utc_now());
+    p
+}
+
+/// Writes the fits and codes tables of `dir/samples.parquet`.
+pub fn write_fits(
     dir: &Path,
-    known: Option<(&Scenario, &ModalBasis, &CampaignConfig)>,
+    cfg: &CampaignConfig,
+    f1_hz: f64,
+    spans: &BTreeMap<String, f64>,
+    provenance: &BTreeMap<String, String>,
 ) -> Result<()> {
     let samples = dir.join("samples.parquet");
     if !samples.exists() {
@@ -169,42 +204,30 @@ pub fn fit_directory(
             samples.display()
         );
     }
-    let rebuilt;
-    let (scenario, basis, config) = match known {
-        Some(k) => k,
-        None => {
-            rebuilt = rebuild(dir)?;
-            (&rebuilt.0, &rebuilt.1, &rebuilt.2)
-        }
-    };
-    let groups = groups(&samples.to_string_lossy())?;
+    let pattern = samples.to_string_lossy().to_string();
+    let groups = groups(&pattern)?;
     let opts = SummaryOptions {
-        fractile: config.characteristic_fractile,
-        n_boot: config.bootstrap,
+        fractile: cfg.characteristic_fractile,
+        n_boot: cfg.bootstrap,
         ..Default::default()
     };
-    fits_table(&groups, &opts)?.write_parquet(&dir.join("fits.parquet"))?;
-    codes_table(&groups, &opts, scenario, basis, &samples)?
-        .write_parquet(&dir.join("codes.parquet"))?;
+    let mut fits = fits_table(&groups, &opts)?;
+    fits.metadata = provenance.clone();
+    fits.write_parquet(&dir.join("fits.parquet"))?;
+    let axles = mean_axles_per_vehicle(&pattern)?;
+    let mut codes = codes_table(&groups, &opts, f1_hz, spans, axles)?;
+    codes.metadata = provenance.clone();
+    codes.write_parquet(&dir.join("codes.parquet"))?;
     Ok(())
 }
 
-/// Scenario, basis and campaign settings from a directory's manifest.
-fn rebuild(dir: &Path) -> Result<(Scenario, ModalBasis, CampaignConfig)> {
-    let mpath = dir.join("manifest.json");
-    let m: Manifest = serde_json::from_str(
-        &std::fs::read_to_string(&mpath)
-            .with_context(|| format!("cannot read {}", mpath.display()))?,
-    )
-    .with_context(|| format!("{} is not a wvb manifest", mpath.display()))?;
-    let mut sc = Scenario::parse(&m.scenario, &format!("scenario in {}", mpath.display()))?;
-    sc.base_dir = m.scenario_dir.into();
-    let basis = sc.modal_basis()?;
-    let cfg = sc
-        .campaign
-        .clone()
-        .ok_or_else(|| anyhow!("the manifest's scenario has no [campaign]"))?;
-    Ok((sc, basis, cfg))
+/// The groups' rows left out of the fits, in words ("3 not_converged, 12 empty"); empty when none.
+pub fn excluded_text(g: &Group) -> String {
+    g.excluded
+        .iter()
+        .map(|(s, n)| format!("{n} {s}"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn fits_table(groups: &[Group], opts: &SummaryOptions) -> Result<Table> {
@@ -230,7 +253,9 @@ fn fits_table(groups: &[Group], opts: &SummaryOptions) -> Result<Table> {
             t.quantity.push(g.quantity.clone());
             t.distribution.push(fam.name().to_string());
             t.n.push(s.n as u64);
-            t.n_excluded.push(g.n_excluded);
+            t.n_excluded.push(g.n_excluded());
+            t.n_failed.push(g.n_failed());
+            t.excluded.push(excluded_text(g));
             for k in 0..3 {
                 t.pname[k].push(names.get(k).map_or(String::new(), |s| s.to_string()));
                 t.pval[k].push(params.get(k).copied().unwrap_or(f64::NAN));
@@ -255,14 +280,16 @@ fn fits_table(groups: &[Group], opts: &SummaryOptions) -> Result<Table> {
         }
     }
     let mut tab = Table::new()
-        .with("span", Column::Str(t.span))
-        .with("point", Column::Str(t.point))
-        .with("quantity", Column::Str(t.quantity))
-        .with("distribution", Column::Str(t.distribution))
+        .with("span", Column::Cat(t.span))
+        .with("point", Column::Cat(t.point))
+        .with("quantity", Column::Cat(t.quantity))
+        .with("distribution", Column::Cat(t.distribution))
         .with("n", Column::U64(t.n))
-        .with("n_excluded", Column::U64(t.n_excluded));
+        .with("n_excluded", Column::U64(t.n_excluded))
+        .with("n_failed", Column::U64(t.n_failed))
+        .with("excluded", Column::Str(t.excluded));
     for (k, (names, vals)) in t.pname.into_iter().zip(t.pval).enumerate() {
-        tab.push(&format!("param{}_name", k + 1), Column::Str(names));
+        tab.push(&format!("param{}_name", k + 1), Column::Cat(names));
         tab.push(&format!("param{}", k + 1), Column::F64(vals));
     }
     Ok(tab
@@ -293,6 +320,8 @@ struct FitRows {
     distribution: Vec<String>,
     n: Vec<u64>,
     n_excluded: Vec<u64>,
+    n_failed: Vec<u64>,
+    excluded: Vec<String>,
     pname: [Vec<String>; 3],
     pval: [Vec<f64>; 3],
     loglik: Vec<f64>,
@@ -318,25 +347,18 @@ struct FitRows {
 type CodeRow = (String, String, String, f64, [f64; 5], f64, f64);
 
 /// Per span × point × quantity: code allowances as (1 + I) beside the simulated characteristic.
-/// Inputs: the span length (response point's `span_length`, or the girder span), the first
-/// vertical bending frequency of the bridge, and the mean number of axles per vehicle.
+/// Inputs: the span length, the first vertical bending frequency of the bridge, and the mean
+/// number of axles per vehicle.
 fn codes_table(
     groups: &[Group],
     opts: &SummaryOptions,
-    scenario: &Scenario,
-    basis: &ModalBasis,
-    samples: &Path,
+    f1: f64,
+    spans: &BTreeMap<String, f64>,
+    axles: f64,
 ) -> Result<Table> {
-    let f1 = basis
-        .modes
-        .iter()
-        .find(|m| m.direction == "vertical")
-        .map(|m| m.frequency_hz)
-        .ok_or_else(|| {
-            anyhow!("the modal basis has no vertical mode to take the fundamental frequency from")
-        })?;
-    let axles = mean_axles(samples)?;
-    let spans = scenario.bridge.span_lengths();
+    if !(f1 > 0.0 && f1.is_finite()) {
+        bail!("the campaign records no first vertical frequency (f1_hz = {f1}): the modal basis has no vertical mode");
+    }
     let mut rows: Vec<CodeRow> = Vec::new();
     for g in groups {
         let Some(&len) = spans.get(&g.span) else {
@@ -372,19 +394,11 @@ fn codes_table(
         ));
     }
     let col = |f: &dyn Fn(&CodeRow) -> f64| Column::F64(rows.iter().map(f).collect());
+    let text = |f: &dyn Fn(&CodeRow) -> String| Column::Cat(rows.iter().map(f).collect());
     Ok(Table::new()
-        .with(
-            "span",
-            Column::Str(rows.iter().map(|r| r.0.clone()).collect()),
-        )
-        .with(
-            "point",
-            Column::Str(rows.iter().map(|r| r.1.clone()).collect()),
-        )
-        .with(
-            "quantity",
-            Column::Str(rows.iter().map(|r| r.2.clone()).collect()),
-        )
+        .with("span", text(&|r| r.0.clone()))
+        .with("point", text(&|r| r.1.clone()))
+        .with("quantity", text(&|r| r.2.clone()))
         .with("span_length_m", col(&|r| r.3))
         .with("f1_hz", Column::F64(vec![f1; rows.len()]))
         .with(
@@ -398,25 +412,4 @@ fn codes_table(
         .with("ohbdc_1991", col(&|r| r.4[4]))
         .with("simulated_characteristic", col(&|r| r.5))
         .with("simulated_p95", col(&|r| r.6)))
-}
-
-/// Mean axles per vehicle over the campaign's samples (one row per sample).
-fn mean_axles(samples: &Path) -> Result<f64> {
-    let df = LazyFrame::scan_parquet(
-        PlRefPath::new(samples.to_string_lossy().as_ref()),
-        ScanArgsParquet::default(),
-    )?
-    .group_by([col("sample_id")])
-    .agg([col("n_axles_total").first(), col("n_vehicles").first()])
-    .select([
-        col("n_axles_total")
-            .cast(DataType::Float64)
-            .sum()
-            .alias("a"),
-        col("n_vehicles").cast(DataType::Float64).sum().alias("v"),
-    ])
-    .collect()?;
-    let a = df.column("a")?.f64()?.get(0).unwrap_or(0.0);
-    let v = df.column("v")?.f64()?.get(0).unwrap_or(0.0);
-    Ok(if v > 0.0 { a / v } else { 2.0 })
 }

@@ -1,90 +1,53 @@
-//! Monte Carlo campaigns: the sample plan, seeding, the parallel fan-out, progress, resume and
-//! shards (see [`store`]).
+//! Monte Carlo campaigns: the sample plan, the checks before any sample runs, the parallel
+//! fan-out, progress, the lock, resume and shards (see [`store`]), and the failed-share verdict.
 //!
 //! A sample is the unit of parallelism, randomness, failure and restart. Sample i of campaign
-//! seed S has the seed `stream_seed(S, i)` (written to the `seed` column); its traffic window is
-//! drawn by the traffic sampler from (S, i) and its roughness from `stream_seed(seed, 1)`, so every
-//! result is a pure function of (scenario, S, i), whatever the thread count, order or sharding.
-//! The modal basis is built once per campaign and shared read-only by all samples.
+//! seed S draws its streams by the rule of [`crate::shared::seed`] (recorded seed, traffic
+//! window, roughness), so every result is a pure function of (scenario, S, i), whatever the
+//! thread count, order or sharding. The modal basis is built once per campaign and shared
+//! read-only by all samples.
 
 pub mod aggregate;
+pub mod lock;
+pub mod preflight;
 pub mod slurm;
 pub mod store;
 
+use std::collections::BTreeMap;
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Context, Result};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
-use crate::bridge::ModalBasis;
+use crate::bridge::{ModalBasis, ModeDirection};
 use crate::field::roughness::RoughnessPlan;
 use crate::field::RoadProfile;
-use crate::output::table::{Column, Table};
-use crate::scenario::Scenario;
+use crate::output::samples::{
+    samples_table, Factor, ResponseLabel, RowPeaks, SampleRecord, SampleStatus,
+};
+use crate::output::table::Table;
+use crate::scenario::{plausible, CampaignConfig, Scenario};
+use crate::shared::os::{process_cpu_seconds, thread_cpu_seconds};
+use crate::shared::seed::{derive, substream, SAMPLE};
 use crate::solver::{
     simulate_in, Event, ModalExtras, NoLoads, Placement, Scratch, SolverOptions, Status,
 };
-use crate::traffic::seed::stream_seed;
 use crate::traffic::window::{TrafficSampler, WindowMode};
 use crate::traffic::VehicleRecord;
-use crate::vehicle::library::{ModelKind, TruckSuspension, VehicleSpec};
+use aggregate::{CampaignFacts, Manifest};
+use lock::Lock;
+use preflight::{VehicleCheck, VehiclePlan};
 use store::{RunId, Shard, ShardInfo, Store};
 
-/// How traffic records become vehicle models.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum RecordModel {
-    /// The 3-D truck of seed 004 (Table 3 suspension scaled with the axle loads).
-    #[default]
-    Truck3d,
-    /// Moving forces (no vehicle dynamics).
-    MovingForce,
-}
-
-/// The `[campaign]` section.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CampaignConfig {
-    /// Number of samples (traffic windows).
-    pub samples: u64,
-    /// Campaign seed.
-    #[serde(default)]
-    pub seed: u64,
-    /// Output directory (default results/<scenario name>), relative to the working directory.
-    pub out: Option<PathBuf>,
-    /// Vehicle model built from each record.
-    #[serde(default)]
-    pub vehicle_model: RecordModel,
-    /// Truck suspension (defaults: seed 004 Table 3).
-    #[serde(default)]
-    pub suspension: TruckSuspension,
-    /// Finished samples written per part file.
-    #[serde(default = "default_batch")]
-    pub batch: usize,
-    /// Fractile of the characteristic value (default 0.95).
-    #[serde(default = "default_fractile")]
-    pub characteristic_fractile: f64,
-    /// Bootstrap resamples for its confidence interval (default 1000).
-    #[serde(default = "default_bootstrap")]
-    pub bootstrap: usize,
-    /// Extra labels written as columns of the samples table (e.g. { case = "B-100" }).
-    #[serde(default)]
-    pub factors: std::collections::BTreeMap<String, String>,
-}
-
-fn default_batch() -> usize {
-    8
-}
-fn default_fractile() -> f64 {
-    0.95
-}
-fn default_bootstrap() -> usize {
-    1000
-}
+/// Most samples a campaign may have (the merged table is held in memory): split larger studies
+/// into several campaigns with different seeds.
+pub const MAX_SAMPLES: u64 = 10_000_000;
+/// Most rows (samples × responses) a campaign's table may have.
+pub const MAX_ROWS: u64 = 60_000_000;
 
 /// Command-line overrides of a run.
 #[derive(Debug, Clone, Default)]
@@ -123,30 +86,29 @@ pub struct Campaign {
     sampler: TrafficSampler,
     roughness: Option<RoughnessPlan>,
     opts: SolverOptions,
+    plan: VehiclePlan,
     pub run: RunId,
     pub out: PathBuf,
     deck_length: f64,
-    response_order: Vec<usize>,
+    labels: Vec<ResponseLabel>,
+    order: Vec<usize>,
+    facts: CampaignFacts,
 }
 
-/// One finished sample.
-#[derive(Debug, Clone)]
-pub struct SampleResult {
-    pub sample_id: u64,
-    pub seed: u64,
-    pub window_start_s: f64,
-    pub n_vehicles: u32,
-    pub n_axles_total: u32,
-    pub mean_speed_mps: f64,
-    pub status: String,
-    /// Per response shape (basis order): static peak, dynamic peak.
-    pub peaks: Vec<(f64, f64)>,
-    pub seconds: f64,
+/// A campaign that finished but whose failed-sample share is above its limit.
+#[derive(Debug, thiserror::Error)]
+#[error("{failed} of {samples} samples failed ({:.2} %), above [campaign] max_failed_share = {:.2} %: the statistics describe only the other samples; see the `status` and `message` columns of {}/samples.parquet", 100.0 * *failed as f64 / *samples as f64, 100.0 * limit, out.display())]
+pub struct TooManyFailed {
+    pub failed: u64,
+    pub samples: u64,
+    pub limit: f64,
+    pub out: PathBuf,
 }
 
 impl Campaign {
-    /// Validates the scenario's campaign sections and builds the shared parts (the modal basis
-    /// once). Fails before any sample runs.
+    /// Validates the scenario's campaign sections, checks the traffic against the vehicle model
+    /// and the bridge, and builds the shared parts (the modal basis once). Fails before any
+    /// sample runs.
     pub fn new(scenario: Scenario, ov: &Overrides) -> Result<Self> {
         let origin = scenario.origin.clone();
         let mut config = scenario.campaign.clone().ok_or_else(|| {
@@ -161,11 +123,23 @@ impl Campaign {
         if config.samples == 0 {
             bail!("{origin}: campaign.samples must be at least 1");
         }
+        if config.samples > MAX_SAMPLES {
+            bail!(
+                "{origin}: campaign.samples = {} is more than the {MAX_SAMPLES} one campaign can hold: split the study into campaigns of different seeds (each a few hundred thousand samples at most)",
+                config.samples
+            );
+        }
         if config.batch == 0 {
             bail!("{origin}: campaign.batch must be at least 1");
         }
         if !(config.characteristic_fractile > 0.0 && config.characteristic_fractile < 1.0) {
             bail!("{origin}: campaign.characteristic_fractile must be in (0, 1)");
+        }
+        if !(0.0..=1.0).contains(&config.max_failed_share) {
+            bail!(
+                "{origin}: campaign.max_failed_share = {} must be a share in [0, 1] (0.01 = 1 %)",
+                config.max_failed_share
+            );
         }
         let traffic = scenario.traffic.clone().ok_or_else(|| {
             anyhow!("{origin}: no [traffic] section: a campaign needs a traffic source")
@@ -173,14 +147,67 @@ impl Campaign {
         let sampler = TrafficSampler::new(&traffic, &scenario.base_dir)
             .with_context(|| format!("{origin}: [traffic]"))?;
         let basis = scenario.modal_basis()?;
+        scenario.check_responses(&basis)?;
+        let rows = config.samples.saturating_mul(basis.responses.len() as u64);
+        if rows > MAX_ROWS {
+            bail!(
+                "{origin}: {} samples × {} responses = {rows} rows, more than the {MAX_ROWS} a campaign table can hold in memory: fewer samples or response points, or several campaigns",
+                config.samples,
+                basis.responses.len()
+            );
+        }
         let deck_length = basis.deck.length();
-        let roughness = scenario.roughness_plan(&basis)?;
-        // a representative vehicle for the time-step check (truck frequencies do not depend on
-        // the axle loads, see vehicle::library)
-        let probe = record_spec(&config, &[40e3, 100e3], &[5.5], 1.8).build("probe")?;
-        let mut opts = scenario.solver_options(&basis, std::slice::from_ref(&probe))?;
+        let plan = VehiclePlan::new(&config);
+        let mut warnings = scenario.warnings();
+        warnings.extend(scenario.deck_warnings(&basis));
+        let check: VehicleCheck = match (sampler.records(), sampler.fleet()) {
+            (Some(records), _) => {
+                let mut used: BTreeMap<u32, u64> = BTreeMap::new();
+                for r in records {
+                    *used.entry(r.lane).or_insert(0) += 1;
+                }
+                preflight::check_lanes(&scenario, &used).with_context(|| format!("{origin}"))?;
+                warnings.extend(preflight::record_warnings(records));
+                preflight::check_records(records, &config, &plan)
+                    .with_context(|| format!("{origin}: the traffic records"))?
+            }
+            (None, Some(model)) => {
+                let used = model.lanes.iter().map(|l| (l.lane, 0)).collect();
+                preflight::check_lanes(&scenario, &used).with_context(|| format!("{origin}"))?;
+                preflight::check_fleet(model, &config, &plan)
+                    .with_context(|| format!("{origin}: the fleet model"))?
+            }
+            (None, None) => bail!("{origin}: [traffic] has neither records nor a fleet model"),
+        };
+        let mut opts = scenario.solver_options(&basis, &check.representatives)?;
         if traffic.mode == WindowMode::Continuous {
             opts.peak_window = Some((0.0, traffic.length_s));
+        }
+        // the longest sample: a full window, then the slowest body across the deck and the
+        // free vibration
+        let slowest = sampler
+            .records()
+            .map(|r| r.iter().map(|v| v.speed_mps).fold(f64::INFINITY, f64::min))
+            .or_else(|| {
+                sampler.fleet().map(|m| {
+                    m.lanes
+                        .iter()
+                        .map(|l| l.speed.min_mps)
+                        .fold(f64::INFINITY, f64::min)
+                })
+            })
+            .map(|v| traffic.speed_mps.unwrap_or(v))
+            .unwrap_or(1.0);
+        let steps = (traffic.length_s
+            + (deck_length + opts.approach + 60.0) / slowest
+            + opts.free_vibration)
+            / opts.dt;
+        if !(steps <= crate::scenario::MAX_STEPS) {
+            bail!(
+                "{origin}: a sample would run {steps:.3e} time steps of {} s (limit {:e}): shorten traffic.length_s, or check solver.dt and the speeds",
+                opts.dt,
+                crate::scenario::MAX_STEPS
+            );
         }
         let shard = ov.shard.unwrap_or(Shard::WHOLE);
         let canonical = toml::to_string(&scenario)
@@ -189,12 +216,19 @@ impl Campaign {
             campaign: Some(config.clone()),
             ..scenario
         };
+        let input = sampler.input();
         let run = RunId {
             scenario_name: scenario.name.clone(),
-            scenario_hash: store::fnv1a(&format!(
-                "{canonical}\nseed={}\nsamples={}",
-                config.seed, config.samples
-            )),
+            scenario_hash: crate::shared::fnv1a(
+                format!(
+                    "{canonical}\nseed={}\nsamples={}",
+                    config.seed, config.samples
+                )
+                .as_bytes(),
+            ),
+            traffic_file: input.file.as_ref().map(|p| p.display().to_string()),
+            traffic_hash: input.content_hash.clone(),
+            wvb_version: env!("CARGO_PKG_VERSION").to_string(),
             seed: config.seed,
             samples: config.samples,
             shard,
@@ -204,11 +238,41 @@ impl Campaign {
             .clone()
             .or(config.out.clone())
             .unwrap_or_else(|| PathBuf::from("results").join(&scenario.name));
-        let mut response_order: Vec<usize> = (0..basis.responses.len()).collect();
-        response_order.sort_by(|&a, &b| {
-            let (ra, rb) = (&basis.responses[a], &basis.responses[b]);
-            (&ra.point, ra.quantity.as_str()).cmp(&(&rb.point, rb.quantity.as_str()))
+        let labels: Vec<ResponseLabel> = basis
+            .responses
+            .iter()
+            .map(|r| ResponseLabel {
+                span: r.span.clone(),
+                point: r.point.clone(),
+                quantity: r.quantity,
+            })
+            .collect();
+        let mut order: Vec<usize> = (0..labels.len()).collect();
+        order.sort_by(|&a, &b| {
+            (&labels[a].point, labels[a].quantity.as_str())
+                .cmp(&(&labels[b].point, labels[b].quantity.as_str()))
         });
+        let f1_hz = basis
+            .modes
+            .iter()
+            .find(|m| m.direction == ModeDirection::Vertical)
+            .map_or(f64::NAN, |m| m.frequency_hz);
+        let facts = CampaignFacts {
+            scenario: toml::to_string(&scenario)
+                .map_err(|e| anyhow!("cannot serialise the scenario: {e}"))?,
+            scenario_dir: std::fs::canonicalize(&scenario.base_dir)
+                .unwrap_or_else(|_| scenario.base_dir.clone())
+                .to_string_lossy()
+                .to_string(),
+            max_failed_share: config.max_failed_share,
+            records_skipped: input.report.as_ref().map_or(0, |r| r.skipped.len() as u64),
+            records_filtered: sampler.filtered() as u64,
+            vehicles_mapped: check.mapped.clone(),
+            f1_hz,
+            span_lengths_m: scenario.bridge.span_lengths(),
+            warnings,
+        };
+        let roughness = scenario.roughness_plan(&basis)?;
         Ok(Self {
             scenario,
             config,
@@ -216,22 +280,73 @@ impl Campaign {
             sampler,
             roughness,
             opts,
+            plan,
             run,
             out,
             deck_length,
-            response_order,
+            labels,
+            order,
+            facts,
         })
     }
 
     /// The scenario as TOML with the run's overrides applied (what the manifest records).
-    pub fn canonical_scenario(&self) -> Result<String> {
-        toml::to_string(&self.scenario).map_err(|e| anyhow!("cannot serialise the scenario: {e}"))
+    pub fn canonical_scenario(&self) -> &str {
+        &self.facts.scenario
     }
 
-    /// Runs one sample (never panics on bad data: failures become the status).
-    pub fn sample(&self, i: u64, scratch: &mut Scratch) -> SampleResult {
-        let t0 = Instant::now();
-        let seed = stream_seed(self.config.seed, i);
+    /// Warnings about the inputs (printed before the run, recorded in the manifest).
+    pub fn warnings(&self) -> &[String] {
+        &self.facts.warnings
+    }
+
+    /// What the checks before the run did (skipped, filtered and mapped records), in words.
+    pub fn input_notes(&self) -> Vec<String> {
+        let mut notes = Vec::new();
+        if let Some(r) = &self.sampler.input().report {
+            if !r.skipped.is_empty() {
+                notes.push(format!(
+                    "skipped {} malformed row(s) of {} ([traffic] lenient = true), e.g. {}",
+                    r.skipped.len(),
+                    r.file,
+                    r.skipped[0].reason
+                ));
+            }
+        }
+        if self.sampler.filtered() > 0 {
+            notes.push(format!(
+                "[traffic.filter] dropped {} vehicle(s)",
+                self.sampler.filtered()
+            ));
+        }
+        for (why, n) in &self.facts.vehicles_mapped {
+            notes.push(format!(
+                "{n} record(s) run as moving forces ([campaign] unbuildable): {why}"
+            ));
+        }
+        notes
+    }
+
+    /// The provenance written into every table of this campaign.
+    fn provenance(&self) -> BTreeMap<String, String> {
+        let mut p = BTreeMap::new();
+        p.insert("wvb_version".into(), self.run.wvb_version.clone());
+        p.insert("wvb_scenario_hash".into(), self.run.scenario_hash.clone());
+        p.insert(
+            "wvb_records_hash".into(),
+            self.run.traffic_hash.clone().unwrap_or_default(),
+        );
+        p.insert("wvb_campaign_seed".into(), self.run.seed.to_string());
+        p.insert(store::META_CAMPAIGN.into(), self.run.fingerprint());
+        p.insert(store::META_SHARD.into(), self.run.shard.label());
+        p.insert("wvb_created".into(), crate::shared::civil::utc_now());
+        p
+    }
+
+    /// Runs one sample (never panics on bad data: failures become the status and message).
+    pub fn sample(&self, i: u64, scratch: &mut Scratch) -> SampleRecord {
+        let cpu0 = thread_cpu_seconds();
+        let seed = derive(self.config.seed, SAMPLE, i);
         let window = self.sampler.window(i, self.config.seed, self.deck_length);
         let n_vehicles = window.vehicles.len() as u32;
         let n_axles_total = window.vehicles.iter().map(|v| v.n_axles() as u32).sum();
@@ -240,72 +355,83 @@ impl Campaign {
         } else {
             window.vehicles.iter().map(|v| v.speed_mps).sum::<f64>() / n_vehicles as f64
         };
-        let mut res = SampleResult {
+        let mut res = SampleRecord {
             sample_id: i,
             seed,
             window_start_s: window.start_s,
             n_vehicles,
             n_axles_total,
             mean_speed_mps: mean_speed,
-            status: "ok".into(),
-            peaks: vec![(0.0, 0.0); self.basis.responses.len()],
-            seconds: 0.0,
+            status: SampleStatus::Ok,
+            message: String::new(),
+            cpu_s: 0.0,
+            mean_iterations: f64::NAN,
+            max_body_acc_mps2: f64::NAN,
+            peaks: vec![RowPeaks::default(); self.basis.responses.len()],
         };
-        let outcome = (|| -> Result<Status> {
-            if window.vehicles.is_empty() {
-                return Ok(Status::Ok);
-            }
-            let event = self.event(&window.vehicles)?;
-            let road = match &self.roughness {
-                Some(plan) => plan.generate(stream_seed(seed, 1)),
-                None => RoadProfile::smooth(),
+        if window.vehicles.is_empty() {
+            res.status = SampleStatus::Empty;
+        } else {
+            let outcome = (|| -> Result<Status> {
+                let event = self.event(&window.vehicles)?;
+                let road = match &self.roughness {
+                    Some(plan) => plan.generate(substream(seed, 1)),
+                    None => RoadProfile::smooth(),
+                };
+                let r = simulate_in(
+                    scratch,
+                    &self.basis,
+                    &ModalExtras::default(),
+                    &event,
+                    &road,
+                    &self.opts,
+                    &mut NoLoads,
+                )?;
+                for (j, p) in r.peaks.iter().enumerate() {
+                    res.peaks[j] = RowPeaks {
+                        static_peak: p.static_peak(),
+                        dynamic_peak: p.dynamic_peak(),
+                        t_dynamic_peak_s: p.t_dynamic_peak(),
+                    };
+                }
+                res.mean_iterations = r.mean_iterations;
+                if event.models.iter().any(|m| m.body_vertical.is_some()) {
+                    res.max_body_acc_mps2 = r
+                        .max_vehicle_acceleration
+                        .iter()
+                        .copied()
+                        .fold(0.0, f64::max);
+                }
+                Ok(r.status)
+            })();
+            (res.status, res.message) = match outcome {
+                Ok(Status::Ok) => (SampleStatus::Ok, String::new()),
+                Ok(s @ Status::NotConverged { .. }) => (SampleStatus::NotConverged, s.label()),
+                Ok(s @ Status::Diverged { .. }) => (SampleStatus::Diverged, s.label()),
+                Err(e) => (SampleStatus::Error, format!("{e:#}")),
             };
-            let r = simulate_in(
-                scratch,
-                &self.basis,
-                &ModalExtras::default(),
-                &event,
-                &road,
-                &self.opts,
-                &mut NoLoads,
-            )?;
-            for (j, p) in r.peaks.iter().enumerate() {
-                res.peaks[j] = (p.static_peak(), p.dynamic_peak());
-            }
-            Ok(r.status)
-        })();
-        res.status = match outcome {
-            Ok(Status::Ok) if window.vehicles.is_empty() => "empty".into(),
-            Ok(Status::Ok) => "ok".into(),
-            Ok(s) => s.label(),
-            Err(e) => format!("error: {e:#}"),
-        };
-        res.seconds = t0.elapsed().as_secs_f64();
+        }
+        res.cpu_s = thread_cpu_seconds() - cpu0;
         res
     }
 
-    /// The vehicles of a window as an event.
+    /// The vehicles of a window as an event (their models and deck lanes were checked before
+    /// the run).
     fn event(&self, vehicles: &[VehicleRecord]) -> Result<Event> {
         let mut ev = Event::default();
         for (k, v) in vehicles.iter().enumerate() {
-            let spec = record_spec(
-                &self.config,
-                &v.axle_weights_n,
-                &v.axle_spacings_m,
-                v.track_width_m,
-            );
-            ev.models.push(spec.build(&format!("vehicle {k}"))?);
+            let (model, _) = self.plan.build(v, &format!("vehicle {k}"))?;
+            ev.models.push(model);
             let lane = v.lane as usize;
-            let lanes = &self.scenario.bridge.lanes;
-            if lane == 0 || (lane > lanes.len().max(1)) {
+            let Some(lane_y) = self.scenario.bridge.lane_y(lane) else {
                 bail!(
-                    "vehicle {k} is in lane {lane}, but bridge.lanes defines {} lane(s)",
-                    lanes.len().max(1)
+                    "vehicle {k} is in deck lane {lane}, but bridge.lanes defines {} lane(s)",
+                    self.scenario.bridge.lane_count()
                 );
-            }
+            };
             ev.placements.push(Placement {
                 model: k,
-                lane_y: self.scenario.lane_y(lane),
+                lane_y,
                 direction: v.direction,
                 speed: v.speed_mps,
                 entry_time: v.time_s,
@@ -315,71 +441,31 @@ impl Campaign {
     }
 
     /// Column values that describe the scenario factors of every row.
-    fn factor_columns(&self) -> Vec<(String, String)> {
-        let mut f: Vec<(String, String)> = Vec::new();
+    fn factor_columns(&self) -> Vec<(String, Factor)> {
+        let mut f: Vec<(String, Factor)> = Vec::new();
         let speed = self
             .scenario
             .traffic
             .as_ref()
             .and_then(|t| t.speed_mps)
-            .map_or("records".to_string(), |v| format!("{:.0}", v * 3.6));
-        f.push(("speed_kmh".into(), speed));
+            .map_or(f64::NAN, |v| v * 3.6);
+        f.push(("speed_kmh".into(), Factor::Number(speed)));
         let rough = match &self.scenario.roughness {
             None => "smooth".to_string(),
             Some(r) => roughness_label(r),
         };
-        f.push(("roughness".into(), rough));
+        f.push(("roughness".into(), Factor::Label(rough)));
         for (k, v) in &self.config.factors {
-            f.push((k.clone(), v.clone()));
+            f.push((k.clone(), Factor::Label(v.clone())));
         }
         f
     }
 
-    /// Rows of a batch of samples (one per sample × response point × quantity).
-    pub fn rows(&self, batch: &[SampleResult]) -> Table {
-        let mut c = Rows::default();
-        let factors = self.factor_columns();
-        for s in batch {
-            for &j in &self.response_order {
-                let r = &self.basis.responses[j];
-                let (st, dy) = s.peaks[j];
-                c.sample_id.push(s.sample_id);
-                c.seed.push(s.seed);
-                c.window_start_s.push(s.window_start_s);
-                c.n_vehicles.push(s.n_vehicles);
-                c.n_axles_total.push(s.n_axles_total);
-                c.mean_speed_mps.push(s.mean_speed_mps);
-                c.span.push(r.span.clone());
-                c.point.push(r.point.clone());
-                c.quantity.push(r.quantity.as_str().to_string());
-                c.static_peak.push(st);
-                c.dynamic_peak.push(dy);
-                c.impact_factor.push(if s.status == "ok" && st != 0.0 {
-                    dy / st
-                } else {
-                    f64::NAN
-                });
-                c.status.push(s.status.clone());
-            }
-        }
-        let n = c.sample_id.len();
-        let mut t = Table::new()
-            .with("sample_id", Column::U64(c.sample_id))
-            .with("seed", Column::U64(c.seed))
-            .with("window_start_s", Column::F64(c.window_start_s))
-            .with("n_vehicles", Column::U32(c.n_vehicles))
-            .with("n_axles_total", Column::U32(c.n_axles_total))
-            .with("mean_speed_mps", Column::F64(c.mean_speed_mps))
-            .with("span", Column::Str(c.span))
-            .with("point", Column::Str(c.point))
-            .with("quantity", Column::Str(c.quantity))
-            .with("static_peak", Column::F64(c.static_peak))
-            .with("dynamic_peak", Column::F64(c.dynamic_peak))
-            .with("impact_factor", Column::F64(c.impact_factor))
-            .with("status", Column::Str(c.status));
-        for (k, v) in factors {
-            t.push(&k, Column::Str(vec![v; n]));
-        }
+    /// Rows of a batch of samples (one per sample × response point × quantity), with the
+    /// campaign's provenance.
+    pub fn rows(&self, batch: &[SampleRecord]) -> Table {
+        let mut t = samples_table(batch, &self.labels, &self.order, &self.factor_columns());
+        t.metadata = self.provenance();
         t
     }
 }
@@ -395,40 +481,52 @@ fn roughness_label(r: &crate::field::roughness::RoughnessConfig) -> String {
     }
 }
 
-#[derive(Default)]
-struct Rows {
-    sample_id: Vec<u64>,
-    seed: Vec<u64>,
-    window_start_s: Vec<f64>,
-    n_vehicles: Vec<u32>,
-    n_axles_total: Vec<u32>,
-    mean_speed_mps: Vec<f64>,
-    span: Vec<String>,
-    point: Vec<String>,
-    quantity: Vec<String>,
-    static_peak: Vec<f64>,
-    dynamic_peak: Vec<f64>,
-    impact_factor: Vec<f64>,
-    status: Vec<String>,
-}
-
-/// The vehicle spec of a record.
-fn record_spec(cfg: &CampaignConfig, weights: &[f64], spacings: &[f64], track: f64) -> VehicleSpec {
-    let kind = match cfg.vehicle_model {
-        RecordModel::Truck3d => ModelKind::Truck3d,
-        RecordModel::MovingForce => ModelKind::MovingForce,
-    };
-    VehicleSpec::from_axles(kind, weights, spacings, track, cfg.suspension)
-}
-
 /// The scenario file stored beside the results of every run.
 pub const SCENARIO_FILE: &str = "scenario.json";
 
-/// The scenario of a run and the directory its relative paths resolve against.
-#[derive(Debug, Serialize, Deserialize)]
+/// The scenario of a run and the directory its relative paths resolve against, with the facts
+/// the manifest needs (so `wvb merge` needs no modal basis).
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
 struct ScenarioRecord {
     scenario: String,
     dir: String,
+    max_failed_share: f64,
+    records_skipped: u64,
+    records_filtered: u64,
+    vehicles_mapped: BTreeMap<String, u64>,
+    f1_hz: f64,
+    span_lengths_m: BTreeMap<String, f64>,
+    warnings: Vec<String>,
+}
+
+impl ScenarioRecord {
+    fn of(f: &CampaignFacts) -> Self {
+        Self {
+            scenario: f.scenario.clone(),
+            dir: f.scenario_dir.clone(),
+            max_failed_share: f.max_failed_share,
+            records_skipped: f.records_skipped,
+            records_filtered: f.records_filtered,
+            vehicles_mapped: f.vehicles_mapped.clone(),
+            f1_hz: f.f1_hz,
+            span_lengths_m: f.span_lengths_m.clone(),
+            warnings: f.warnings.clone(),
+        }
+    }
+
+    fn facts(self) -> CampaignFacts {
+        CampaignFacts {
+            scenario: self.scenario,
+            scenario_dir: self.dir,
+            max_failed_share: self.max_failed_share,
+            records_skipped: self.records_skipped,
+            records_filtered: self.records_filtered,
+            vehicles_mapped: self.vehicles_mapped,
+            f1_hz: self.f1_hz,
+            span_lengths_m: self.span_lengths_m,
+            warnings: self.warnings,
+        }
+    }
 }
 
 /// What a run did.
@@ -438,29 +536,44 @@ pub struct RunSummary {
     pub out: PathBuf,
     pub merged: bool,
     pub elapsed_s: f64,
+    /// Process CPU time of the computed samples (s).
+    pub cpu_s: f64,
+    /// The merged campaign's manifest (unsharded runs).
+    pub manifest: Option<Manifest>,
 }
 
-/// Runs (a shard of) a campaign: the pending samples fan out over a rayon pool; finished samples
-/// are written in batches; at the end the shard is finished and, for an unsharded run, merged and
-/// aggregated.
+impl RunSummary {
+    /// The failed-share verdict of a merged campaign: an error when the share is above the limit.
+    pub fn verdict(&self) -> Result<()> {
+        match &self.manifest {
+            Some(m) if m.failed_share_exceeded => Err(TooManyFailed {
+                failed: m.samples_failed,
+                samples: m.samples,
+                limit: m.max_failed_share,
+                out: self.out.clone(),
+            }
+            .into()),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// Runs (a shard of) a campaign: takes the shard's lock, resumes what is on disk, fans the
+/// pending samples out over a rayon pool and writes finished samples in batches; at the end the
+/// shard is finished and, for an unsharded run, merged and aggregated. The first failed write
+/// stops the run (finished samples stay on disk for `--resume`).
 pub fn run(campaign: &Campaign, ov: &Overrides) -> Result<RunSummary> {
     let threads = thread_count(ov.threads);
+    let mut lock = Lock::acquire(&campaign.out, &campaign.run.shard.label())?;
     if let Some(done) = already_complete(campaign)? {
         return Ok(done);
     }
-    let start_time = store::utc_now();
+    let start_time = crate::shared::civil::utc_now();
     let (store, done) = Store::open(&campaign.out, campaign.run.clone(), ov.resume)?;
-    // the scenario travels with the results, so `wvb merge` and `wvb fit` can rebuild it
-    let rec = ScenarioRecord {
-        scenario: campaign.canonical_scenario()?,
-        dir: std::fs::canonicalize(&campaign.scenario.base_dir)
-            .unwrap_or_default()
-            .to_string_lossy()
-            .to_string(),
-    };
-    store::write_atomic(
+    // the scenario travels with the results, so `wvb merge` and `wvb fit` can use it
+    store::write_json(
         &campaign.out.join(SCENARIO_FILE),
-        &serde_json::to_string_pretty(&rec)?,
+        &ScenarioRecord::of(&campaign.facts),
     )?;
     let (a, b) = campaign.run.shard.range(campaign.run.samples);
     let pending: Vec<u64> = (a..b).filter(|i| !done.contains(i)).collect();
@@ -470,23 +583,47 @@ pub fn run(campaign: &Campaign, ov: &Overrides) -> Result<RunSummary> {
         .build()
         .map_err(|e| anyhow!("cannot start {threads} threads: {e}"))?;
     let t0 = Instant::now();
+    let cpu0 = process_cpu_seconds();
     let progress = Progress::new(pending.len() as u64, ov.quiet);
-    let (tx, rx) = mpsc::channel::<SampleResult>();
+    let (tx, rx) = mpsc::channel::<SampleRecord>();
     let batch = campaign.config.batch;
-    let writer = std::thread::scope(|scope| -> Result<u64> {
+    let abort = AtomicBool::new(false);
+    let written = std::thread::scope(|scope| -> Result<u64> {
+        let abort = &abort;
+        let lock = &mut lock;
         let handle = scope.spawn(move || -> Result<u64> {
-            let mut buf: Vec<SampleResult> = Vec::with_capacity(batch);
+            let mut buf: Vec<SampleRecord> = Vec::with_capacity(batch);
             let mut count = 0u64;
             let mut last_flush = Instant::now();
-            for r in rx {
+            let mut failure: Option<anyhow::Error> = None;
+            loop {
+                let r = match rx.recv_timeout(Duration::from_secs(5)) {
+                    Ok(r) => r,
+                    Err(mpsc::RecvTimeoutError::Timeout) => {
+                        lock.heartbeat();
+                        continue;
+                    }
+                    Err(mpsc::RecvTimeoutError::Disconnected) => break,
+                };
+                if failure.is_some() {
+                    continue; // drain the samples still in flight
+                }
                 buf.push(r);
                 count += 1;
                 progress.tick(count);
+                lock.heartbeat();
                 if buf.len() >= batch || last_flush.elapsed().as_secs_f64() > 30.0 {
-                    store.write_batch(&campaign.rows(&buf))?;
+                    if let Err(e) = store.write_batch(&campaign.rows(&buf)) {
+                        abort.store(true, Ordering::Relaxed);
+                        failure = Some(e);
+                        continue;
+                    }
                     buf.clear();
                     last_flush = Instant::now();
                 }
+            }
+            if let Some(e) = failure {
+                return Err(e);
             }
             if !buf.is_empty() {
                 store.write_batch(&campaign.rows(&buf))?;
@@ -499,7 +636,9 @@ pub fn run(campaign: &Campaign, ov: &Overrides) -> Result<RunSummary> {
             pending.par_iter().for_each_init(
                 || (tx.clone(), Scratch::default()),
                 |(tx, scratch), &i| {
-                    tx.send(campaign.sample(i, scratch)).ok();
+                    if !abort.load(Ordering::Relaxed) {
+                        tx.send(campaign.sample(i, scratch)).ok();
+                    }
                 },
             )
         });
@@ -508,8 +647,14 @@ pub fn run(campaign: &Campaign, ov: &Overrides) -> Result<RunSummary> {
             .join()
             .map_err(|_| anyhow!("the writer thread panicked"))?
     });
-    let computed = writer?;
+    let computed = written.map_err(|e| {
+        e.context(format!(
+            "the run stopped at the first failed write; the samples already written are kept in {}: fix the cause (free disk space, make the directory writable) and run again with --resume",
+            campaign.out.join("parts").display()
+        ))
+    })?;
     let elapsed = t0.elapsed().as_secs_f64();
+    let cpu = process_cpu_seconds() - cpu0;
     let (store, _) = Store::open(&campaign.out, campaign.run.clone(), true)?;
     let mut info = ShardInfo {
         run: campaign.run.clone(),
@@ -518,30 +663,36 @@ pub fn run(campaign: &Campaign, ov: &Overrides) -> Result<RunSummary> {
         rows: 0,
         threads,
         start_time,
-        end_time: store::utc_now(),
+        end_time: crate::shared::civil::utc_now(),
         elapsed_s: elapsed,
+        cpu_s: cpu,
         computed_samples: computed,
     };
     store.finish(&mut info)?;
     let merged = campaign.run.shard.count == 1;
-    if merged {
-        finalize(
+    let manifest = if merged {
+        Some(finalize(
             &campaign.out,
             std::slice::from_ref(&campaign.out),
             Some(campaign),
-        )?;
-    }
+        )?)
+    } else {
+        None
+    };
     Ok(RunSummary {
         computed,
         skipped,
         out: campaign.out.clone(),
         merged,
         elapsed_s: elapsed,
+        cpu_s: cpu,
+        manifest,
     })
 }
 
-/// A run whose results are already in its directory: the merged campaign (unsharded) or the
-/// finished shard file. Results of a different campaign in the directory are an error.
+/// A run whose results are already in its directory: the merged campaign (unsharded), or the
+/// finished shard file (an unsharded run killed during its final merge is merged again here).
+/// Results of a different campaign in the directory are an error.
 fn already_complete(c: &Campaign) -> Result<Option<RunSummary>> {
     let done = RunSummary {
         computed: 0,
@@ -549,15 +700,26 @@ fn already_complete(c: &Campaign) -> Result<Option<RunSummary>> {
         out: c.out.clone(),
         merged: c.run.shard.count == 1,
         elapsed_s: 0.0,
+        cpu_s: 0.0,
+        manifest: None,
     };
-    let manifest = c.out.join("manifest.json");
-    if manifest.exists() {
-        let m: aggregate::Manifest = serde_json::from_str(&std::fs::read_to_string(&manifest)?)
-            .with_context(|| format!("{} is not a wvb manifest", manifest.display()))?;
-        if (m.scenario_hash.as_str(), m.campaign_seed, m.samples)
-            != (c.run.scenario_hash.as_str(), c.run.seed, c.run.samples)
-        {
-            bail!("{} holds the results of another campaign ({}, seed {}, {} samples): choose another --out", c.out.display(), m.scenario_name, m.campaign_seed, m.samples);
+    if c.out.join(aggregate::MANIFEST).exists() {
+        let m = Manifest::read(&c.out)?;
+        if m.fingerprint != c.run.fingerprint() {
+            bail!(
+                "{} holds the results of another campaign ({}, seed {}, {} samples, fingerprint {} vs {}{}): choose another --out",
+                c.out.display(),
+                m.scenario_name,
+                m.campaign_seed,
+                m.samples,
+                m.fingerprint,
+                c.run.fingerprint(),
+                if m.traffic_hash != c.run.traffic_hash {
+                    "; its traffic input differs"
+                } else {
+                    ""
+                }
+            );
         }
         eprintln!(
             "wvb: the campaign is already complete in {}",
@@ -565,63 +727,106 @@ fn already_complete(c: &Campaign) -> Result<Option<RunSummary>> {
         );
         return Ok(Some(RunSummary {
             skipped: c.run.samples,
+            manifest: Some(m),
             ..done
         }));
     }
     let shard_json = c.out.join(format!("shard-{}.json", c.run.shard.label()));
     if shard_json.exists() {
-        let info: ShardInfo = serde_json::from_str(&std::fs::read_to_string(&shard_json)?)?;
-        if info.run == c.run {
+        let info: ShardInfo = store::read_json(&shard_json)?;
+        if info.run != c.run {
+            bail!(
+                "{} belongs to another campaign ({}): choose another --out",
+                shard_json.display(),
+                info.run.differences(&c.run).join("; ")
+            );
+        }
+        let (a, b) = c.run.shard.range(c.run.samples);
+        if c.run.shard.count == 1 {
             eprintln!(
-                "wvb: shard {} is already complete in {}",
-                c.run.shard.label(),
+                "wvb: the samples are complete in {}; finishing the interrupted merge",
                 c.out.display()
             );
-            let (a, b) = c.run.shard.range(c.run.samples);
+            let m = finalize(&c.out, std::slice::from_ref(&c.out), Some(c))?;
             return Ok(Some(RunSummary {
                 skipped: b - a,
-                merged: false,
+                manifest: Some(m),
                 ..done
             }));
         }
-        bail!(
-            "{} belongs to another campaign: choose another --out",
-            shard_json.display()
+        eprintln!(
+            "wvb: shard {} is already complete in {}",
+            c.run.shard.label(),
+            c.out.display()
         );
+        return Ok(Some(RunSummary {
+            skipped: b - a,
+            merged: false,
+            ..done
+        }));
     }
     Ok(None)
 }
 
-/// Merges the finished shards found in `dirs` into `out`: samples.parquet, fits, codes and the
-/// manifest. `campaign` (when known) supplies the scenario for the manifest and code inputs;
-/// otherwise they are read back from the shard records' scenario file.
-pub fn finalize(
-    out: &std::path::Path,
-    dirs: &[PathBuf],
-    campaign: Option<&Campaign>,
-) -> Result<()> {
+/// Merges the finished shards found in `dirs` into `out`: samples.parquet, fits, codes, then the
+/// manifest (last: a kill before it leaves the shard files for the next attempt). Refuses to
+/// write over a different finished campaign in `out`. `campaign` (when known) supplies the facts
+/// of the manifest; otherwise they are read from the shard records' scenario file.
+pub fn finalize(out: &Path, dirs: &[PathBuf], campaign: Option<&Campaign>) -> Result<Manifest> {
     let (table, infos) = store::merge(dirs)?;
-    std::fs::create_dir_all(out)?;
-    table.write_parquet(&out.join("samples.parquet"))?;
-    let (text, dir) = match campaign {
-        Some(c) => (c.canonical_scenario()?, c.scenario.base_dir.clone()),
+    let fingerprint = infos[0].run.fingerprint();
+    if out.join(aggregate::MANIFEST).exists() {
+        let m = Manifest::read(out)?;
+        if m.fingerprint != fingerprint {
+            bail!(
+                "{} holds another finished campaign ({}, seed {}, {} samples, fingerprint {}): merge into an empty --out",
+                out.display(),
+                m.scenario_name,
+                m.campaign_seed,
+                m.samples,
+                m.fingerprint
+            );
+        }
+    }
+    crate::shared::fsio::create_dir_all(out)?;
+    let _lock = Lock::acquire(out, "merge")?;
+    let facts = match campaign {
+        Some(c) => c.facts.clone(),
         None => {
             let p = dirs[0].join(SCENARIO_FILE);
-            let t: ScenarioRecord = serde_json::from_str(
-                &std::fs::read_to_string(&p)
-                    .with_context(|| format!("cannot read {}", p.display()))?,
-            )?;
-            (t.scenario, t.dir.into())
+            store::read_json::<ScenarioRecord>(&p)?.facts()
         }
     };
-    let abs = std::fs::canonicalize(&dir).unwrap_or(dir);
-    let manifest =
-        aggregate::Manifest::from_shards(&infos, text, abs.to_string_lossy().to_string(), &table);
-    std::fs::write(
-        out.join("manifest.json"),
-        serde_json::to_string_pretty(&manifest)?,
+    let mut facts = facts;
+    facts.scenario_dir = std::fs::canonicalize(&facts.scenario_dir)
+        .map(|p| p.to_string_lossy().to_string())
+        .unwrap_or(facts.scenario_dir);
+    let mut manifest = Manifest::from_shards(&infos, facts, &table)?;
+    let high = table
+        .f64s("impact_factor")?
+        .iter()
+        .filter(|v| **v > plausible::IMPACT)
+        .count();
+    if high > 0 {
+        manifest.warnings.push(format!(
+            "{high} row(s) have (1 + I) above {}: check the inputs (roughness, speeds, response points) before using them",
+            plausible::IMPACT
+        ));
+    }
+    let provenance = aggregate::provenance_of(&manifest);
+    let mut samples = table;
+    samples.metadata = provenance.clone();
+    samples.metadata.remove(store::META_SHARD);
+    samples.write_parquet(&out.join("samples.parquet"))?;
+    let cfg = manifest.campaign_config()?;
+    aggregate::write_fits(
+        out,
+        &cfg,
+        manifest.f1_hz,
+        &manifest.span_lengths_m,
+        &provenance,
     )?;
-    aggregate::fit_directory(out, campaign.map(|c| (&c.scenario, &c.basis, &c.config)))?;
+    manifest.write(out)?;
     // the shard files are now in samples.parquet; the shared parts directory is empty
     if dirs.len() == 1 && dirs[0] == out {
         std::fs::remove_dir(out.join("parts")).ok();
@@ -631,7 +836,17 @@ pub fn finalize(
             std::fs::remove_file(out.join(format!("shard-{l}.json"))).ok();
         }
     }
-    Ok(())
+    Ok(manifest)
+}
+
+/// `wvb merge DIR… --out OUT`: merges shards, or (when OUT already holds this finished campaign
+/// and no shard files remain) reports it complete.
+pub fn merge_dirs(out: &Path, dirs: &[PathBuf]) -> Result<Manifest> {
+    if !store::has_shards(dirs)? && out.join(aggregate::MANIFEST).exists() {
+        eprintln!("wvb: the campaign in {} is already merged", out.display());
+        return Manifest::read(out);
+    }
+    finalize(out, dirs, None)
 }
 
 /// A progress bar on a terminal, periodic log lines otherwise.
@@ -669,7 +884,7 @@ impl Progress {
             b.set_position(done);
             return;
         }
-        let mut last = self.last.lock().unwrap();
+        let mut last = self.last.lock().unwrap_or_else(|p| p.into_inner());
         if !self.quiet && last.elapsed().as_secs_f64() >= 10.0 {
             *last = Instant::now();
             let rate = done as f64 / self.start.elapsed().as_secs_f64();

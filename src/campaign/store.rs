@@ -1,21 +1,26 @@
 //! Campaign storage: resumable part files, shard files and their verified merge.
 //!
 //! Layout of a campaign directory:
-//! - `run-<i>-of-<n>.json` — identity of a (shard of a) run: scenario hash, seed, sample count,
-//!   shard; a restarted run must match it.
-//! - `parts/s<i>-<first>-<last>.parquet` — finished samples, written in batches as they finish.
-//!   Each part is a complete Parquet file written under a temporary name and renamed, so a kill at
-//!   any moment loses only the samples still in flight.
-//! - `shard-<i>-of-<n>.parquet` and `.json` — a finished shard (all its samples, sorted).
-//! - `samples.parquet`, `manifest.json` — the merged campaign (written directly when n = 1).
+//! - `lock-<i>-of-<n>.json` — the process writing shard i of n (see [`super::lock`]).
+//! - `run-<i>-of-<n>.json` — identity of a (shard of a) run ([`RunId`]): scenario hash, traffic
+//!   input hash, wvb version, seed, sample count, shard; a restarted run must match it.
+//! - `parts/s<i>-of-<n>-<first>-<last>-<pid>.parquet` — finished samples, written in batches as
+//!   they finish. Each part is a complete Parquet file written atomically and carries the run's
+//!   fingerprint and shard in its key–value metadata, so a kill at any moment loses only the
+//!   samples in flight and a foreign part is refused.
+//! - `shard-<i>-of-<n>.parquet` and `.json` — a finished shard (all its samples, sorted; the
+//!   Parquet file carries the fingerprint and shard too).
+//! - `samples.parquet`, `fits.parquet`, `codes.parquet`, `manifest.json` — the merged campaign;
+//!   the manifest is written last and marks the campaign complete.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
-use crate::output::table::{read_parquet, Column, Table};
+use crate::output::table::{read_parquet, Table};
+use crate::shared::fsio::write_atomic;
 
 /// Which samples a run covers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -48,10 +53,8 @@ impl Shard {
 
     /// The half-open sample range [a, b) of this shard out of `samples`.
     pub fn range(&self, samples: u64) -> (u64, u64) {
-        (
-            samples * self.index / self.count,
-            samples * (self.index + 1) / self.count,
-        )
+        let part = |k: u64| (samples as u128 * k as u128 / self.count as u128) as u64;
+        (part(self.index), part(self.index + 1))
     }
 
     pub fn label(&self) -> String {
@@ -59,15 +62,85 @@ impl Shard {
     }
 }
 
-/// Identity of a run: everything that must agree to resume or merge.
+/// Identity of a run: everything that determines its samples, and the shard.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct RunId {
     pub scenario_name: String,
+    /// Hash of the canonical scenario text with the run's seed and sample count.
     pub scenario_hash: String,
+    /// The traffic input file (records or fleet model) and the hash of its bytes.
+    pub traffic_file: Option<String>,
+    pub traffic_hash: Option<String>,
+    /// The wvb version that computes the samples.
+    pub wvb_version: String,
     pub seed: u64,
     pub samples: u64,
     pub shard: Shard,
 }
+
+impl RunId {
+    /// The campaign's fingerprint: a hash of everything but the shard (16 hex digits).
+    pub fn fingerprint(&self) -> String {
+        crate::shared::fnv1a(
+            format!(
+                "{}\n{}\n{}\n{}\n{}\n{}",
+                self.scenario_hash,
+                self.traffic_hash.as_deref().unwrap_or(""),
+                self.wvb_version,
+                self.seed,
+                self.samples,
+                self.scenario_name
+            )
+            .as_bytes(),
+        )
+    }
+
+    /// What differs between the run in a directory (`self`) and the run asked for (`new`), in
+    /// words; empty when they are the same campaign.
+    pub fn differences(&self, new: &RunId) -> Vec<String> {
+        let mut d = Vec::new();
+        if self.traffic_hash != new.traffic_hash {
+            d.push(format!(
+                "the traffic input {} changed (hash {} → {})",
+                new.traffic_file
+                    .as_deref()
+                    .or(self.traffic_file.as_deref())
+                    .unwrap_or("?"),
+                self.traffic_hash.as_deref().unwrap_or("none"),
+                new.traffic_hash.as_deref().unwrap_or("none")
+            ));
+        }
+        if self.scenario_hash != new.scenario_hash {
+            d.push(format!(
+                "the scenario (or its seed or sample count) changed (hash {} → {})",
+                self.scenario_hash, new.scenario_hash
+            ));
+        }
+        if self.wvb_version != new.wvb_version {
+            d.push(format!(
+                "the wvb version changed ({} → {})",
+                self.wvb_version, new.wvb_version
+            ));
+        }
+        if (self.seed, self.samples) != (new.seed, new.samples) {
+            d.push(format!(
+                "seed {} / {} samples → seed {} / {} samples",
+                self.seed, self.samples, new.seed, new.samples
+            ));
+        }
+        if self.scenario_name != new.scenario_name {
+            d.push(format!(
+                "scenario `{}` → `{}`",
+                self.scenario_name, new.scenario_name
+            ));
+        }
+        d
+    }
+}
+
+/// Key–value metadata keys written into every campaign table.
+pub const META_CAMPAIGN: &str = "wvb_campaign";
+pub const META_SHARD: &str = "wvb_shard";
 
 /// What a finished shard records about itself.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -81,7 +154,9 @@ pub struct ShardInfo {
     pub end_time: String,
     /// Wall time of the samples computed by this shard's last run (s).
     pub elapsed_s: f64,
-    /// Samples computed by this shard's runs (resumed samples are not counted twice).
+    /// Process CPU time (getrusage, all threads) of those samples (s).
+    pub cpu_s: f64,
+    /// Samples computed by this shard's last run.
     pub computed_samples: u64,
 }
 
@@ -92,12 +167,31 @@ pub struct Store {
     parts: PathBuf,
 }
 
+/// Reads a JSON record of a campaign directory into its type; the error names the file.
+pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
+    let text = crate::shared::text::read_text(path)?;
+    serde_json::from_str(&text).with_context(|| {
+        format!(
+            "{} is not a wvb {} (damaged, or written by another program): remove it or choose another --out",
+            path.display(),
+            path.file_stem().map_or("record".into(), |s| s.to_string_lossy())
+        )
+    })
+}
+
+/// Writes a JSON record atomically.
+pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
+    Ok(write_atomic(
+        path,
+        serde_json::to_string_pretty(value)?.as_bytes(),
+    )?)
+}
+
 impl Store {
     /// Opens (or creates) the store of a run. Returns the sample ids already finished.
     pub fn open(dir: &Path, run: RunId, resume: bool) -> Result<(Self, BTreeSet<u64>)> {
         let parts = dir.join("parts");
-        std::fs::create_dir_all(&parts)
-            .with_context(|| format!("cannot create {}", parts.display()))?;
+        crate::shared::fsio::create_dir_all(&parts)?;
         let store = Self {
             dir: dir.to_path_buf(),
             run,
@@ -106,20 +200,14 @@ impl Store {
         let run_file = store.run_file();
         let shard_file = store.shard_parquet();
         if run_file.exists() {
-            let text = std::fs::read_to_string(&run_file)?;
-            let old: RunId = serde_json::from_str(&text)
-                .with_context(|| format!("{} is not a run file", run_file.display()))?;
-            if old != store.run {
+            let old: RunId = read_json(&run_file)?;
+            let diff = old.differences(&store.run);
+            if !diff.is_empty() {
                 bail!(
-                    "{} belongs to another run ({}): scenario hash {} vs {}, seed {} vs {}, samples {} vs {}; use another --out",
+                    "{} holds (part of) another run of `{}`: {}; finished samples of the two cannot be mixed: restore the inputs to resume it, or start in another --out",
                     dir.display(),
                     old.scenario_name,
-                    old.scenario_hash,
-                    store.run.scenario_hash,
-                    old.seed,
-                    store.run.seed,
-                    old.samples,
-                    store.run.samples
+                    diff.join("; ")
                 );
             }
             if !resume {
@@ -131,16 +219,20 @@ impl Store {
                 shard_file.display()
             );
         }
-        write_atomic(&run_file, &serde_json::to_string_pretty(&store.run)?)?;
+        write_json(&run_file, &store.run)?;
         let mut done = BTreeSet::new();
-        for (path, _) in store.part_files()? {
+        for path in store.part_files()? {
             let t = read_parquet(&path)
                 .with_context(|| format!("reading part file {}", path.display()))?;
-            if let Some(Column::U64(ids)) = t.column("sample_id") {
-                done.extend(ids.iter().copied());
-            }
+            store.check_own(&t, &path)?;
+            done.extend(t.u64s("sample_id")?.iter().copied());
         }
         Ok((store, done))
+    }
+
+    /// Refuses a table that is not of this run and shard (its key–value metadata).
+    fn check_own(&self, t: &Table, path: &Path) -> Result<()> {
+        check_table_origin(t, path, &self.run.fingerprint(), &self.run.shard.label())
     }
 
     fn run_file(&self) -> PathBuf {
@@ -153,47 +245,59 @@ impl Store {
             .join(format!("shard-{}.parquet", self.run.shard.label()))
     }
 
+    fn part_prefix(&self) -> String {
+        format!("s{}-", self.run.shard.label())
+    }
+
     /// Part files of this shard (removing this shard's stale temporary files of a killed
     /// writer; other shards' files are never touched, they may be running).
-    fn part_files(&self) -> Result<Vec<(PathBuf, String)>> {
-        let prefix = format!("s{}-", self.run.shard.index);
+    fn part_files(&self) -> Result<Vec<PathBuf>> {
+        let prefix = self.part_prefix();
         let mut out = Vec::new();
-        for e in std::fs::read_dir(&self.parts)? {
+        let entries = std::fs::read_dir(&self.parts)
+            .with_context(|| format!("cannot read {}", self.parts.display()))?;
+        for e in entries {
             let p = e?.path();
-            let name = p.file_name().unwrap().to_string_lossy().to_string();
+            let name = p
+                .file_name()
+                .map(|n| n.to_string_lossy().to_string())
+                .unwrap_or_default();
             if !name.starts_with(&prefix) {
                 continue;
             }
             if name.ends_with(".tmp") {
                 std::fs::remove_file(&p).ok();
             } else if name.ends_with(".parquet") {
-                out.push((p, name));
+                out.push(p);
             }
         }
-        out.sort_by(|a, b| a.1.cmp(&b.1));
+        out.sort();
         Ok(out)
     }
 
-    /// Writes a batch of finished samples as one part file (atomically).
+    /// Writes a batch of finished samples as one part file (atomically). The error names the file
+    /// and the reason (disk full, read-only, …).
     pub fn write_batch(&self, rows: &Table) -> Result<()> {
-        let Some(Column::U64(ids)) = rows.column("sample_id") else {
-            bail!("batch without sample_id")
+        let ids = rows.u64s("sample_id")?;
+        let (Some(lo), Some(hi)) = (ids.iter().min(), ids.iter().max()) else {
+            bail!("empty batch");
         };
-        let (lo, hi) = (ids.iter().min().unwrap(), ids.iter().max().unwrap());
         let path = self.parts.join(format!(
-            "s{}-{lo:012}-{hi:012}-{:08x}.parquet",
-            self.run.shard.index,
+            "{}{lo:012}-{hi:012}-{:08x}.parquet",
+            self.part_prefix(),
             std::process::id()
         ));
-        rows.write_parquet(&path)
+        Ok(rows.write_parquet(&path)?)
     }
 
     /// Joins this shard's parts into its shard file after checking that every sample of its
     /// range is present exactly once; removes the parts. Returns the sorted table.
     pub fn finish(&self, info: &mut ShardInfo) -> Result<Table> {
         let mut tables = Vec::new();
-        for (p, _) in self.part_files()? {
-            tables.push(read_parquet(&p)?);
+        for p in self.part_files()? {
+            let t = read_parquet(&p)?;
+            self.check_own(&t, &p)?;
+            tables.push(t);
         }
         let table = sort_rows(concat(tables)?)?;
         let (a, b) = self.run.shard.range(self.run.samples);
@@ -201,14 +305,14 @@ impl Store {
             .with_context(|| format!("shard {}", self.run.shard.label()))?;
         info.rows = table.n_rows() as u64;
         table.write_parquet(&self.shard_parquet())?;
-        write_atomic(
+        write_json(
             &self
                 .dir
                 .join(format!("shard-{}.json", self.run.shard.label())),
-            &serde_json::to_string_pretty(info)?,
+            info,
         )?;
-        for (p, _) in self.part_files()? {
-            std::fs::remove_file(p)?;
+        for p in self.part_files()? {
+            std::fs::remove_file(&p).with_context(|| format!("cannot remove {}", p.display()))?;
         }
         std::fs::remove_file(self.run_file()).ok();
         // the parts directory is shared by the shards of a campaign: it goes with the merge
@@ -216,7 +320,21 @@ impl Store {
     }
 }
 
-/// Concatenates tables with identical columns.
+/// Refuses a campaign table whose metadata names another campaign or shard.
+pub fn check_table_origin(t: &Table, path: &Path, fingerprint: &str, shard: &str) -> Result<()> {
+    let (f, s) = (t.metadata.get(META_CAMPAIGN), t.metadata.get(META_SHARD));
+    if f.map(String::as_str) != Some(fingerprint) || s.map(String::as_str) != Some(shard) {
+        bail!(
+            "{} belongs to campaign {} shard {}, not to campaign {fingerprint} shard {shard}: a foreign or swapped file; move it away (or re-run that shard) and try again",
+            path.display(),
+            f.map_or("(none)", |x| x.as_str()),
+            s.map_or("(none)", |x| x.as_str())
+        );
+    }
+    Ok(())
+}
+
+/// Concatenates tables with identical columns (the metadata of the first is kept).
 pub fn concat(tables: Vec<Table>) -> Result<Table> {
     let mut it = tables.into_iter();
     let Some(mut out) = it.next() else {
@@ -230,14 +348,7 @@ pub fn concat(tables: Vec<Table>) -> Result<Table> {
             if *name != n2 {
                 bail!("part files have different columns (`{name}` vs `{n2}`)");
             }
-            match (col, c2) {
-                (Column::U32(a), Column::U32(b)) => a.extend(b),
-                (Column::U64(a), Column::U64(b)) => a.extend(b),
-                (Column::F64(a), Column::F64(b)) => a.extend(b),
-                (Column::Str(a), Column::Str(b)) => a.extend(b),
-                (Column::Bool(a), Column::Bool(b)) => a.extend(b),
-                _ => bail!("column `{name}` changes type between part files"),
-            }
+            col.extend(name, c2)?;
         }
     }
     Ok(out)
@@ -245,45 +356,30 @@ pub fn concat(tables: Vec<Table>) -> Result<Table> {
 
 /// Sorts rows by (sample_id, point, quantity): the normal order of every samples table.
 pub fn sort_rows(t: Table) -> Result<Table> {
-    let n = t.n_rows();
-    let (Some(Column::U64(id)), Some(Column::Str(pt)), Some(Column::Str(q))) = (
-        t.column("sample_id"),
-        t.column("point"),
-        t.column("quantity"),
-    ) else {
-        if n == 0 {
-            return Ok(t);
-        }
-        bail!("samples table lacks sample_id, point or quantity");
-    };
-    let mut order: Vec<usize> = (0..n).collect();
+    if t.n_rows() == 0 {
+        return Ok(t);
+    }
+    let (id, pt, q) = (t.u64s("sample_id")?, t.strs("point")?, t.strs("quantity")?);
+    let mut order: Vec<usize> = (0..t.n_rows()).collect();
     order.sort_by(|&i, &j| (id[i], &pt[i], &q[i]).cmp(&(id[j], &pt[j], &q[j])));
-    let pick = |c: &Column| -> Column {
-        match c {
-            Column::U32(v) => Column::U32(order.iter().map(|&i| v[i]).collect()),
-            Column::U64(v) => Column::U64(order.iter().map(|&i| v[i]).collect()),
-            Column::F64(v) => Column::F64(order.iter().map(|&i| v[i]).collect()),
-            Column::Str(v) => Column::Str(order.iter().map(|&i| v[i].clone()).collect()),
-            Column::Bool(v) => Column::Bool(order.iter().map(|&i| v[i]).collect()),
-        }
-    };
     Ok(Table {
         columns: t
             .columns
             .iter()
-            .map(|(n, c)| (n.clone(), pick(c)))
+            .map(|(n, c)| (n.clone(), c.pick(&order)))
             .collect(),
+        metadata: t.metadata.clone(),
     })
 }
 
 /// Checks that the sample ids of a sorted table are exactly a..b, each with the same row count.
 pub fn check_sample_ids(t: &Table, a: u64, b: u64) -> Result<()> {
-    let ids: Vec<u64> = match t.column("sample_id") {
-        Some(Column::U64(v)) => v.clone(),
+    let ids = match t.u64s("sample_id") {
+        Ok(v) => v,
         _ if a == b => return Ok(()),
-        _ => bail!("no samples"),
+        Err(e) => return Err(e.into()),
     };
-    let mut distinct: Vec<u64> = ids.clone();
+    let mut distinct: Vec<u64> = ids.to_vec();
     distinct.dedup();
     let per = if distinct.is_empty() {
         0
@@ -292,12 +388,14 @@ pub fn check_sample_ids(t: &Table, a: u64, b: u64) -> Result<()> {
     };
     let missing: Vec<u64> = (a..b)
         .filter(|i| distinct.binary_search(i).is_err())
+        .take(10)
         .collect();
     if !missing.is_empty() {
-        let shown: Vec<String> = missing.iter().take(10).map(|i| i.to_string()).collect();
+        let n_missing =
+            (b - a).saturating_sub(distinct.iter().filter(|i| (a..b).contains(*i)).count() as u64);
+        let shown: Vec<String> = missing.iter().map(|i| i.to_string()).collect();
         bail!(
-            "{} of the samples {a}..{b} are missing (first: {})",
-            missing.len(),
+            "{n_missing} of the samples {a}..{b} are missing (first: {})",
             shown.join(", ")
         );
     }
@@ -318,22 +416,25 @@ pub fn check_sample_ids(t: &Table, a: u64, b: u64) -> Result<()> {
     Ok(())
 }
 
-/// Finds the finished shards of a campaign in `dirs` and merges them, checking they belong to
-/// one run (same scenario hash, seed, sample and shard counts), that no shard is missing or
-/// duplicated and that no sample is missing or repeated. Returns the merged table and the shard
-/// records.
-pub fn merge(dirs: &[PathBuf]) -> Result<(Table, Vec<ShardInfo>)> {
+/// The finished shards found in `dirs` (their records and Parquet paths), and the unfinished
+/// runs.
+fn find_shards(dirs: &[PathBuf]) -> Result<(Vec<(PathBuf, ShardInfo)>, Vec<String>)> {
     let mut infos: Vec<(PathBuf, ShardInfo)> = Vec::new();
     let mut partial: Vec<String> = Vec::new();
     for d in dirs {
         let entries =
             std::fs::read_dir(d).with_context(|| format!("cannot read {}", d.display()))?;
-        for e in entries {
-            let p = e?.path();
-            let name = p.file_name().unwrap().to_string_lossy().to_string();
+        let mut names: Vec<PathBuf> = entries
+            .map(|e| e.map(|e| e.path()))
+            .collect::<std::io::Result<_>>()?;
+        names.sort();
+        for p in names {
+            let name = p
+                .file_name()
+                .map(|n| n.to_string_lossy().to_string())
+                .unwrap_or_default();
             if name.starts_with("shard-") && name.ends_with(".json") {
-                let info: ShardInfo = serde_json::from_str(&std::fs::read_to_string(&p)?)
-                    .with_context(|| format!("{} is not a shard record", p.display()))?;
+                let info: ShardInfo = read_json(&p)?;
                 infos.push((p.with_extension("parquet"), info));
             } else if name.starts_with("run-") && name.ends_with(".json") {
                 partial.push(format!(
@@ -344,6 +445,20 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Table, Vec<ShardInfo>)> {
             }
         }
     }
+    Ok((infos, partial))
+}
+
+/// Whether `dirs` hold any finished shard file.
+pub fn has_shards(dirs: &[PathBuf]) -> Result<bool> {
+    Ok(!find_shards(dirs)?.0.is_empty())
+}
+
+/// Finds the finished shards of a campaign in `dirs` and merges them, checking they belong to
+/// one campaign (same fingerprint and shard count), that each Parquet file is the shard its
+/// record says (metadata), that no shard is missing or duplicated and that no sample is missing
+/// or repeated. Returns the merged table and the shard records.
+pub fn merge(dirs: &[PathBuf]) -> Result<(Table, Vec<ShardInfo>)> {
+    let (infos, partial) = find_shards(dirs)?;
     if infos.is_empty() {
         bail!(
             "no finished shard (shard-*.json) in {}",
@@ -356,47 +471,38 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Table, Vec<ShardInfo>)> {
     let first = infos[0].1.run.clone();
     for (p, i) in &infos {
         let r = &i.run;
-        if (r.scenario_hash.as_str(), r.seed, r.samples, r.shard.count)
-            != (
-                first.scenario_hash.as_str(),
-                first.seed,
-                first.samples,
-                first.shard.count,
-            )
-        {
+        if r.fingerprint() != first.fingerprint() || r.shard.count != first.shard.count {
+            let mut diff = first.differences(r);
+            if r.shard.count != first.shard.count {
+                diff.push(format!(
+                    "{} shards → {} shards",
+                    first.shard.count, r.shard.count
+                ));
+            }
             bail!(
-                "{} belongs to another campaign (scenario hash {}, seed {}, {} samples, {} shards) than the first shard (hash {}, seed {}, {} samples, {} shards)",
+                "{} belongs to another campaign than the first shard ({}): {}",
                 p.display(),
-                r.scenario_hash,
-                r.seed,
-                r.samples,
-                r.shard.count,
-                first.scenario_hash,
-                first.seed,
-                first.samples,
-                first.shard.count
+                infos[0].0.display(),
+                diff.join("; ")
             );
         }
     }
     let n = first.shard.count;
-    let mut by_index: Vec<Vec<&PathBuf>> = vec![Vec::new(); n as usize];
-    for (p, i) in &infos {
-        by_index[i.run.shard.index as usize].push(p);
+    let mut by_index: BTreeMap<u64, Vec<&(PathBuf, ShardInfo)>> = BTreeMap::new();
+    for s in &infos {
+        by_index.entry(s.1.run.shard.index).or_default().push(s);
     }
     let dup: Vec<String> = by_index
         .iter()
-        .enumerate()
         .filter(|(_, v)| v.len() > 1)
         .map(|(k, _)| k.to_string())
         .collect();
     if !dup.is_empty() {
         bail!("shards {} are present more than once", dup.join(", "));
     }
-    let missing: Vec<String> = by_index
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.is_empty())
-        .map(|(k, _)| k.to_string())
+    let missing: Vec<String> = (0..n)
+        .filter(|k| !by_index.contains_key(k))
+        .map(|k| k.to_string())
         .collect();
     if !missing.is_empty() {
         let mut msg = format!(
@@ -409,18 +515,28 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Table, Vec<ShardInfo>)> {
         msg += "; re-run them (wvb run ... --shard i/n --resume, or wvb slurm ... --only <list>)";
         bail!(msg);
     }
+    let fingerprint = first.fingerprint();
     let mut tables = Vec::new();
     let mut broken = Vec::new();
-    for (k, v) in by_index.iter().enumerate() {
-        match read_parquet(v[0]) {
+    for (k, v) in &by_index {
+        let (path, info) = v[0];
+        let shard = Shard {
+            index: *k,
+            count: n,
+        };
+        match read_parquet(path) {
             Ok(t) => {
-                let (a, b) = Shard {
-                    index: k as u64,
-                    count: n,
-                }
-                .range(first.samples);
-                if let Err(e) = check_sample_ids(&t, a, b) {
-                    broken.push(format!("shard {k}: {e}"));
+                let (a, b) = shard.range(first.samples);
+                if let Err(e) = check_table_origin(&t, path, &fingerprint, &shard.label()) {
+                    broken.push(format!("shard {k}: {e:#}"));
+                } else if let Err(e) = check_sample_ids(&t, a, b) {
+                    broken.push(format!("shard {k}: {e:#}"));
+                } else if t.n_rows() as u64 != info.rows {
+                    broken.push(format!(
+                        "shard {k}: {} rows, its record says {}",
+                        t.n_rows(),
+                        info.rows
+                    ));
                 }
                 tables.push(t);
             }
@@ -432,58 +548,14 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Table, Vec<ShardInfo>)> {
     }
     let table = sort_rows(concat(tables)?)?;
     check_sample_ids(&table, 0, first.samples)?;
-    let mut infos: Vec<ShardInfo> = infos.into_iter().map(|(_, i)| i).collect();
-    infos.sort_by_key(|i| i.run.shard.index);
+    let infos: Vec<ShardInfo> = by_index.values().map(|v| v[0].1.clone()).collect();
     Ok((table, infos))
-}
-
-/// Writes a file under a temporary name unique to this process and renames it, so concurrent
-/// writers (shards of one campaign) and readers never see a partial file.
-pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
-    let tmp = path.with_extension(format!("{}.tmp", std::process::id()));
-    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename to {}", path.display()))?;
-    Ok(())
-}
-
-/// FNV-1a 64-bit hash (stable across platforms and compiler versions), as 16 hex digits.
-pub fn fnv1a(text: &str) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{h:016x}")
-}
-
-/// The current UTC time as RFC 3339 (seconds).
-pub fn utc_now() -> String {
-    let secs = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_secs() as i64)
-        .unwrap_or(0);
-    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
-    // civil-from-days (H. Hinnant)
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z - era * 146_097;
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    format!(
-        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
-        rem / 3600,
-        rem % 3600 / 60,
-        rem % 60
-    )
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::output::table::Column;
 
     #[test]
     fn shard_ranges_cover_the_samples_once() {
@@ -496,6 +568,9 @@ mod tests {
         assert_eq!(all, (0..n).collect::<Vec<_>>());
         assert!(Shard::parse("4/4").is_err());
         assert_eq!(Shard::parse("1/3").unwrap(), Shard { index: 1, count: 3 });
+        // no overflow for huge sample counts
+        let (a, b) = Shard { index: 2, count: 3 }.range(u64::MAX);
+        assert!(a < b && b == u64::MAX);
     }
 
     #[test]
@@ -505,14 +580,32 @@ mod tests {
         assert!(check_sample_ids(&t(vec![0, 0, 2, 2]), 0, 3)
             .unwrap_err()
             .to_string()
-            .contains("missing"));
+            .contains("1 of the samples"));
         assert!(check_sample_ids(&t(vec![0, 0, 1, 1, 1, 2, 2]), 0, 3).is_err());
     }
 
     #[test]
-    fn utc_format() {
-        let s = utc_now();
-        assert_eq!(s.len(), 20);
-        assert!(s.starts_with("20") && s.ends_with('Z'));
+    fn fingerprint_covers_the_inputs() {
+        let r = RunId {
+            scenario_name: "s".into(),
+            scenario_hash: "a".into(),
+            traffic_file: Some("r.csv".into()),
+            traffic_hash: Some("1".into()),
+            wvb_version: "0.1.0".into(),
+            seed: 1,
+            samples: 10,
+            shard: Shard::WHOLE,
+        };
+        let other = RunId {
+            traffic_hash: Some("2".into()),
+            ..r.clone()
+        };
+        assert_ne!(r.fingerprint(), other.fingerprint());
+        assert!(r.differences(&other)[0].contains("r.csv changed"));
+        let shard = RunId {
+            shard: Shard { index: 1, count: 2 },
+            ..r.clone()
+        };
+        assert_eq!(r.fingerprint(), shard.fingerprint());
     }
 }

@@ -1,4 +1,4 @@
-//! `wvb run`, `wvb merge`, `wvb fit`: Monte Carlo campaigns.
+//! `wvb run`, `wvb merge`, `wvb fit`, `wvb report`: Monte Carlo campaigns.
 use std::path::PathBuf;
 
 use anyhow::Result;
@@ -48,18 +48,25 @@ pub fn run(a: RunArgs) -> Result<()> {
         quiet: a.quiet,
     };
     let c = Campaign::new(sc, &ov)?;
+    for w in c.warnings() {
+        eprintln!("warning: {w}");
+    }
+    for n in c.input_notes() {
+        eprintln!("note: {n}");
+    }
     let s = campaign::run(&c, &ov)?;
     println!(
-        "{}: {} samples computed, {} already done, {:.1} s ({:.3} s per sample, {} threads)",
+        "{}: {} samples computed, {} already done, {:.1} s wall, {:.3} CPU-s per sample ({} threads)",
         c.scenario.name,
         s.computed,
         s.skipped,
         s.elapsed_s,
-        s.elapsed_s / s.computed.max(1) as f64,
+        s.cpu_s / s.computed.max(1) as f64,
         campaign::thread_count(ov.threads)
     );
     if s.merged {
         super::summary::print(&s.out)?;
+        s.verdict()
     } else {
         println!(
             "shard {} written to {}; join the shards with `wvb merge {}`",
@@ -67,8 +74,8 @@ pub fn run(a: RunArgs) -> Result<()> {
             s.out.display(),
             s.out.display()
         );
+        Ok(())
     }
-    Ok(())
 }
 
 #[derive(Debug, clap::Args)]
@@ -76,14 +83,15 @@ pub struct MergeArgs {
     /// Directories holding shard files (shard-<i>-of-<n>.parquet/.json).
     #[arg(required = true)]
     pub dirs: Vec<PathBuf>,
-    /// Output directory (default: the first directory).
+    /// Output directory (default: the first directory); a different finished campaign there is
+    /// never overwritten.
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
 
 pub fn merge(a: MergeArgs) -> Result<()> {
     let out = a.out.clone().unwrap_or_else(|| a.dirs[0].clone());
-    campaign::finalize(&out, &a.dirs, None)?;
+    let m = campaign::merge_dirs(&out, &a.dirs)?;
     println!(
         "merged {} into {}",
         a.dirs
@@ -93,7 +101,17 @@ pub fn merge(a: MergeArgs) -> Result<()> {
             .join(", "),
         out.display()
     );
-    super::summary::print(&out)
+    super::summary::print(&out)?;
+    campaign::RunSummary {
+        computed: 0,
+        skipped: 0,
+        out,
+        merged: true,
+        elapsed_s: 0.0,
+        cpu_s: 0.0,
+        manifest: Some(m),
+    }
+    .verdict()
 }
 
 #[derive(Debug, clap::Args)]
@@ -103,7 +121,7 @@ pub struct DirArgs {
 }
 
 pub fn fit(a: DirArgs) -> Result<()> {
-    wvb::campaign::aggregate::fit_directory(&a.dir, None)?;
+    wvb::campaign::aggregate::fit_directory(&a.dir)?;
     println!("wrote {}/fits.parquet and codes.parquet", a.dir.display());
     super::summary::print(&a.dir)
 }

@@ -3,8 +3,9 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use wvb::field::RoadProfile;
-use wvb::output::table::{Column, Table};
+use wvb::output::event::{histories_table, summary_json};
 use wvb::scenario::{Scenario, DEFAULT_SCENARIO};
+use wvb::shared::fsio::write_atomic;
 use wvb::solver::{simulate, ModalExtras, NoLoads, Status};
 
 #[derive(Debug, clap::Args)]
@@ -30,10 +31,18 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     if sc.vehicles.is_empty() {
         bail!("the scenario has no [[vehicles]]: `wvb simulate` runs the event they describe");
     }
+    for w in sc.warnings() {
+        eprintln!("warning: {w}");
+    }
     let basis = sc.modal_basis()?;
+    sc.check_responses(&basis)?;
+    for w in sc.deck_warnings(&basis) {
+        eprintln!("warning: {w}");
+    }
     let event = sc.event()?;
     let mut opts = sc.solver_options(&basis, &event.models)?;
     opts.record_histories = true;
+    sc.check_duration(&basis, &event, &opts)?;
     let road = match sc.roughness_plan(&basis)? {
         Some(plan) => plan.generate(a.seed),
         None => RoadProfile::smooth(),
@@ -55,62 +64,15 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         .out
         .unwrap_or_else(|| PathBuf::from("results").join(&sc.name));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
-    let h = r.histories.as_ref().unwrap();
-    let mut t = Table::new().with("t_s", Column::F64(h.time.clone()));
-    for (j, s) in basis.responses.iter().enumerate() {
-        let unit = if s.quantity == wvb::bridge::Quantity::Moment {
-            "nm"
-        } else {
-            "m"
-        };
-        t.push(
-            &format!("{}_{}_static_{unit}", s.point, s.quantity.as_str()),
-            Column::F64(h.static_values[j].clone()),
-        );
-        t.push(
-            &format!("{}_{}_dynamic_{unit}", s.point, s.quantity.as_str()),
-            Column::F64(h.dynamic_values[j].clone()),
-        );
-    }
-    for (c, &(v, axle, lat)) in h.contact_labels.iter().enumerate() {
-        let side = if lat > 0.0 {
-            "left"
-        } else if lat < 0.0 {
-            "right"
-        } else {
-            "centre"
-        };
-        t.push(
-            &format!("{}_axle{}_{side}_force_n", sc.vehicle_name(v), axle + 1),
-            Column::F64(h.contact_force[c].clone()),
-        );
-    }
-    for (v, acc) in h.body_acceleration.iter().enumerate() {
-        t.push(
-            &format!("{}_body_acc_mps2", sc.vehicle_name(v)),
-            Column::F64(acc.clone()),
-        );
-    }
-    t.write_parquet(&out.join("histories.parquet"))?;
-    let mut summary: Vec<serde_json::Value> = basis
-        .responses
-        .iter()
-        .zip(&r.peaks)
-        .map(|(s, p)| {
-            serde_json::json!({
-                "point": s.point, "span": s.span, "quantity": s.quantity.as_str(),
-                "static_peak": p.static_peak(), "dynamic_peak": p.dynamic_peak(), "impact_factor": p.impact_factor(),
-            })
-        })
-        .collect();
-    for (v, acc) in r.max_vehicle_acceleration.iter().enumerate() {
-        summary.push(
-            serde_json::json!({ "vehicle": sc.vehicle_name(v), "max_vehicle_acceleration": acc }),
-        );
-    }
-    std::fs::write(
-        out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?,
+    let h = r
+        .histories
+        .as_ref()
+        .ok_or_else(|| anyhow::anyhow!("the solver recorded no histories"))?;
+    let name = |v: usize| sc.vehicle_name(v);
+    histories_table(&basis, h, &name).write_parquet(&out.join("histories.parquet"))?;
+    write_atomic(
+        &out.join("summary.json"),
+        serde_json::to_string_pretty(&summary_json(&basis, &r, &name))?.as_bytes(),
     )?;
     println!(
         "{}: {} steps of {} s, {} modes, {:.3} s wall, {:.2} coupling iterations per step",
@@ -141,6 +103,17 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             sc.vehicle_name(v),
             acc
         );
+    }
+    for (s, p) in basis.responses.iter().zip(&r.peaks) {
+        if p.impact_factor() > wvb::scenario::plausible::IMPACT {
+            eprintln!(
+                "warning: {} {}: (1 + I) = {:.3} is above {}: check the inputs",
+                s.point,
+                s.quantity.as_str(),
+                p.impact_factor(),
+                wvb::scenario::plausible::IMPACT
+            );
+        }
     }
     println!("wrote {}/histories.parquet and summary.json", out.display());
     Ok(())

@@ -1,67 +1,80 @@
 //! `wvb summary DIR`: per span, point and quantity — n, mean, std, p95 of (1 + I), the best-fit
-//! distribution, the characteristic value with its interval, and the design-code values.
+//! distribution, the characteristic value with its interval, and the design-code values; with
+//! the samples left out of the statistics and why, and the failed-share verdict.
 use std::path::Path;
 
-use anyhow::{Context, Result};
-use wvb::output::table::{read_parquet, Column, Table};
-
-fn strs<'a>(t: &'a Table, name: &str) -> Result<&'a Vec<String>> {
-    match t.column(name) {
-        Some(Column::Str(v)) => Ok(v),
-        _ => anyhow::bail!("column `{name}` missing"),
-    }
-}
-
-fn nums<'a>(t: &'a Table, name: &str) -> Result<&'a Vec<f64>> {
-    match t.column(name) {
-        Some(Column::F64(v)) => Ok(v),
-        _ => anyhow::bail!("column `{name}` missing"),
-    }
-}
+use anyhow::Result;
+use wvb::campaign::aggregate::Manifest;
+use wvb::output::table::read_parquet;
 
 /// Prints the summary of a campaign directory.
 pub fn print(dir: &Path) -> Result<()> {
-    let manifest: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.join("manifest.json"))
-            .with_context(|| format!("no manifest.json in {}", dir.display()))?,
-    )?;
+    let m = Manifest::read(dir)?;
     let fits = read_parquet(&dir.join("fits.parquet"))?;
     let codes = read_parquet(&dir.join("codes.parquet"))?;
     println!(
         "{}: {} samples ({} ok, {} failed, {} without vehicles), seed {}, {:.3} CPU-s per sample",
-        manifest["scenario_name"].as_str().unwrap_or("?"),
-        manifest["samples"],
-        manifest["samples_ok"],
-        manifest["samples_failed"],
-        manifest["samples_empty"],
-        manifest["campaign_seed"],
-        manifest["time_per_sample_s"].as_f64().unwrap_or(f64::NAN)
+        m.scenario_name,
+        m.samples,
+        m.samples_ok,
+        m.samples_failed,
+        m.samples_empty,
+        m.campaign_seed,
+        m.time_per_sample_s
     );
+    if m.samples_failed > 0 {
+        let why: Vec<String> = m
+            .samples_by_status
+            .iter()
+            .filter(|(s, _)| !matches!(s.as_str(), "ok" | "empty"))
+            .map(|(s, n)| format!("{n} {s}"))
+            .collect();
+        println!(
+            "left out of the statistics: {} failed sample(s) ({}; the `message` column says why){}",
+            m.samples_failed,
+            why.join(", "),
+            if m.failed_share_exceeded {
+                format!(
+                    " — FAILED: {:.2} % is above max_failed_share = {:.2} %",
+                    100.0 * m.failed_share,
+                    100.0 * m.max_failed_share
+                )
+            } else {
+                String::new()
+            }
+        );
+    }
+    if m.records_skipped + m.records_filtered > 0 || !m.vehicles_mapped.is_empty() {
+        println!(
+            "traffic: {} malformed record row(s) skipped (lenient), {} vehicle(s) dropped by [traffic.filter], {} run as moving forces",
+            m.records_skipped,
+            m.records_filtered,
+            m.vehicles_mapped.values().sum::<u64>()
+        );
+    }
+    for w in &m.warnings {
+        println!("warning: {w}");
+    }
     let (span, point, quantity, dist) = (
-        strs(&fits, "span")?,
-        strs(&fits, "point")?,
-        strs(&fits, "quantity")?,
-        strs(&fits, "distribution")?,
+        fits.strs("span")?,
+        fits.strs("point")?,
+        fits.strs("quantity")?,
+        fits.strs("distribution")?,
     );
-    let Some(Column::Bool(best)) = fits.column("best") else {
-        anyhow::bail!("column `best` missing")
-    };
-    let Some(Column::U64(n)) = fits.column("n") else {
-        anyhow::bail!("column `n` missing")
-    };
+    let (best, n) = (fits.bools("best")?, fits.u64s("n")?);
     let (mean, std, p95, ch, lo, hi) = (
-        nums(&fits, "mean")?,
-        nums(&fits, "std")?,
-        nums(&fits, "p95")?,
-        nums(&fits, "characteristic")?,
-        nums(&fits, "ci_lower")?,
-        nums(&fits, "ci_upper")?,
+        fits.f64s("mean")?,
+        fits.f64s("std")?,
+        fits.f64s("p95")?,
+        fits.f64s("characteristic")?,
+        fits.f64s("ci_lower")?,
+        fits.f64s("ci_upper")?,
     );
-    let fr = nums(&fits, "characteristic_fractile")?;
+    let fr = fits.f64s("characteristic_fractile")?;
     let (cs, cp, cq) = (
-        strs(&codes, "span")?,
-        strs(&codes, "point")?,
-        strs(&codes, "quantity")?,
+        codes.strs("span")?,
+        codes.strs("point")?,
+        codes.strs("quantity")?,
     );
     let code_cols = [
         "aashto_1996",
@@ -70,10 +83,10 @@ pub fn print(dir: &Path) -> Result<()> {
         "ohbdc_1983",
         "ohbdc_1991",
     ];
-    let code_vals: Vec<&Vec<f64>> = code_cols
+    let code_vals: Vec<&[f64]> = code_cols
         .iter()
-        .map(|c| nums(&codes, c))
-        .collect::<Result<_>>()?;
+        .map(|c| codes.f64s(c))
+        .collect::<Result<_, _>>()?;
     println!(
         "{:<7} {:<9} {:<12} {:>5} {:>7} {:>7} {:>7} {:<10} {:>23}   {:>7} {:>7} {:>7} {:>7} {:>7}",
         "span",

@@ -34,6 +34,12 @@ pub enum TrafficCmd {
         /// Largest number of mixture components for GVW and spacings.
         #[arg(long, default_value_t = 3)]
         max_components: usize,
+        /// No-overlap length of the model (m): the length of the bridge the traffic is for.
+        #[arg(long, conflicts_with = "scenario")]
+        no_overlap_length: Option<f64>,
+        /// Take the no-overlap length from this scenario's deck length.
+        #[arg(long)]
+        scenario: Option<PathBuf>,
     },
     /// Generate synthetic records from a fleet model.
     Generate {
@@ -77,6 +83,7 @@ fn read(path: &Path, a: &ReadArgs) -> Result<RecordSet> {
         &ReadOptions {
             n_lanes: a.lanes,
             lenient: a.lenient,
+            lane_map: None,
         },
     )?;
     let r = &set.report;
@@ -126,22 +133,44 @@ pub fn run(cmd: TrafficCmd) -> Result<()> {
             read: a,
             headway,
             max_components,
+            no_overlap_length,
+            scenario,
         } => {
             let set = read(&records, &a)?;
+            let length = match (no_overlap_length, scenario) {
+                (Some(d), _) => {
+                    if !(d.is_finite() && d >= 0.0) {
+                        bail!("--no-overlap-length {d} must be a length ≥ 0 (m)");
+                    }
+                    Some(d)
+                }
+                (None, Some(p)) => {
+                    let sc = wvb::scenario::Scenario::load(&p)?;
+                    Some(sc.modal_basis()?.deck.length())
+                }
+                (None, None) => None,
+            };
             let opts = FitOptions {
                 headway,
                 max_components: max_components.max(1),
+                no_overlap_length_m: length,
                 ..FitOptions::default()
             };
             let m = traffic::try_fit(&set.records, &opts)
                 .with_context(|| format!("cannot fit {}", records.display()))?;
             m.save(&out)?;
             eprintln!(
-                "fitted {} classes and {} lanes from {} vehicles → {}",
+                "fitted {} classes and {} lanes from {} vehicles → {} (no-overlap length {:.1} m, {})",
                 m.classes.len(),
                 m.lanes.len(),
                 set.records.len(),
-                out.display()
+                out.display(),
+                m.no_overlap_length_m,
+                if length.is_some() {
+                    "as given"
+                } else {
+                    "the longest the records obey"
+                }
             );
             Ok(())
         }

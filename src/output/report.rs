@@ -8,7 +8,8 @@ use anyhow::{anyhow, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::output::table::{read_parquet, Column, Table};
+use crate::output::samples;
+use crate::output::table::read_parquet;
 use crate::stats::dist::{ContinuousDistribution, Distribution, Family};
 
 const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
@@ -27,7 +28,7 @@ struct FitLine {
     best: bool,
 }
 
-/// One group's data.
+/// One group's data: its (1 + I) values and factors (from [`samples::groups`]) and its fits.
 struct Group {
     label: String,
     file_stem: String,
@@ -36,66 +37,25 @@ struct Group {
     fits: Vec<FitLine>,
 }
 
-fn col_f64(t: &Table, name: &str) -> Result<Vec<f64>> {
-    match t.column(name) {
-        Some(Column::F64(v)) => Ok(v.clone()),
-        Some(Column::U32(v)) => Ok(v.iter().map(|&x| x as f64).collect()),
-        Some(Column::U64(v)) => Ok(v.iter().map(|&x| x as f64).collect()),
-        _ => Err(anyhow!("column `{name}` missing or not numeric")),
-    }
-}
-
-fn col_str<'a>(t: &'a Table, name: &str) -> Result<&'a Vec<String>> {
-    match t.column(name) {
-        Some(Column::Str(v)) => Ok(v),
-        _ => Err(anyhow!("column `{name}` missing or not text")),
-    }
-}
-
 fn load(dir: &Path) -> Result<Vec<Group>> {
-    let s = read_parquet(&dir.join("samples.parquet"))?;
+    let pattern = dir.join("samples.parquet").to_string_lossy().to_string();
     let f = read_parquet(&dir.join("fits.parquet"))?;
-    let (span, point, quantity, status) = (
-        col_str(&s, "span")?,
-        col_str(&s, "point")?,
-        col_str(&s, "quantity")?,
-        col_str(&s, "status")?,
-    );
-    let imp = col_f64(&s, "impact_factor")?;
-    let factor_names = ["n_vehicles", "n_axles_total", "mean_speed_mps"];
-    let factor_cols: Vec<Vec<f64>> = factor_names
-        .iter()
-        .map(|n| col_f64(&s, n))
-        .collect::<Result<_>>()?;
     let (fspan, fpoint, fq, fdist) = (
-        col_str(&f, "span")?,
-        col_str(&f, "point")?,
-        col_str(&f, "quantity")?,
-        col_str(&f, "distribution")?,
+        f.strs("span")?,
+        f.strs("point")?,
+        f.strs("quantity")?,
+        f.strs("distribution")?,
     );
-    let params: Vec<Vec<f64>> = (1..=3)
-        .map(|k| col_f64(&f, &format!("param{k}")))
-        .collect::<Result<_>>()?;
-    let Some(Column::Bool(best)) = f.column("best") else {
-        return Err(anyhow!("fits.parquet lacks `best`"));
-    };
-    let mut keys: Vec<(String, String, String)> = (0..fspan.len())
-        .map(|i| (fspan[i].clone(), fpoint[i].clone(), fq[i].clone()))
-        .collect();
-    keys.dedup();
+    let params: Vec<&[f64]> = (1..=3)
+        .map(|k| f.f64s(&format!("param{k}")))
+        .collect::<Result<_, _>>()?;
+    let best = f.bools("best")?;
     let mut groups = Vec::new();
-    for (sp, pt, q) in keys {
-        let rows: Vec<usize> = (0..span.len())
-            .filter(|&i| {
-                span[i] == sp
-                    && point[i] == pt
-                    && quantity[i] == q
-                    && status[i] == "ok"
-                    && imp[i].is_finite()
-            })
-            .collect();
+    for g in samples::groups(&pattern)? {
         let mut fits = Vec::new();
-        for i in (0..fspan.len()).filter(|&i| fspan[i] == sp && fpoint[i] == pt && fq[i] == q) {
+        for i in (0..fspan.len())
+            .filter(|&i| fspan[i] == g.span && fpoint[i] == g.point && fq[i] == g.quantity)
+        {
             let fam = Family::from_name(&fdist[i])
                 .ok_or_else(|| anyhow!("unknown distribution `{}` in fits.parquet", fdist[i]))?;
             let p: Vec<f64> = (0..fam.n_params()).map(|k| params[k][i]).collect();
@@ -106,29 +66,31 @@ fn load(dir: &Path) -> Result<Vec<Group>> {
                 best: best[i],
             });
         }
+        if fits.is_empty() {
+            continue;
+        }
+        // factors that vary between the samples (a constant speed is left out)
+        let factors = [
+            ("n_vehicles", g.n_vehicles),
+            ("n_axles_total", g.n_axles_total),
+            ("mean_speed_mps", g.mean_speed_mps),
+        ]
+        .into_iter()
+        .map(|(n, v)| (n.to_string(), v))
+        .filter(|(_, v)| {
+            let f: Vec<f64> = v.iter().cloned().filter(|x| x.is_finite()).collect();
+            f.iter()
+                .any(|x| (x - f[0]).abs() > 1e-9 * f[0].abs().max(1.0))
+        })
+        .collect();
         groups.push(Group {
-            label: format!("span {sp}, point {pt}, {q}"),
-            file_stem: format!("{sp}_{pt}_{q}").replace(
+            label: format!("span {}, point {}, {}", g.span, g.point, g.quantity),
+            file_stem: format!("{}_{}_{}", g.span, g.point, g.quantity).replace(
                 |c: char| !c.is_ascii_alphanumeric() && c != '_' && c != '-',
                 "_",
             ),
-            values: rows.iter().map(|&i| imp[i]).collect(),
-            // factors that vary between the samples (a constant speed is left out)
-            factors: factor_names
-                .iter()
-                .zip(&factor_cols)
-                .map(|(n, c)| {
-                    (
-                        n.to_string(),
-                        rows.iter().map(|&i| c[i]).collect::<Vec<f64>>(),
-                    )
-                })
-                .filter(|(_, v)| {
-                    let f: Vec<f64> = v.iter().cloned().filter(|x| x.is_finite()).collect();
-                    f.iter()
-                        .any(|x| (x - f[0]).abs() > 1e-9 * f[0].abs().max(1.0))
-                })
-                .collect(),
+            values: g.values,
+            factors,
             fits,
         });
     }

@@ -2,18 +2,22 @@
 //! the modal basis, vehicles and solver options. Unknown keys are rejected. SI units throughout
 //! (see the crate documentation for axes and signs).
 
+pub mod campaign;
+
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
-use crate::bridge::{BridgeConfig, ModalBasis};
-use crate::campaign::CampaignConfig;
+use crate::bridge::{BridgeConfig, ModalBasis, Quantity};
 use crate::field::roughness::{wheel_paths, RoughnessConfig, RoughnessPlan};
-use crate::solver::{Coupling, Direction, Event, Placement, SolverOptions};
+use crate::shared::{Direction, DEFAULT_TRACK_WIDTH_M};
+use crate::solver::{Coupling, Event, Placement, SolverOptions};
 use crate::traffic::WindowConfig;
 use crate::vehicle::library::VehicleSpec;
 use crate::vehicle::VehicleModel;
+
+pub use campaign::{CampaignConfig, RecordModel, Unbuildable};
 
 /// The `[solver]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -96,11 +100,29 @@ pub const DEFAULT_SCENARIO: &str = include_str!("../../scenarios/girder_trucks.t
 /// The campaign the README's main command (`wvb run`) runs when no file is given.
 pub const QUICKSTART_SCENARIO: &str = include_str!("../../scenarios/quickstart.toml");
 
+/// Plausibility ranges: inputs outside them are legal but almost certainly a unit or typing
+/// mistake, so they are reported as warnings naming the key and the range.
+pub mod plausible {
+    use crate::shared::GRAVITY;
+    /// Heaviest gross weight of a road vehicle (N): 600 t, beyond the heaviest permitted transports.
+    pub const GVW_N: f64 = 600e3 * GRAVITY;
+    /// Heaviest axle (N): 40 t.
+    pub const AXLE_N: f64 = 40e3 * GRAVITY;
+    /// Fastest vehicle (m/s): 50 m/s = 180 km/h.
+    pub const SPEED_MPS: f64 = 50.0;
+    /// Farthest lane centreline from the deck axis (m): a 60 m wide deck.
+    pub const LANE_Y_M: f64 = 30.0;
+    /// Largest (1 + I) of a road bridge response.
+    pub const IMPACT: f64 = 3.0;
+}
+
+/// Longest event a scenario may describe, in time steps (a single event or one campaign sample).
+pub const MAX_STEPS: f64 = 2e7;
+
 impl Scenario {
-    /// Reads and validates a scenario file.
+    /// Reads and validates a scenario file (UTF-8; a byte-order mark is accepted).
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read scenario {}", path.display()))?;
+        let text = crate::shared::text::read_text(path).context("reading a scenario")?;
         let mut s = Self::parse(&text, &path.display().to_string())?;
         s.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Ok(s)
@@ -119,6 +141,7 @@ impl Scenario {
 
     /// Parses scenario text; `origin` names the source in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Self> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut s: Scenario = toml::from_str(text).map_err(|e| anyhow!("{origin}: {e}"))?;
         s.origin = origin.to_string();
         s.validate().map_err(|e| anyhow!("{origin}: {e}"))?;
@@ -132,12 +155,15 @@ impl Scenario {
             bail!("solver.dt must be a positive time step in s, got {}", sv.dt);
         }
         if let Some(f) = sv.free_vibration {
-            if !(f >= 0.0) {
-                bail!("solver.free_vibration must be ≥ 0 s, got {f}");
+            if !(f >= 0.0 && f.is_finite()) {
+                bail!("solver.free_vibration must be a finite time ≥ 0 s, got {f}");
             }
         }
-        if sv.approach < 0.0 {
-            bail!("solver.approach must be ≥ 0 m, got {}", sv.approach);
+        if !(sv.approach >= 0.0 && sv.approach.is_finite()) {
+            bail!(
+                "solver.approach must be a finite length ≥ 0 m, got {}",
+                sv.approach
+            );
         }
         if !(sv.tolerance > 0.0 && sv.tolerance < 1e-2) {
             bail!(
@@ -151,8 +177,23 @@ impl Scenario {
         if self.bridge.modes.n_modes == 0 {
             bail!("bridge.modes.n_modes must be at least 1");
         }
+        if let Some(l) = &self.bridge.lanes {
+            if l.is_empty() {
+                bail!("bridge.lanes = [] defines no lane: list the lane centrelines Y (m), lane 1 first, or remove the key for one lane at Y = 0");
+            }
+            if let Some((k, y)) = l.iter().enumerate().find(|(_, y)| !y.is_finite()) {
+                bail!("bridge.lanes[{k}] = {y} must be a finite lateral position (m)");
+            }
+        }
         let points = self.bridge.response_points();
         for (i, p) in points.iter().enumerate() {
+            if !p.x.is_finite() {
+                bail!(
+                    "bridge.response_points: `{}` has x = {}; give its position along the deck in m",
+                    p.name,
+                    p.x
+                );
+            }
             if points[..i].iter().any(|q| q.name == p.name) {
                 bail!(
                     "bridge.response_points: the name `{}` is used twice",
@@ -163,6 +204,7 @@ impl Scenario {
         if let Some(r) = &self.roughness {
             r.validate().map_err(|e| anyhow!("[roughness]: {e}"))?;
         }
+        let n_lanes = self.bridge.lane_count();
         for (i, v) in self.vehicles.iter().enumerate() {
             if !(v.speed > 0.0 && v.speed.is_finite()) {
                 bail!(
@@ -170,18 +212,87 @@ impl Scenario {
                     v.speed
                 );
             }
+            if !(v.entry_time >= 0.0 && v.entry_time.is_finite()) {
+                bail!(
+                    "vehicles[{i}].entry_time must be a finite time ≥ 0 s, got {}",
+                    v.entry_time
+                );
+            }
             match (v.lane, v.y) {
                 (Some(_), Some(_)) => bail!("vehicles[{i}]: give `lane` or `y`, not both"),
-                (Some(l), None) if l == 0 || l > self.bridge.lanes.len().max(1) => {
-                    bail!("vehicles[{i}].lane = {l}, but bridge.lanes defines {} lane(s) (numbered from 1)", self.bridge.lanes.len().max(1))
+                (Some(l), None) if l == 0 || l > n_lanes => {
+                    bail!("vehicles[{i}].lane = {l}, but bridge.lanes defines {n_lanes} lane(s) (numbered from 1)")
+                }
+                (None, Some(y)) if !y.is_finite() => {
+                    bail!("vehicles[{i}].y = {y} must be a finite lateral position (m)")
                 }
                 _ => {}
             }
             v.model
                 .build(&self.vehicle_name(i))
-                .map_err(|e| anyhow!("vehicles[{i}].model: {e}"))?;
+                .map_err(|e| match e.key {
+                    Some(k) => anyhow!("vehicles[{i}].model.{k} {}", e.problem),
+                    None => anyhow!("vehicles[{i}].model: {}", e.problem),
+                })?;
         }
         Ok(())
+    }
+
+    /// Inputs outside engineering ranges (see [`plausible`]), each naming its key and the range.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        for (k, y) in self.bridge.lanes.iter().flatten().enumerate() {
+            if y.abs() > plausible::LANE_Y_M {
+                w.push(format!(
+                    "bridge.lanes[{k}] = {y} m lies beyond ±{} m of the deck axis (a 60 m wide deck): is it in the right unit?",
+                    plausible::LANE_Y_M
+                ));
+            }
+        }
+        if let Some(v) = self.traffic.as_ref().and_then(|t| t.speed_mps) {
+            if v > plausible::SPEED_MPS {
+                w.push(format!(
+                    "traffic.speed_mps = {v} m/s is above {} m/s (180 km/h): is it in km/h?",
+                    plausible::SPEED_MPS
+                ));
+            }
+        }
+        for (i, v) in self.vehicles.iter().enumerate() {
+            if v.speed > plausible::SPEED_MPS {
+                w.push(format!(
+                    "vehicles[{i}].speed = {} m/s is above {} m/s (180 km/h): is it in km/h?",
+                    v.speed,
+                    plausible::SPEED_MPS
+                ));
+            }
+            let weight = v.model.axle_weights.iter().sum::<f64>()
+                + v.model.mass.unwrap_or(0.0) * crate::shared::GRAVITY;
+            if weight > plausible::GVW_N {
+                w.push(format!(
+                    "vehicles[{i}].model weighs {:.0} t, above the {:.0} t of the heaviest road transports: are the axle weights in N?",
+                    weight / crate::shared::GRAVITY / 1e3,
+                    plausible::GVW_N / crate::shared::GRAVITY / 1e3
+                ));
+            }
+        }
+        w
+    }
+
+    /// Warnings that need the deck: lanes farther from the axis than the deck is long.
+    pub fn deck_warnings(&self, basis: &ModalBasis) -> Vec<String> {
+        let half = 0.5 * basis.deck.length();
+        self.bridge
+            .lanes
+            .iter()
+            .flatten()
+            .enumerate()
+            .filter(|(_, y)| y.abs() > half && y.abs() <= plausible::LANE_Y_M)
+            .map(|(k, y)| {
+                format!(
+                    "bridge.lanes[{k}] = {y} m is farther from the deck axis than half the deck length ({half:.1} m): a deck wider than it is long is unusual"
+                )
+            })
+            .collect()
     }
 
     pub fn vehicle_name(&self, i: usize) -> String {
@@ -191,16 +302,58 @@ impl Scenario {
             .unwrap_or_else(|| format!("v{}", i + 1))
     }
 
-    /// Lateral position of a lane (m).
+    /// Lateral position of deck lane `lane` (1-based; validated by [`Scenario::validate`] and the
+    /// campaign's lane check, 0.0 otherwise).
     pub fn lane_y(&self, lane: usize) -> f64 {
-        self.bridge.lanes.get(lane - 1).copied().unwrap_or(0.0)
+        self.bridge.lane_y(lane).unwrap_or(0.0)
     }
 
-    /// Builds the modal basis (once per scenario).
+    /// Builds the modal basis (once per scenario) and checks that its response points lie on the
+    /// deck.
     pub fn modal_basis(&self) -> Result<ModalBasis> {
-        self.bridge
+        let basis = self
+            .bridge
             .modal_basis(&self.base_dir)
-            .with_context(|| format!("{}: building the modal basis", self.origin))
+            .with_context(|| format!("{}: building the modal basis", self.origin))?;
+        let (x0, x1) = (basis.deck.x[0], basis.deck.x[basis.deck.x.len() - 1]);
+        for r in &basis.responses {
+            if !(r.x >= x0 && r.x <= x1) {
+                bail!(
+                    "{}: response point `{}` at x = {} m is off the deck [{x0}, {x1}] m",
+                    self.origin,
+                    r.point,
+                    r.x
+                );
+            }
+        }
+        Ok(basis)
+    }
+
+    /// Refuses responses that are zero for every load (a deflection point on a support, a moment
+    /// at a pinned end): their (1 + I) would be 0/0.
+    pub fn check_responses(&self, basis: &ModalBasis) -> Result<()> {
+        for q in [Quantity::Displacement, Quantity::Moment] {
+            let largest = basis
+                .responses
+                .iter()
+                .filter(|r| r.quantity == q)
+                .flat_map(|r| r.values.iter().map(|v| v.abs()))
+                .fold(0.0, f64::max);
+            for r in basis.responses.iter().filter(|r| r.quantity == q) {
+                let own = r.values.iter().map(|v| v.abs()).fold(0.0, f64::max);
+                // relative to the largest response of its kind: round-off of an exact zero
+                if !(own > 1e-9 * largest) {
+                    bail!(
+                        "{}: response point `{}` at x = {} m: its {} is zero under any load (the point is on a support), so its (1 + I) is undefined; move the point into the span (a point just beside a support gives its hogging moment)",
+                        self.origin,
+                        r.point,
+                        r.x,
+                        q.as_str()
+                    );
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Builds the single event of `[[vehicles]]`: one model per entry.
@@ -228,18 +381,39 @@ impl Scenario {
         Ok(ev)
     }
 
+    /// Refuses an event longer than [`MAX_STEPS`] time steps: the last vehicle's exit plus the
+    /// free vibration, at `opts.dt`.
+    pub fn check_duration(
+        &self,
+        basis: &ModalBasis,
+        event: &Event,
+        opts: &SolverOptions,
+    ) -> Result<()> {
+        let length = basis.deck.length() + opts.approach;
+        let mut end: f64 = 0.0;
+        for p in &event.placements {
+            let wheelbase = event.models[p.model].wheelbase();
+            end = end.max(p.entry_time + (length + wheelbase) / p.speed);
+        }
+        let steps = (end + opts.free_vibration) / opts.dt;
+        if !(steps <= MAX_STEPS) {
+            bail!(
+                "{}: the event lasts {:.4e} s, {steps:.3e} time steps of {} s (limit {MAX_STEPS:e}): check vehicles[].entry_time and speed, or solver.dt",
+                self.origin,
+                end + opts.free_vibration,
+                opts.dt
+            );
+        }
+        Ok(())
+    }
+
     /// The roughness generator over the deck and its approach, on two wheel paths per lane
-    /// (±0.9 m about each lane centreline, the 1.8 m track of the trucks); None for a smooth road.
+    /// (±half the default track width about each lane centreline); None for a smooth road.
     pub fn roughness_plan(&self, basis: &ModalBasis) -> Result<Option<RoughnessPlan>> {
         let Some(cfg) = &self.roughness else {
             return Ok(None);
         };
-        let lanes = if self.bridge.lanes.is_empty() {
-            vec![0.0]
-        } else {
-            self.bridge.lanes.clone()
-        };
-        let paths = wheel_paths(&lanes, 1.8);
+        let paths = wheel_paths(&self.bridge.lane_ys(), DEFAULT_TRACK_WIDTH_M);
         let plan = RoughnessPlan::new(
             cfg,
             basis.deck.x[0],
@@ -279,10 +453,17 @@ impl Scenario {
     }
 }
 
+/// The mode that limits the time step.
+enum Limiting {
+    Vehicle { name: String, f: f64 },
+    Bridge { mode: usize, f: f64, limit_hz: f64 },
+}
+
 /// Newmark average acceleration is unconditionally stable; its period error is about (ωΔt)²/12.
 /// Δt must satisfy ω·Δt ≤ 1 (error ≤ 8 %) for every vehicle mode and every bridge mode up to
 /// `resolve_hz` (default max(30 Hz, 1.5 × the highest vehicle frequency)); higher bridge modes
-/// respond quasi-statically to vehicle loads, which the scheme reproduces for any Δt.
+/// respond quasi-statically to vehicle loads, which the scheme reproduces for any Δt. A time step
+/// that is too large is refused naming the limiting mode and the largest admissible Δt.
 pub fn check_time_step(
     dt: f64,
     resolve_hz: Option<f64>,
@@ -291,28 +472,56 @@ pub fn check_time_step(
 ) -> Result<()> {
     let two_pi = 2.0 * std::f64::consts::PI;
     let mut fv_max: f64 = 0.0;
+    let mut limit: Option<(f64, Limiting)> = None;
+    let mut consider = |f: f64, what: Limiting| {
+        if limit.as_ref().is_none_or(|(g, _)| f > *g) {
+            limit = Some((f, what));
+        }
+    };
     for m in models {
         for f in m.natural_frequencies() {
             fv_max = fv_max.max(f);
-            if two_pi * f * dt > 1.0 {
-                bail!(
-                    "solver.dt = {dt} s is too large for vehicle `{}` (a mode at {f:.2} Hz needs dt ≤ {:.2e} s, ω·dt ≤ 1)",
-                    m.name,
-                    1.0 / (two_pi * f)
-                );
-            }
-        }
-    }
-    let limit = resolve_hz.unwrap_or((1.5 * fv_max).max(30.0));
-    for (n, w) in basis.omega.iter().enumerate() {
-        let f = w / two_pi;
-        if f <= limit && w * dt > 1.0 {
-            bail!(
-                "solver.dt = {dt} s is too large for bridge mode {} ({f:.2} Hz, kept and below {limit:.1} Hz): use dt ≤ {:.2e} s, or fewer modes (bridge.modes.n_modes / f_max_hz)",
-                n + 1,
-                1.0 / w
+            consider(
+                f,
+                Limiting::Vehicle {
+                    name: m.name.clone(),
+                    f,
+                },
             );
         }
+    }
+    let limit_hz = resolve_hz.unwrap_or((1.5 * fv_max).max(30.0));
+    for (n, w) in basis.omega.iter().enumerate() {
+        let f = w / two_pi;
+        if f <= limit_hz {
+            consider(
+                f,
+                Limiting::Bridge {
+                    mode: n + 1,
+                    f,
+                    limit_hz,
+                },
+            );
+        }
+    }
+    let Some((f, what)) = limit else {
+        return Ok(());
+    };
+    let dt_max = 1.0 / (two_pi * f);
+    if dt > dt_max {
+        let (mode, fix) = match what {
+            Limiting::Vehicle { name, f } => (
+                format!("a mode of the vehicle {name} at {f:.2} Hz"),
+                "lower solver.dt".to_string(),
+            ),
+            Limiting::Bridge { mode, f, limit_hz } => (
+                format!("bridge mode {mode} at {f:.2} Hz (kept, and below the {limit_hz:.1} Hz that must be resolved)"),
+                "lower solver.dt, or keep fewer bridge modes (bridge.modes.n_modes / f_max_hz), or lower solver.resolve_hz".to_string(),
+            ),
+        };
+        bail!(
+            "solver.dt = {dt} s is too large: the limiting mode is {mode}, which needs ω·dt ≤ 1, so the largest admissible time step is {dt_max:.3e} s; {fix}"
+        );
     }
     Ok(())
 }

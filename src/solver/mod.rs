@@ -26,7 +26,7 @@ use crate::linalg::DMat;
 use crate::response::{Histories, Peaks};
 use crate::vehicle::VehicleModel;
 
-pub use crate::traffic::Direction;
+pub use crate::shared::Direction;
 pub use partitioned::Scratch;
 
 /// A vehicle's run across the deck.

@@ -78,7 +78,7 @@ impl Recorder {
         for (j, r) in basis.responses.iter().enumerate() {
             let (sv, dv) = (dot(&r.values, &self.qs), dot(&r.values, q));
             if in_window {
-                self.peaks[j].record(sv, dv);
+                self.peaks[j].record(t, sv, dv);
             }
             if let Some(h) = self.hist.as_mut() {
                 h.static_values[j].push(sv);

@@ -64,13 +64,23 @@ fn sorted_copy(data: &[f64]) -> Vec<f64> {
 
 /// KS statistic D of ascending `sorted` data against `dist`.
 pub fn ks_statistic_sorted<D: ContinuousDistribution + ?Sized>(sorted: &[f64], dist: &D) -> f64 {
+    ks_statistic_sorted_by(sorted, |x| dist.cdf(x))
+}
+
+/// KS statistic D = sup |F_n − F| of ascending `sorted` data against the cdf `cdf`.
+pub fn ks_statistic_sorted_by(sorted: &[f64], cdf: impl Fn(f64) -> f64) -> f64 {
     let nf = sorted.len() as f64;
     let mut d: f64 = 0.0;
     for (i, &x) in sorted.iter().enumerate() {
-        let f = dist.cdf(x);
+        let f = cdf(x);
         d = d.max((i + 1) as f64 / nf - f).max(f - i as f64 / nf);
     }
     d
+}
+
+/// KS statistic D of unsorted `data` against the cdf `cdf`.
+pub fn ks_statistic(data: &[f64], cdf: impl Fn(f64) -> f64) -> f64 {
+    ks_statistic_sorted_by(&sorted_copy(data), cdf)
 }
 
 /// One-sample KS test of `data` against `dist`.

@@ -120,7 +120,8 @@ pub fn quantile(data: &[f64], p: f64) -> f64 {
     quantile_sorted(&s, p)
 }
 
-/// Mean and sample standard deviation (divisor n − 1; NaN for n < 2).
+/// Mean and sample standard deviation (divisor n − 1): (NaN, NaN) for no data, sd NaN for one
+/// value. The one mean/sd helper of the crate.
 pub fn mean_std(data: &[f64]) -> (f64, f64) {
     let n = data.len() as f64;
     let m = data.iter().sum::<f64>() / n;

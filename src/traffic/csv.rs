@@ -9,8 +9,10 @@ use std::fmt::Write as _;
 
 use anyhow::{bail, Result};
 
+use crate::shared::text::{quote_field, split_fields};
+use crate::shared::Direction;
 use crate::traffic::record::{
-    check_record, Direction, FilledFields, ReadOptions, RecordError, RecordSet, SkippedRow,
+    check_record, FilledFields, Origins, ReadOptions, RecordError, RecordSet, SkippedRow,
     VehicleRecord,
 };
 use crate::traffic::template;
@@ -106,9 +108,13 @@ impl Ctx<'_> {
     }
 }
 
-/// Parses CSV text.
-pub fn parse(text: &str, file: &str, opts: &ReadOptions) -> Result<RecordSet> {
+/// Parses CSV text (fields split by [`split_fields`]: a quoted field may hold commas).
+pub(crate) fn parse(text: &str, file: &str, opts: &ReadOptions) -> Result<(RecordSet, Origins)> {
     let mut set = RecordSet::default();
+    let mut parsed = Origins {
+        lines: vec![],
+        lane_columns: vec![],
+    };
     let mut header: Option<Vec<Col>> = None;
     let mut prev_time: Option<(f64, usize)> = None;
     let mut data_row: u64 = 0;
@@ -120,7 +126,9 @@ pub fn parse(text: &str, file: &str, opts: &ReadOptions) -> Result<RecordSet> {
         let ctx = Ctx { file, line: i + 1 };
         let Some(cols) = &header else {
             let mut cols: Vec<Col> = Vec::new();
-            for (j, name) in line.split(',').enumerate() {
+            let names = split_fields(line)
+                .map_err(|e| ctx.err(e.field, e.problem, "close the quote of the header field"))?;
+            for (j, name) in names.iter().enumerate() {
                 let name = name.trim().to_ascii_lowercase();
                 let Some(c) = col_of(&name) else {
                     return Err(ctx
@@ -164,11 +172,15 @@ pub fn parse(text: &str, file: &str, opts: &ReadOptions) -> Result<RecordSet> {
         set.report.rows += 1;
         let row = data_row;
         data_row += 1;
-        match parse_row(line, cols, &ctx, opts, row, prev_time) {
+        match parse_row(line, cols, &ctx, row, prev_time) {
             Ok(rec) => {
                 prev_time = Some((rec.time_s, ctx.line));
                 set.report.count_filled(&rec.filled);
                 set.records.push(rec);
+                parsed.lines.push(ctx.line);
+                parsed
+                    .lane_columns
+                    .push(cols.iter().position(|&c| c == Col::Lane).unwrap_or(0) + 1);
             }
             Err(e) => {
                 if opts.lenient {
@@ -185,7 +197,7 @@ pub fn parse(text: &str, file: &str, opts: &ReadOptions) -> Result<RecordSet> {
     if header.is_none() {
         bail!("{file}: no header row; fix: start the file with a header such as `time_s,lane,direction,n_axles,...`");
     }
-    Ok(set)
+    Ok((set, parsed))
 }
 
 fn parse_list(s: &str, scale: f64) -> Result<Vec<f64>, String> {
@@ -203,11 +215,16 @@ fn parse_row(
     line: &str,
     cols: &[Col],
     ctx: &Ctx,
-    opts: &ReadOptions,
     row: u64,
     prev_time: Option<(f64, usize)>,
 ) -> Result<VehicleRecord, RecordError> {
-    let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+    let fields = split_fields(line).map_err(|e| {
+        ctx.err(
+            e.field,
+            e.problem,
+            "close the quotes of quoted fields (a quote inside one is written \"\")",
+        )
+    })?;
     if fields.len() != cols.len() {
         return Err(ctx.err(
             fields.len().min(cols.len()) + 1,
@@ -228,7 +245,8 @@ fn parse_row(
     let mut speed_given = false;
     let mut track_given = false;
     let mut flags = FilledFields::default();
-    for (j, (&c, &v)) in cols.iter().zip(&fields).enumerate() {
+    for (j, (&c, v)) in cols.iter().zip(&fields).enumerate() {
+        let v: &str = v;
         let col = j + 1;
         let num = |what: &str, fix: &str| -> Result<f64, RecordError> {
             v.parse::<f64>()
@@ -408,7 +426,7 @@ fn parse_row(
             ));
         }
     }
-    if let Some((col_name, problem, fix)) = check_record(&r, opts.n_lanes) {
+    if let Some((col_name, problem, fix)) = check_record(&r) {
         let col = match col_name {
             "time" => pos(Col::Time),
             "lane" => pos(Col::Lane),
@@ -457,10 +475,7 @@ pub fn to_string(records: &[VehicleRecord]) -> Result<String> {
     s.push_str(HEADER);
     s.push('\n');
     for r in records {
-        let class = r.class.as_deref().unwrap_or("");
-        if class.contains([',', '\n', '\r']) {
-            bail!("class name {class:?} contains a comma or line break; the CSV writer cannot store it");
-        }
+        let class = csv_class(r)?;
         let _ = writeln!(
             s,
             "{},{},{},{},{},{},{},{},{},{},{}",
@@ -486,10 +501,7 @@ pub fn to_toll_string(records: &[VehicleRecord]) -> Result<String> {
     let mut s = String::with_capacity(records.len() * 40 + 64);
     s.push_str("time_s,lane,direction,n_axles,class\n");
     for r in records {
-        let class = r.class.as_deref().unwrap_or("");
-        if class.contains([',', '\n', '\r']) {
-            bail!("class name {class:?} contains a comma or line break; the CSV writer cannot store it");
-        }
+        let class = csv_class(r)?;
         let _ = writeln!(
             s,
             "{},{},{},{},{}",
@@ -501,4 +513,13 @@ pub fn to_toll_string(records: &[VehicleRecord]) -> Result<String> {
         );
     }
     Ok(s)
+}
+
+/// The class label as a CSV field (quoted when it holds a comma or a quote).
+fn csv_class(r: &VehicleRecord) -> Result<std::borrow::Cow<'_, str>> {
+    let class = r.class.as_deref().unwrap_or("");
+    if class.contains(['\n', '\r']) {
+        bail!("class name {class:?} contains a line break; the CSV writer cannot store it");
+    }
+    Ok(quote_field(class))
 }

@@ -5,6 +5,9 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::stats::special::norm_cdf;
+use crate::stats::summary::mean_std;
+
 /// A random source with a cached second normal deviate (Marsaglia's polar method).
 pub struct Sampler {
     rng: ChaCha8Rng,
@@ -124,13 +127,13 @@ impl Component {
     /// Cumulative distribution at x.
     pub fn cdf(&self, x: f64) -> f64 {
         match self.dist {
-            Kind::Normal => normal_cdf((x - self.mean) / self.sd),
+            Kind::Normal => norm_cdf((x - self.mean) / self.sd),
             Kind::Lognormal => {
                 if x <= 0.0 {
                     0.0
                 } else {
                     let (m, s) = self.ln_params();
-                    normal_cdf((x.ln() - m) / s)
+                    norm_cdf((x.ln() - m) / s)
                 }
             }
         }
@@ -316,59 +319,6 @@ impl MixtureSampler {
 pub fn normal_pdf(x: f64, m: f64, s: f64) -> f64 {
     let z = (x - m) / s;
     (-0.5 * z * z).exp() / (s * (2.0 * std::f64::consts::PI).sqrt())
-}
-
-/// Standard normal CDF via erfc (W. J. Cody's rational approximation as in Numerical Recipes'
-/// `erfcc`, relative error < 1.2e-7).
-pub fn normal_cdf(z: f64) -> f64 {
-    0.5 * erfc(-z / std::f64::consts::SQRT_2)
-}
-
-fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let r = t
-        * (-z * z - 1.26551223
-            + t * (1.00002368
-                + t * (0.37409196
-                    + t * (0.09678418
-                        + t * (-0.18628806
-                            + t * (0.27886807
-                                + t * (-1.13520398
-                                    + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
-            .exp();
-    if x >= 0.0 {
-        r
-    } else {
-        2.0 - r
-    }
-}
-
-/// Sample mean and (n−1) standard deviation; (NaN, NaN) for an empty slice, sd 0 for one value.
-pub fn mean_sd(x: &[f64]) -> (f64, f64) {
-    let n = x.len();
-    if n == 0 {
-        return (f64::NAN, f64::NAN);
-    }
-    let m = x.iter().sum::<f64>() / n as f64;
-    if n == 1 {
-        return (m, 0.0);
-    }
-    let v = x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (n - 1) as f64;
-    (m, v.sqrt())
-}
-
-/// Kolmogorov–Smirnov statistic D = sup |F_n − F| of the sample against `cdf`.
-pub fn ks_statistic(sample: &[f64], cdf: impl Fn(f64) -> f64) -> f64 {
-    let mut x = sample.to_vec();
-    x.sort_by(f64::total_cmp);
-    let n = x.len() as f64;
-    let mut d: f64 = 0.0;
-    for (i, &v) in x.iter().enumerate() {
-        let f = cdf(v);
-        d = d.max((i as f64 + 1.0) / n - f).max(f - i as f64 / n);
-    }
-    d
 }
 
 /// Result of fitting a 1-D mixture by EM.
@@ -564,16 +514,22 @@ pub fn em_mixed(d: &EmData, kinds: &[Kind], sd_floor: f64, ln_sd_floor: f64) -> 
 /// sample minimum and maximum.
 pub fn fit_mixture(x: &[f64], max_k: usize) -> Mixture {
     let n = x.len();
-    let (m, s) = mean_sd(x);
+    if let Some(&x0) = x.first() {
+        if x.iter().all(|&v| v == x0) {
+            // One value (e.g. a track width no record gives, filled with the default): a
+            // degenerate, zero-width normal at exactly that value, untruncated.
+            return Mixture::normal(x0, 0.0);
+        }
+    }
+    let (m, s) = mean_std(x);
     if n < 2 || s <= 0.0 || !s.is_finite() {
-        // Constant (or a single) value: a zero-width normal, untruncated.
         return Mixture::normal(if m.is_finite() { m } else { 0.0 }, 0.0);
     }
     let positive = x.iter().all(|&v| v > 0.0);
     let data = EmData::new(x);
     let ln_sd = if positive {
         let l: Vec<f64> = x.iter().map(|v| v.ln()).collect();
-        mean_sd(&l).1
+        mean_std(&l).1
     } else {
         1.0
     };
@@ -609,31 +565,25 @@ pub fn fit_mixture(x: &[f64], max_k: usize) -> Mixture {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::traffic::seed::rng_from;
-
-    #[test]
-    fn normal_cdf_known_values() {
-        assert!((normal_cdf(0.0) - 0.5).abs() < 1e-7);
-        assert!((normal_cdf(1.959964) - 0.975).abs() < 1e-6);
-        assert!((normal_cdf(-1.0) - 0.158655).abs() < 1e-6);
-    }
+    use crate::shared::seed::rng;
+    use crate::stats::gof::ks_statistic;
 
     #[test]
     fn std_normal_moments() {
         // n = 200 000: SE of the mean 1/√n = 0.0022, of the variance √(2/n) = 0.0032; 4 SE bounds.
-        let mut s = Sampler::new(rng_from(7));
+        let mut s = Sampler::new(rng(7));
         let x: Vec<f64> = (0..200_000).map(|_| s.std_normal()).collect();
-        let (m, sd) = mean_sd(&x);
+        let (m, sd) = mean_std(&x);
         assert!(m.abs() < 4.0 * 0.0022, "mean {m}");
         assert!((sd * sd - 1.0).abs() < 4.0 * 0.0032, "var {}", sd * sd);
-        let d = ks_statistic(&x, normal_cdf);
+        let d = ks_statistic(&x, norm_cdf);
         assert!(d * (x.len() as f64).sqrt() < 1.63, "KS D = {d}");
     }
 
     #[test]
     fn em_recovers_two_components() {
         // Well-separated components (6 sd apart): SE of a component mean ≈ σ/√(n w).
-        let mut s = Sampler::new(rng_from(11));
+        let mut s = Sampler::new(rng(11));
         let n = 20_000;
         let x: Vec<f64> = (0..n)
             .map(|_| {

@@ -20,7 +20,8 @@ use std::collections::BTreeMap;
 
 use anyhow::{bail, Result};
 
-use crate::traffic::dist::{fit_mixture, mean_sd, Mixture};
+use crate::stats::summary::mean_std;
+use crate::traffic::dist::{fit_mixture, Mixture};
 use crate::traffic::fleet::{
     FleetModel, Headway, LaneModel, PerBlock, Share, SpeedModel, VehicleClass,
 };
@@ -47,8 +48,9 @@ pub struct FitOptions {
     pub max_components: usize,
     /// Headway model.
     pub headway: HeadwayFit,
-    /// No-overlap length of the fitted model (m) (2100).
-    pub no_overlap_length_m: f64,
+    /// No-overlap length of the fitted model (m): the bridge length. `None`: the longest length
+    /// the records themselves obey ([`no_overlap_length_of_records`]).
+    pub no_overlap_length_m: Option<f64>,
 }
 
 impl Default for FitOptions {
@@ -58,7 +60,7 @@ impl Default for FitOptions {
             block_s: 3600.0,
             max_components: 3,
             headway: HeadwayFit::FreeFlow,
-            no_overlap_length_m: 2100.0,
+            no_overlap_length_m: None,
         }
     }
 }
@@ -69,17 +71,35 @@ fn class_key(r: &VehicleRecord) -> String {
         .unwrap_or_else(|| format!("{}-axle", r.n_axles()))
 }
 
-/// Fits with default options.
-///
-/// # Panics
-/// On input [`try_fit`] rejects (no records, a lane in both directions); use `try_fit` to get
-/// the error.
-pub fn fit(records: &[VehicleRecord]) -> FleetModel {
-    try_fit(records, &FitOptions::default()).unwrap_or_else(|e| panic!("cannot fit: {e}"))
-}
-
 fn mixture_or_const(x: &[f64], k: usize) -> Mixture {
     fit_mixture(x, k)
+}
+
+/// The longest no-overlap length D (m) that every recorded pair of consecutive vehicles of a
+/// lane obeys: for a follower faster than its leader, the rule h ≥ (D + 1 m + L)/v_l − D/v_f + 0.1 s
+/// bounds D by (h − 0.1 s − (1 m + L)/v_l) / (1/v_l − 1/v_f) (floored at 0). `None` when no
+/// follower is faster than its leader (the records do not constrain D).
+pub fn no_overlap_length_of_records(records: &[VehicleRecord]) -> Option<f64> {
+    let mut by_lane: BTreeMap<(u32, crate::shared::Direction), Vec<&VehicleRecord>> =
+        BTreeMap::new();
+    for r in records {
+        by_lane.entry((r.lane, r.direction)).or_default().push(r);
+    }
+    let mut d: Option<f64> = None;
+    for rs in by_lane.values_mut() {
+        rs.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        for w in rs.windows(2) {
+            let (l, f) = (w[0], w[1]);
+            if f.speed_mps > l.speed_mps {
+                let h = f.time_s - l.time_s;
+                let bound = (h - 0.1 - (1.0 + l.length_m()) / l.speed_mps)
+                    / (1.0 / l.speed_mps - 1.0 / f.speed_mps);
+                let bound = bound.max(0.0);
+                d = Some(d.map_or(bound, |x| x.min(bound)));
+            }
+        }
+    }
+    d
 }
 
 /// Fits a fleet model to time-sorted or unsorted records.
@@ -87,6 +107,16 @@ pub fn try_fit(records: &[VehicleRecord], opt: &FitOptions) -> Result<FleetModel
     if records.is_empty() {
         bail!("no records to fit");
     }
+    let no_overlap_length_m = match opt.no_overlap_length_m {
+        Some(d) => d,
+        None => no_overlap_length_of_records(records).ok_or_else(|| {
+            anyhow::anyhow!(
+                "the records do not tell the no-overlap length (no vehicle is faster than the one \
+                 ahead of it in its lane): give the bridge length with --no-overlap-length M or \
+                 --scenario FILE"
+            )
+        })?,
+    };
     let nb = opt.n_blocks.max(1);
     let period = nb as f64 * opt.block_s;
     let t_max = records
@@ -125,7 +155,7 @@ pub fn try_fit(records: &[VehicleRecord], opt: &FitOptions) -> Result<FleetModel
                     .filter(|r| r.gvw_n() > 0.0)
                     .map(|r| r.axle_weights_n[i] / r.gvw_n())
                     .collect();
-                let (m, s) = mean_sd(&sh);
+                let (m, s) = mean_std(&sh);
                 Share {
                     mean: if m.is_finite() && m > 0.0 {
                         m
@@ -178,12 +208,12 @@ pub fn try_fit(records: &[VehicleRecord], opt: &FitOptions) -> Result<FleetModel
             .map(|&c| c as f64 / (n_periods * hours))
             .collect();
         let all_v: Vec<f64> = rs.iter().map(|r| r.speed_mps).collect();
-        let (vm, vs) = mean_sd(&all_v);
+        let (vm, vs) = mean_std(&all_v);
         let vs = if vs.is_finite() { vs } else { 0.0 };
         let (mut mean, mut sd) = (Vec::with_capacity(nb), Vec::with_capacity(nb));
         for v in &speeds {
             if v.len() >= 2 {
-                let (m, s) = mean_sd(v);
+                let (m, s) = mean_std(v);
                 mean.push(m);
                 sd.push(s);
             } else {
@@ -263,7 +293,7 @@ pub fn try_fit(records: &[VehicleRecord], opt: &FitOptions) -> Result<FleetModel
             period
         )),
         block_s: opt.block_s,
-        no_overlap_length_m: opt.no_overlap_length_m,
+        no_overlap_length_m,
         no_overlap: Default::default(),
         classes,
         lanes,

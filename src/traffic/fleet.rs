@@ -7,14 +7,11 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
+use crate::shared::Direction;
 use crate::traffic::dist::Mixture;
-use crate::traffic::record::Direction;
 
 fn default_block_s() -> f64 {
     3600.0
-}
-fn default_no_overlap_length() -> f64 {
-    2100.0
 }
 fn default_true() -> bool {
     true
@@ -31,9 +28,8 @@ pub struct FleetModel {
     /// every `n · block_s` (24 × 3600 s by default: one day).
     #[serde(default = "default_block_s")]
     pub block_s: f64,
-    /// Length over which a faster follower must not catch up with its leader (m), the bridge
-    /// length of the no-overlap rule.
-    #[serde(default = "default_no_overlap_length")]
+    /// Length over which a faster follower must not catch up with its leader (m): the length of
+    /// the bridge the traffic is for (required: there is no universal default).
     pub no_overlap_length_m: f64,
     /// How the no-overlap rule resolves a follower that would catch up: `delay` (default, as in
     /// BTLS: its headway is lengthened) or `follow` (it takes its leader's speed).
@@ -182,8 +178,7 @@ pub struct LaneModel {
 impl FleetModel {
     /// Reads and validates a fleet TOML file.
     pub fn load(path: &Path) -> Result<FleetModel> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read fleet model {}", path.display()))?;
+        let text = crate::shared::text::read_text(path).context("reading a fleet model")?;
         let m: FleetModel =
             toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         m.validate()
@@ -194,7 +189,7 @@ impl FleetModel {
     /// Writes the model as TOML.
     pub fn save(&self, path: &Path) -> Result<()> {
         let text = toml::to_string(self).context("cannot serialise the fleet model")?;
-        std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+        Ok(crate::shared::fsio::write_atomic(path, text.as_bytes())?)
     }
 
     /// Number of blocks of the profiles.

@@ -1,7 +1,7 @@
 //! Synthetic traffic from a [`FleetModel`].
 //!
-//! Each lane is an independent stream drawn from `ChaCha8Rng::seed_from_u64(stream_seed(seed,
-//! lane))` (see [`crate::traffic::seed`]), so adding a lane does not change the others and the
+//! Each lane is an independent stream drawn from `seed::rng(seed::substream(seed,
+//! lane))` (see [`crate::shared::seed`]), so adding a lane does not change the others and the
 //! result does not depend on the number of threads. Per vehicle, in this order: headway, class,
 //! GVW, axle shares, spacings, track width, speed. Then the no-overlap rule (after BTLS): the
 //! follower's headway is at least
@@ -15,10 +15,10 @@
 //! Values are quantised to measurement resolution, so that the CSV written from them is exact and
 //! short: time up to 1 ms (rounded up, so the rule still holds), speed 0.01 m/s, axle weights
 //! 10 N, spacings and track width 1 mm. A GVW draw below 1 kN is raised to 1 kN.
+use crate::shared::seed::{rng, substream};
 use crate::traffic::dist::{MixtureSampler, Sampler};
 use crate::traffic::fleet::{FleetModel, Headway, PerBlock};
 use crate::traffic::record::{FilledFields, VehicleRecord, FRONT_OVERHANG_M, REAR_OVERHANG_M};
-use crate::traffic::seed::{rng_from, stream_seed};
 
 /// Minimum headway (s) of a follower behind a leader of body length `l_lead` (m) and speed
 /// `v_lead` (m/s), the follower at `v_follow`, over a catch-up length `d` (m). See the module
@@ -295,7 +295,7 @@ impl Generator {
     }
 
     fn lane_stream(&self, l: &LaneGen, t0: f64, t1: f64, seed: u64, out: &mut Vec<VehicleRecord>) {
-        let mut s = Sampler::new(rng_from(stream_seed(seed, l.lane as u64)));
+        let mut s = Sampler::new(rng(substream(seed, l.lane as u64)));
         let mut prev: Option<Prev> = None;
         while let Some(cand) = self.candidate(l, prev, t0, t1, &mut s) {
             if cand >= t1 {

@@ -14,20 +14,20 @@ pub mod fit;
 pub mod fleet;
 pub mod generate;
 pub mod record;
-pub mod seed;
 pub mod summary;
 pub mod template;
 pub mod wim;
 pub mod window;
 
-pub use fit::{fit, try_fit, FitOptions, HeadwayFit};
+pub use crate::shared::Direction;
+pub use fit::{no_overlap_length_of_records, try_fit, FitOptions, HeadwayFit};
 pub use fleet::{
     FleetModel, Headway, LaneModel, NoOverlap, PerBlock, Share, SpeedModel, VehicleClass,
 };
 pub use generate::{generate, min_headway_s, Generator};
 pub use record::{
-    read_records, read_str, write_records, Direction, FilledFields, Format, ReadOptions,
-    ReadReport, RecordError, RecordSet, SkippedRow, VehicleRecord,
+    read_records, read_str, write_records, FilledFields, Format, ReadOptions, ReadReport,
+    RecordError, RecordSet, SkippedRow, VehicleRecord,
 };
 pub use summary::{summarize, Summary};
 pub use window::{TrafficSampler, Window, WindowConfig, WindowMode, WindowSource};

@@ -5,50 +5,12 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
+use crate::shared::Direction;
+
 /// Front overhang assumed ahead of the first axle when a body length is needed (m).
 pub const FRONT_OVERHANG_M: f64 = 1.0;
 /// Rear overhang assumed behind the last axle when a body length is needed (m).
 pub const REAR_OVERHANG_M: f64 = 1.5;
-
-/// Direction of travel along the global X axis (the deck axis).
-///
-/// Codes: CSV `increasing`/`inc`/`+` and `decreasing`/`dec`/`-`; MON and BeDIT `0` → Increasing,
-/// `1` → Decreasing; CASTOR and DITIS `1` → Increasing, `2` → Decreasing.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, Default,
-)]
-#[serde(rename_all = "lowercase")]
-pub enum Direction {
-    /// Travelling towards +X (enters the deck at X = 0).
-    #[default]
-    Increasing,
-    /// Travelling towards −X (enters the deck at X = L).
-    Decreasing,
-}
-
-impl Direction {
-    /// +1 or −1: the sign of dX/dt, and of the vehicle's left in global Y.
-    pub fn sign(self) -> f64 {
-        match self {
-            Direction::Increasing => 1.0,
-            Direction::Decreasing => -1.0,
-        }
-    }
-
-    /// Lower-case name used in CSV and JSON.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Direction::Increasing => "increasing",
-            Direction::Decreasing => "decreasing",
-        }
-    }
-}
-
-impl fmt::Display for Direction {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
 
 /// Which fields of a record were not in the source and were filled by wvb (from the class
 /// templates of seed 004 Table 2, or from defaults).
@@ -60,7 +22,7 @@ pub struct FilledFields {
     pub axle_spacings: bool,
     /// Speed set to the default (`template::DEFAULT_SPEED_MPS`).
     pub speed: bool,
-    /// Track width set to the default (`template::DEFAULT_TRACK_WIDTH_M`).
+    /// Track width set to the default (`shared::DEFAULT_TRACK_WIDTH_M`).
     pub track_width: bool,
 }
 
@@ -180,6 +142,15 @@ impl Format {
         }
     }
 
+    /// How the format numbers its lanes: the deck lane (CSV) or the lane within the direction
+    /// (MON, CASTOR, BeDIT, DITIS, as the reference simulator writes them).
+    pub fn lane_numbering(self) -> LaneNumbering {
+        match self {
+            Format::Csv => LaneNumbering::Deck,
+            _ => LaneNumbering::PerDirection,
+        }
+    }
+
     /// Format implied by a file extension (`.csv`, `.mon`, `.cas`/`.castor`, `.bdt`/`.bedit`,
     /// `.dit`/`.ditis`), if any.
     pub fn from_path(path: &Path) -> Option<Format> {
@@ -201,15 +172,49 @@ impl fmt::Display for Format {
     }
 }
 
+/// How a format numbers its lanes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LaneNumbering {
+    /// The file's lane is the deck lane (wvb's CSV).
+    Deck,
+    /// The file's lane counts within the vehicle's direction (the WIM formats of the reference
+    /// simulator): lane 1 of each direction is its kerb-side lane.
+    PerDirection,
+}
+
+/// One entry of a scenario's lane map: vehicles of `direction` in the file's lane `lane` drive on
+/// deck lane `deck_lane` (1-based index into `bridge.lanes`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LaneMapEntry {
+    pub direction: Direction,
+    pub lane: u32,
+    pub deck_lane: u32,
+}
+
+/// How many vehicles of (direction, file lane) were put on a deck lane.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct LaneAssignment {
+    pub direction: Direction,
+    /// The lane as the file writes it.
+    pub file_lane: u32,
+    pub deck_lane: u32,
+    pub vehicles: usize,
+}
+
 /// Options of the readers.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct ReadOptions {
-    /// Number of lanes of the bridge; a lane outside 1..=n_lanes is an error. `None` accepts any
-    /// lane ≥ 1.
+    /// Number of lanes of the bridge; a deck lane outside 1..=n_lanes is an error. `None` accepts
+    /// any lane ≥ 1.
     pub n_lanes: Option<u32>,
     /// Skip malformed rows (each is counted and listed in [`ReadReport::skipped`]) instead of
     /// failing on the first one.
     pub lenient: bool,
+    /// Explicit (direction, file lane) → deck lane map; without it the format's own numbering
+    /// applies ([`Format::lane_numbering`], docs/traffic.md).
+    pub lane_map: Option<Vec<LaneMapEntry>>,
 }
 
 /// A row that was skipped in lenient mode, with the reason.
@@ -243,6 +248,10 @@ pub struct ReadReport {
     /// Non-fatal remarks (e.g. a GVW field that differs from the sum of the axle weights by more
     /// than its rounding), at most one per line.
     pub warnings: Vec<String>,
+    /// How the file numbers its lanes.
+    pub lane_numbering: Option<LaneNumbering>,
+    /// How (direction, file lane) became deck lanes, sorted by direction and file lane.
+    pub lane_assignment: Vec<LaneAssignment>,
 }
 
 impl ReadReport {
@@ -282,8 +291,7 @@ pub struct RecordError {
 /// Reads a record file. `format = None` infers it from the extension (or, failing that, treats a
 /// first data line containing a comma as CSV).
 pub fn read_records(path: &Path, format: Option<Format>, opts: &ReadOptions) -> Result<RecordSet> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read record file {}", path.display()))?;
+    let text = crate::shared::text::read_text(path).context("reading a record file")?;
     let format = match format.or_else(|| Format::from_path(path)) {
         Some(f) => f,
         None => {
@@ -306,13 +314,123 @@ pub fn read_records(path: &Path, format: Option<Format>, opts: &ReadOptions) -> 
 
 /// Parses records from text (`file` is used in messages only).
 pub fn read_str(text: &str, file: &str, format: Format, opts: &ReadOptions) -> Result<RecordSet> {
-    let mut set = match format {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let (mut set, parsed) = match format {
         Format::Csv => crate::traffic::csv::parse(text, file, opts)?,
         f => crate::traffic::wim::parse(text, file, f, opts)?,
     };
     set.report.file = file.to_string();
     set.report.format = format.as_str().to_string();
+    assign_deck_lanes(&mut set, parsed, format, opts, file)?;
     Ok(set)
+}
+
+/// Where each parsed record came from: its line, and the 1-based column of its lane field.
+pub(crate) struct Origins {
+    pub lines: Vec<usize>,
+    pub lane_columns: Vec<usize>,
+}
+
+/// Puts every record on its deck lane: through the lane map when one is given, else by the
+/// format's numbering — CSV lanes are deck lanes; in the WIM formats lane `l` of the increasing
+/// direction is deck lane `l` and lane `l` of the decreasing direction is deck lane `N − l + 1`,
+/// `N` = (most lanes used by the increasing direction) + (most used by the decreasing one), the
+/// reference simulator's cumulative numbering. Then checks the deck lanes against `n_lanes`.
+fn assign_deck_lanes(
+    set: &mut RecordSet,
+    parsed: Origins,
+    format: Format,
+    opts: &ReadOptions,
+    file: &str,
+) -> Result<()> {
+    let numbering = format.lane_numbering();
+    set.report.lane_numbering = Some(numbering);
+    let most = |d: Direction| {
+        set.records
+            .iter()
+            .filter(|r| r.direction == d)
+            .map(|r| r.lane)
+            .max()
+            .unwrap_or(0)
+    };
+    let n_road = most(Direction::Increasing) + most(Direction::Decreasing);
+    let mut counts: std::collections::BTreeMap<(Direction, u32, u32), usize> = Default::default();
+    let mut keep = Vec::with_capacity(set.records.len());
+    for (k, r) in set.records.iter_mut().enumerate() {
+        let (line, column) = (parsed.lines[k], parsed.lane_columns[k]);
+        let err = |problem: String, fix: String| RecordError {
+            file: file.to_string(),
+            line,
+            column,
+            problem,
+            fix,
+        };
+        let deck = match &opts.lane_map {
+            Some(map) => map
+                .iter()
+                .find(|e| e.direction == r.direction && e.lane == r.lane)
+                .map(|e| e.deck_lane)
+                .ok_or_else(|| {
+                    err(
+                        format!(
+                            "no deck lane for lane {} of the {} direction in [traffic] lane_map",
+                            r.lane, r.direction
+                        ),
+                        format!(
+                            "add {{ direction = \"{}\", lane = {}, deck_lane = … }} to lane_map",
+                            r.direction, r.lane
+                        ),
+                    )
+                }),
+            None => Ok(match (numbering, r.direction) {
+                (LaneNumbering::PerDirection, Direction::Decreasing) => n_road + 1 - r.lane,
+                _ => r.lane,
+            }),
+        };
+        let deck = deck.and_then(|d| match opts.n_lanes {
+            Some(n) if d == 0 || d > n => Err(err(
+                format!(
+                    "lane {} of the {} direction is deck lane {d}, outside 1..={n}",
+                    r.lane, r.direction
+                ),
+                "correct the lane, --lanes / [traffic] n_lanes, or map it with [traffic] lane_map"
+                    .into(),
+            )),
+            _ => Ok(d),
+        });
+        match deck {
+            Ok(d) => {
+                *counts.entry((r.direction, r.lane, d)).or_insert(0) += 1;
+                r.lane = d;
+                keep.push(true);
+            }
+            Err(e) if opts.lenient => {
+                set.report.skipped.push(SkippedRow {
+                    line,
+                    reason: e.to_string(),
+                });
+                keep.push(false);
+            }
+            Err(e) => return Err(e.into()),
+        }
+    }
+    if keep.iter().any(|k| !k) {
+        let mut it = keep.iter();
+        set.records.retain(|_| *it.next().unwrap_or(&true));
+        set.report.skipped.sort_by_key(|s| s.line);
+    }
+    set.report.lane_assignment = counts
+        .into_iter()
+        .map(
+            |((direction, file_lane, deck_lane), vehicles)| LaneAssignment {
+                direction,
+                file_lane,
+                deck_lane,
+                vehicles,
+            },
+        )
+        .collect();
+    Ok(())
 }
 
 /// Writes records in `format` (CSV writes every field exactly; the fixed-width formats round to
@@ -327,10 +445,7 @@ pub fn write_records(path: &Path, format: Format, records: &[VehicleRecord]) -> 
 
 /// Checks that apply to a complete record whatever the format. Returns (column-name, problem, fix)
 /// for the first violation.
-pub(crate) fn check_record(
-    r: &VehicleRecord,
-    n_lanes: Option<u32>,
-) -> Option<(&'static str, String, String)> {
+pub(crate) fn check_record(r: &VehicleRecord) -> Option<(&'static str, String, String)> {
     if !(r.time_s.is_finite() && r.time_s >= 0.0) {
         return Some((
             "time",
@@ -338,12 +453,12 @@ pub(crate) fn check_record(
             "give the pass time in seconds from the start of the record day".into(),
         ));
     }
-    if r.lane == 0 || n_lanes.is_some_and(|n| r.lane > n) {
-        let fix = match n_lanes {
-            Some(n) => format!("lanes are numbered 1..={n}; correct the lane or --lanes"),
-            None => "lanes are numbered from 1".into(),
-        };
-        return Some(("lane", format!("unknown lane {}", r.lane), fix));
+    if r.lane == 0 {
+        return Some((
+            "lane",
+            "lane 0: lanes are numbered from 1".into(),
+            "correct the lane".into(),
+        ));
     }
     if !(r.speed_mps.is_finite() && r.speed_mps > 0.0 && r.speed_mps < 100.0) {
         return Some((

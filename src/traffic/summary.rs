@@ -3,7 +3,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use crate::traffic::record::{ReadReport, VehicleRecord};
+use crate::traffic::record::{LaneAssignment, LaneNumbering, ReadReport, VehicleRecord};
 
 /// Summary of a record set. GVW in kN (human-facing); times in s.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -24,8 +24,12 @@ pub struct Summary {
     pub counts_by_lane: BTreeMap<String, usize>,
     /// Vehicles per direction (`increasing`, `decreasing`).
     pub counts_by_direction: BTreeMap<String, usize>,
-    /// Vehicles per `lane/direction`.
+    /// Vehicles per `lane/direction` (deck lane).
     pub counts_by_lane_direction: BTreeMap<String, usize>,
+    /// How the file numbers its lanes: `deck` (CSV) or `per_direction` (the WIM formats).
+    pub lane_numbering: Option<LaneNumbering>,
+    /// Per direction and lane as the file writes it: the deck lane it became and the count.
+    pub lanes_by_direction: Vec<LaneAssignment>,
     /// First pass time (s).
     pub time_start_s: Option<f64>,
     /// Last pass time (s).
@@ -79,6 +83,8 @@ pub fn summarize(records: &[VehicleRecord], report: &ReadReport) -> Summary {
         counts_by_lane: by_lane,
         counts_by_direction: by_dir,
         counts_by_lane_direction: by_ld,
+        lane_numbering: report.lane_numbering,
+        lanes_by_direction: report.lane_assignment.clone(),
         time_start_s: t0,
         time_end_s: t1,
         time_span_s: match (t0, t1) {

@@ -17,15 +17,14 @@
 //! [`GVW_COV`] (its normal deviate truncated to ±3, the factor clamped to [0.4, 1.8]) unless the record gives its GVW; each axle's share of the
 //! GVW × (1 + [`SHARE_COV`]·z) (renormalised); each spacing × (1 + [`SPACING_COV`]·z), z standard
 //! normal truncated to ±3. The draw for data row `k` of a file uses
-//! `ChaCha8Rng::seed_from_u64(stream_seed(TEMPLATE_SEED, k))`, so reading is reproducible.
+//! `seed::rng(seed::substream(TEMPLATE_SEED, k))` (`crate::shared::seed`), so reading is reproducible.
+use crate::shared::seed::{rng, substream};
+use crate::shared::DEFAULT_TRACK_WIDTH_M;
 use crate::traffic::dist::Sampler;
 use crate::traffic::record::{FilledFields, VehicleRecord};
-use crate::traffic::seed::{rng_from, stream_seed};
 
 /// Default speed given to a record without one: 100 km/h, the seed study's reference speed (m/s).
 pub const DEFAULT_SPEED_MPS: f64 = 100.0 / 3.6;
-/// Default track width given to a record without one (m).
-pub const DEFAULT_TRACK_WIDTH_M: f64 = 1.8;
 /// Coefficient of variation of the template GVW factor.
 pub const GVW_COV: f64 = 0.20;
 /// Coefficient of variation of each axle's share of the GVW.
@@ -93,7 +92,7 @@ pub fn complete(
     let t = table2(n_axles).ok_or_else(|| {
         format!("no class template for {n_axles} axles (templates exist for 2–6 axles)")
     })?;
-    let mut s = Sampler::new(rng_from(stream_seed(TEMPLATE_SEED, row)));
+    let mut s = Sampler::new(rng(substream(TEMPLATE_SEED, row)));
     // Always draw in the same order so a row's values do not depend on which fields are missing.
     let lnf = {
         let s2 = (1.0 + GVW_COV * GVW_COV).ln();

@@ -21,59 +21,24 @@
 //!   axle weight (100 kg, 3), track width (cm, 3) and spacing (dm, 3; `000` after the last axle).
 //!
 //! Times are seconds from 00:00 of the first record's date (a file spanning midnight continues
-//! past 86 400 s). Weights convert with g = 9.806 65 m/s². The GVW and length fields are checked
+//! past 86 400 s). Weights convert with the writers' 9.81 N/kg ([`WIM_KG_TO_N`]). The GVW and length fields are checked
 //! against the axle values and a mismatch beyond rounding is reported as a warning. Writers use
 //! the date 01/01/2024 for day 0.
 use std::fmt::Write as _;
 
 use anyhow::{bail, Result};
 
+use crate::shared::civil::{civil_from_days, days_from_civil, days_in_month};
+use crate::shared::Direction;
+use crate::shared::DEFAULT_TRACK_WIDTH_M;
 use crate::traffic::record::{
-    check_record, Direction, Format, ReadOptions, RecordError, RecordSet, SkippedRow, VehicleRecord,
+    check_record, Format, Origins, ReadOptions, RecordError, RecordSet, SkippedRow, VehicleRecord,
 };
-use crate::traffic::template::DEFAULT_TRACK_WIDTH_M;
 
-/// Standard gravity (m/s²) used to convert kg to N.
-pub const G: f64 = 9.80665;
-
-/// Days since 1970-01-01 of a civil date (H. Hinnant's algorithm).
-pub fn days_from_civil(y: i64, m: u32, d: u32) -> i64 {
-    let y = if m <= 2 { y - 1 } else { y };
-    let era = if y >= 0 { y } else { y - 399 } / 400;
-    let yoe = y - era * 400;
-    let mp = (m as i64 + 9) % 12;
-    let doy = (153 * mp + 2) / 5 + d as i64 - 1;
-    let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-    era * 146_097 + doe - 719_468
-}
-
-/// Civil date (y, m, d) of a day count since 1970-01-01.
-pub fn civil_from_days(z: i64) -> (i64, u32, u32) {
-    let z = z + 719_468;
-    let era = if z >= 0 { z } else { z - 146_096 } / 146_097;
-    let doe = z - era * 146_097;
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let y = yoe + era * 400;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
-    (if m <= 2 { y + 1 } else { y }, m, d)
-}
-
-fn days_in_month(y: i64, m: u32) -> u32 {
-    match m {
-        1 | 3 | 5 | 7 | 8 | 10 | 12 => 31,
-        4 | 6 | 9 | 11 => 30,
-        _ => {
-            if (y % 4 == 0 && y % 100 != 0) || y % 400 == 0 {
-                29
-            } else {
-                28
-            }
-        }
-    }
-}
+/// Newtons per kilogram of a weight field: the reference simulator that writes these formats
+/// converts with g = 9.81 m/s² (kg → kN × 9.81/1000, 100 kg → kN × 0.981), so its files read back
+/// to the kN it simulated. (The physics uses [`crate::shared::GRAVITY`].)
+pub const WIM_KG_TO_N: f64 = 9.81;
 
 struct Line<'a> {
     file: &'a str,
@@ -280,7 +245,7 @@ fn parse_mon(l: &Line) -> Result<Parsed, RecordError> {
             start: 50,
             stride: 10,
             weight_width: 5,
-            weight_unit_n: G,
+            weight_unit_n: WIM_KG_TO_N,
             spacing_offset: 5,
             spacing_width: 5,
             spacing_divisor: 1000.0,
@@ -296,8 +261,8 @@ fn parse_mon(l: &Line) -> Result<Parsed, RecordError> {
         },
         date_col: 9,
         rec,
-        gvw_field_n: gvw_kg as f64 * G,
-        gvw_tol_n: (n as f64 + 1.0) * 0.5 * G,
+        gvw_field_n: gvw_kg as f64 * WIM_KG_TO_N,
+        gvw_tol_n: (n as f64 + 1.0) * 0.5 * WIM_KG_TO_N,
         length_field_m: len_mm as f64 / 1000.0,
         length_tol_m: (n as f64) * 0.0005,
     })
@@ -329,7 +294,7 @@ fn parse_castor(l: &Line) -> Result<Parsed, RecordError> {
             start: 31,
             stride: 5,
             weight_width: 3,
-            weight_unit_n: 100.0 * G,
+            weight_unit_n: 100.0 * WIM_KG_TO_N,
             spacing_offset: 3,
             spacing_width: 2,
             spacing_divisor: 10.0,
@@ -345,8 +310,8 @@ fn parse_castor(l: &Line) -> Result<Parsed, RecordError> {
         },
         date_col: 4,
         rec,
-        gvw_field_n: gvw as f64 * 100.0 * G,
-        gvw_tol_n: (n as f64 + 1.0) * 50.0 * G,
+        gvw_field_n: gvw as f64 * 100.0 * WIM_KG_TO_N,
+        gvw_tol_n: (n as f64 + 1.0) * 50.0 * WIM_KG_TO_N,
         length_field_m: len as f64 / 10.0,
         length_tol_m: n as f64 * 0.05,
     })
@@ -379,7 +344,7 @@ fn parse_bedit(l: &Line) -> Result<Parsed, RecordError> {
             start: 31,
             stride: 6,
             weight_width: 3,
-            weight_unit_n: 100.0 * G,
+            weight_unit_n: 100.0 * WIM_KG_TO_N,
             spacing_offset: 3,
             spacing_width: 3,
             spacing_divisor: 10.0,
@@ -395,8 +360,8 @@ fn parse_bedit(l: &Line) -> Result<Parsed, RecordError> {
         },
         date_col: 4,
         rec,
-        gvw_field_n: gvw as f64 * 100.0 * G,
-        gvw_tol_n: (n as f64 + 1.0) * 50.0 * G,
+        gvw_field_n: gvw as f64 * 100.0 * WIM_KG_TO_N,
+        gvw_tol_n: (n as f64 + 1.0) * 50.0 * WIM_KG_TO_N,
         length_field_m: len as f64 / 10.0,
         length_tol_m: n as f64 * 0.05,
     })
@@ -425,7 +390,7 @@ fn parse_ditis(l: &Line) -> Result<Parsed, RecordError> {
     for i in 0..n {
         let a = 33 + 9 * i;
         rec.axle_weights_n
-            .push(l.num(a, 3, &format!("axle {} weight", i + 1))? as f64 * 100.0 * G);
+            .push(l.num(a, 3, &format!("axle {} weight", i + 1))? as f64 * 100.0 * WIM_KG_TO_N);
         track += l.num(a + 3, 3, &format!("axle {} track width", i + 1))? as f64 / 100.0;
         let s = l.num(a + 6, 3, &format!("axle {} spacing", i + 1))? as f64 / 10.0;
         if i + 1 < n {
@@ -443,16 +408,37 @@ fn parse_ditis(l: &Line) -> Result<Parsed, RecordError> {
         },
         date_col: 4,
         rec,
-        gvw_field_n: gvw as f64 * 100.0 * G,
-        gvw_tol_n: (n as f64 + 1.0) * 50.0 * G,
+        gvw_field_n: gvw as f64 * 100.0 * WIM_KG_TO_N,
+        gvw_tol_n: (n as f64 + 1.0) * 50.0 * WIM_KG_TO_N,
         length_field_m: len as f64 / 10.0,
         length_tol_m: n as f64 * 0.05,
     })
 }
 
-/// Parses fixed-width text in `fmt` (not CSV).
-pub fn parse(text: &str, file: &str, fmt: Format, opts: &ReadOptions) -> Result<RecordSet> {
+/// 0-based columns of the lane, speed and first axle fields of a format.
+fn field_columns(fmt: Format) -> (usize, usize, usize) {
+    match fmt {
+        Format::Mon => (44, 36, 50),
+        Format::Castor => (19, 20, 31),
+        Format::Bedit => (18, 19, 31),
+        _ => (20, 21, 33),
+    }
+}
+
+/// Parses fixed-width text in `fmt` (not CSV). The records keep the file's lane within their
+/// direction; `record::read_str` puts them on deck lanes.
+pub(crate) fn parse(
+    text: &str,
+    file: &str,
+    fmt: Format,
+    opts: &ReadOptions,
+) -> Result<(RecordSet, Origins)> {
     let mut set = RecordSet::default();
+    let mut parsed = Origins {
+        lines: vec![],
+        lane_columns: vec![],
+    };
+    let (lane_col, speed_col, axle_col) = field_columns(fmt);
     let mut day0: Option<i64> = None;
     let mut prev: Option<(f64, usize)> = None;
     for (i, raw) in text.lines().enumerate() {
@@ -487,18 +473,11 @@ pub fn parse(text: &str, file: &str, fmt: Format, opts: &ReadOptions) -> Result<
                 let d0 = *day0.get_or_insert(day);
                 let mut rec = p.rec;
                 rec.time_s = (day - d0) as f64 * 86_400.0 + p.stamp.sec_of_day;
-                if let Some((what, problem, fix)) = check_record(&rec, opts.n_lanes) {
-                    // 0-based column of the offending field: (lane, speed, first axle block).
-                    let (lane, speed, axles) = match fmt {
-                        Format::Mon => (44, 36, 50),
-                        Format::Castor => (19, 20, 31),
-                        Format::Bedit => (18, 19, 31),
-                        _ => (20, 21, 33),
-                    };
+                if let Some((what, problem, fix)) = check_record(&rec) {
                     let col = match what {
-                        "lane" => lane,
-                        "speed" => speed,
-                        "axle_weights" | "axle_spacings" | "track_width" => axles,
+                        "lane" => lane_col,
+                        "speed" => speed_col,
+                        "axle_weights" | "axle_spacings" | "track_width" => axle_col,
                         _ => 0,
                     };
                     return Err(l.err(col, problem, fix));
@@ -538,6 +517,8 @@ pub fn parse(text: &str, file: &str, fmt: Format, opts: &ReadOptions) -> Result<
                 prev = Some((rec.time_s, i + 1));
                 set.report.count_filled(&rec.filled);
                 set.records.push(rec);
+                parsed.lines.push(i + 1);
+                parsed.lane_columns.push(lane_col + 1);
             }
             Err(e) => {
                 if opts.lenient {
@@ -551,7 +532,42 @@ pub fn parse(text: &str, file: &str, fmt: Format, opts: &ReadOptions) -> Result<
             }
         }
     }
-    Ok(set)
+    Ok((set, parsed))
+}
+
+/// The lane within its direction that the WIM formats write for each record: the inverse of the
+/// reading rule (`record::read_str`). Deck lanes must follow the format's layout — increasing
+/// lanes 1..=k, decreasing lanes k+1..=N — or the file would not read back to the same lanes.
+fn lanes_in_direction(records: &[VehicleRecord], fmt: Format) -> Result<Vec<u32>> {
+    let inc = records
+        .iter()
+        .filter(|r| r.direction == Direction::Increasing)
+        .map(|r| r.lane);
+    let dec = || {
+        records
+            .iter()
+            .filter(|r| r.direction == Direction::Decreasing)
+            .map(|r| r.lane)
+    };
+    let k = inc.max().unwrap_or(0);
+    let n = records.iter().map(|r| r.lane).max().unwrap_or(0);
+    if let Some(lowest) = dec().min() {
+        if lowest != k + 1 {
+            bail!(
+                "the {fmt} format numbers lanes within each direction; deck lanes must be 1..={k} \
+                 for the increasing direction and {}..={n} for the decreasing one, but the lowest \
+                 decreasing lane is {lowest}: write CSV, or renumber the lanes",
+                k + 1
+            );
+        }
+    }
+    Ok(records
+        .iter()
+        .map(|r| match r.direction {
+            Direction::Increasing => r.lane,
+            Direction::Decreasing => n + 1 - r.lane,
+        })
+        .collect())
 }
 
 /// Base day of the writers: 2024-01-01.
@@ -574,6 +590,7 @@ fn put(s: &mut String, v: f64, width: usize, what: &str, fmt: Format, idx: usize
 /// Writes records in a fixed-width format (rounded to its resolution).
 pub fn to_string(records: &[VehicleRecord], fmt: Format) -> Result<String> {
     let mut out = String::new();
+    let local = lanes_in_direction(records, fmt)?;
     for (idx, r) in records.iter().enumerate() {
         // Round the time to the format's resolution first so the date follows the rounding.
         let res = if fmt == Format::Mon { 1000.0 } else { 100.0 };
@@ -605,7 +622,11 @@ pub fn to_string(records: &[VehicleRecord], fmt: Format) -> Result<String> {
                 put(p, ms_day - minutes * 60_000.0, 5, "milliseconds", fmt, idx)?;
                 put(p, n as f64, 2, "axle count", fmt, idx)?;
                 put(p, n as f64, 2, "axle groups", fmt, idx)?;
-                let w_kg: Vec<f64> = r.axle_weights_n.iter().map(|w| (w / G).round()).collect();
+                let w_kg: Vec<f64> = r
+                    .axle_weights_n
+                    .iter()
+                    .map(|w| (w / WIM_KG_TO_N).round())
+                    .collect();
                 put(p, w_kg.iter().sum(), 6, "GVW (kg)", fmt, idx)?;
                 put(p, r.speed_mps * 3.6, 3, "speed (km/h)", fmt, idx)?;
                 let s_mm: Vec<f64> = r
@@ -614,7 +635,7 @@ pub fn to_string(records: &[VehicleRecord], fmt: Format) -> Result<String> {
                     .map(|x| (x * 1000.0).round())
                     .collect();
                 put(p, s_mm.iter().sum(), 5, "length (mm)", fmt, idx)?;
-                put(p, r.lane as f64, 1, "lane", fmt, idx)?;
+                put(p, local[idx] as f64, 1, "lane", fmt, idx)?;
                 p.push(if dir_inc { '0' } else { '1' });
                 p.push_str("0000");
                 for i in 0..n {
@@ -627,7 +648,7 @@ pub fn to_string(records: &[VehicleRecord], fmt: Format) -> Result<String> {
                 let w_q: Vec<f64> = r
                     .axle_weights_n
                     .iter()
-                    .map(|w| (w / (100.0 * G)).round())
+                    .map(|w| (w / (100.0 * WIM_KG_TO_N)).round())
                     .collect();
                 let s_dm: Vec<f64> = r
                     .axle_spacings_m
@@ -663,7 +684,7 @@ pub fn to_string(records: &[VehicleRecord], fmt: Format) -> Result<String> {
                         (_, false) => '2',
                     });
                 }
-                put(p, r.lane as f64, 1, "lane", fmt, idx)?;
+                put(p, local[idx] as f64, 1, "lane", fmt, idx)?;
                 put(p, r.speed_mps * 10.0, 3, "speed (dm/s)", fmt, idx)?;
                 put(p, w_q.iter().sum(), 4, "GVW (100 kg)", fmt, idx)?;
                 put(p, s_dm.iter().sum(), 3, "length (dm)", fmt, idx)?;
@@ -687,19 +708,4 @@ pub fn to_string(records: &[VehicleRecord], fmt: Format) -> Result<String> {
         out.push('\n');
     }
     Ok(out)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn civil_round_trip() {
-        for z in [-1000, 0, 19_000, 19_723, 20_000, 60_000] {
-            let (y, m, d) = civil_from_days(z);
-            assert_eq!(days_from_civil(y, m, d), z);
-        }
-        assert_eq!(days_from_civil(2024, 1, 1), 19_723);
-        assert_eq!(days_from_civil(1970, 1, 1), 0);
-    }
 }

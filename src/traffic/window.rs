@@ -24,18 +24,20 @@
 //! reference section being identified with the entry end.
 //!
 //! Seeding: sample i of campaign seed S draws from
-//! `ChaCha8Rng::seed_from_u64(window_seed(S, i))` (see [`crate::traffic::seed`]); a window is a
+//! `derive(S, TRAFFIC, i)` (the rule of [`crate::shared::seed`]); a window is a
 //! pure function of (S, i) and the configuration, whatever the thread count or order.
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
+use crate::shared::seed::{derive, rng, TRAFFIC};
 use crate::traffic::dist::Sampler;
 use crate::traffic::fleet::FleetModel;
 use crate::traffic::generate::{min_headway_s, Generator};
-use crate::traffic::record::{read_records, Format, ReadOptions, VehicleRecord};
-use crate::traffic::seed::{rng_from, window_seed};
+use crate::traffic::record::{
+    read_records, Format, LaneMapEntry, ReadOptions, ReadReport, VehicleRecord,
+};
 
 fn default_length() -> f64 {
     100.0
@@ -101,6 +103,56 @@ pub struct WindowConfig {
     /// sources then re-apply the no-overlap rule at that speed (see [`TrafficSampler::adjusted`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speed_mps: Option<f64>,
+    /// Explicit (direction, file lane) → deck lane map (default: the format's own numbering).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lane_map: Option<Vec<LaneMapEntry>>,
+    /// Which vehicles take part (default: all).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub filter: Option<RecordFilter>,
+}
+
+/// The `[traffic.filter]` table: vehicles outside it are dropped before windows are cut (and
+/// counted, [`TrafficSampler::filtered`]).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecordFilter {
+    /// Keep vehicles with at least this many axles.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_axles: Option<usize>,
+    /// Keep vehicles with at most this many axles.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_axles: Option<usize>,
+    /// Keep vehicles with a gross weight of at most this (N).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_gvw_n: Option<f64>,
+    /// Drop vehicles of these classes.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub exclude_classes: Vec<String>,
+}
+
+impl RecordFilter {
+    /// Does the vehicle pass?
+    pub fn keeps(&self, r: &VehicleRecord) -> bool {
+        let n = r.n_axles();
+        self.min_axles.is_none_or(|m| n >= m)
+            && self.max_axles.is_none_or(|m| n <= m)
+            && self.max_gvw_n.is_none_or(|g| r.gvw_n() <= g)
+            && !r
+                .class
+                .as_ref()
+                .is_some_and(|c| self.exclude_classes.contains(c))
+    }
+}
+
+/// Where the traffic of a sampler came from: what identifies it and what reading it did.
+#[derive(Debug, Clone, Default)]
+pub struct TrafficInput {
+    /// The records or fleet file.
+    pub file: Option<PathBuf>,
+    /// FNV-1a hash of the file's bytes (the campaign's fingerprint includes it).
+    pub content_hash: Option<String>,
+    /// The reader's report (records sources).
+    pub report: Option<ReadReport>,
 }
 
 impl Default for WindowConfig {
@@ -116,6 +168,8 @@ impl Default for WindowConfig {
             lenient: false,
             speed_mps: None,
             first_window: 0,
+            lane_map: None,
+            filter: None,
         }
     }
 }
@@ -147,6 +201,7 @@ enum Source {
     },
     Generator {
         gen: Box<Generator>,
+        model: Box<FleetModel>,
         windows_per_period: u64,
     },
 }
@@ -156,6 +211,8 @@ pub struct TrafficSampler {
     cfg: WindowConfig,
     source: Source,
     adjusted: usize,
+    filtered: usize,
+    input: TrafficInput,
 }
 
 /// Applies the no-overlap rule lane by lane to time-sorted records (shifting followers later);
@@ -197,16 +254,30 @@ impl TrafficSampler {
                     &ReadOptions {
                         n_lanes: cfg.n_lanes,
                         lenient: cfg.lenient,
+                        lane_map: cfg.lane_map.clone(),
                     },
                 )?;
-                Self::from_records(cfg, set.records)
+                let mut s = Self::from_records(cfg, set.records)?;
+                s.input = TrafficInput {
+                    content_hash: Some(file_hash(&path)?),
+                    file: Some(path),
+                    report: Some(set.report),
+                };
+                Ok(s)
             }
             WindowSource::Generator => {
                 let Some(p) = &cfg.fleet else {
                     bail!("[traffic] source = \"generator\" needs `fleet = \"fleet.toml\"`");
                 };
-                let m = FleetModel::load(&base_dir.join(p))?;
-                Self::from_fleet(cfg, &m)
+                let path = base_dir.join(p);
+                let m = FleetModel::load(&path)?;
+                let mut s = Self::from_fleet(cfg, &m)?;
+                s.input = TrafficInput {
+                    content_hash: Some(file_hash(&path)?),
+                    file: Some(path),
+                    report: None,
+                };
+                Ok(s)
             }
         }
     }
@@ -233,6 +304,14 @@ impl TrafficSampler {
         if records.is_empty() {
             bail!("[traffic] the record file holds no vehicles");
         }
+        let before = records.len();
+        if let Some(f) = &cfg.filter {
+            records.retain(|r| f.keeps(r));
+        }
+        let filtered = before - records.len();
+        if records.is_empty() {
+            bail!("[traffic.filter] leaves none of the {before} vehicles: relax the filter");
+        }
         records.sort_by(|a, b| a.time_s.total_cmp(&b.time_s).then(a.lane.cmp(&b.lane)));
         let mut adjusted = 0;
         if let Some(v) = cfg.speed_mps {
@@ -257,6 +336,8 @@ impl TrafficSampler {
                 min_speed,
             },
             adjusted,
+            filtered,
+            input: TrafficInput::default(),
         })
     }
 
@@ -273,10 +354,39 @@ impl TrafficSampler {
             cfg: cfg.clone(),
             source: Source::Generator {
                 gen: Box::new(gen),
+                model: Box::new(model.clone()),
                 windows_per_period,
             },
             adjusted: 0,
+            filtered: 0,
+            input: TrafficInput::default(),
         })
+    }
+
+    /// Where the traffic came from.
+    pub fn input(&self) -> &TrafficInput {
+        &self.input
+    }
+
+    /// Record vehicles dropped by `[traffic.filter]`.
+    pub fn filtered(&self) -> usize {
+        self.filtered
+    }
+
+    /// The records of a record source (after the filter), sorted by time.
+    pub fn records(&self) -> Option<&[VehicleRecord]> {
+        match &self.source {
+            Source::Records { records, .. } => Some(records),
+            Source::Generator { .. } => None,
+        }
+    }
+
+    /// The fleet model of a generator source.
+    pub fn fleet(&self) -> Option<&FleetModel> {
+        match &self.source {
+            Source::Generator { model, .. } => Some(model),
+            Source::Records { .. } => None,
+        }
     }
 
     /// The configuration.
@@ -305,7 +415,7 @@ impl TrafficSampler {
     pub fn window(&self, sample_index: u64, campaign_seed: u64, bridge_length_m: f64) -> Window {
         let len = self.cfg.length_s;
         let continuous = self.cfg.mode == WindowMode::Continuous;
-        let seed = window_seed(campaign_seed, sample_index);
+        let seed = derive(campaign_seed, TRAFFIC, sample_index);
         let on_bridge = |r: &VehicleRecord, start: f64| {
             r.time_s + (bridge_length_m + r.length_m()) / r.speed_mps > start
         };
@@ -335,7 +445,7 @@ impl TrafficSampler {
                 min_speed,
             } => {
                 let k = match self.cfg.source {
-                    WindowSource::Bootstrap => Sampler::new(rng_from(seed)).below(*n_windows),
+                    WindowSource::Bootstrap => Sampler::new(rng(seed)).below(*n_windows),
                     _ => (self.cfg.first_window + sample_index) % n_windows,
                 };
                 let start = k as f64 * len;
@@ -350,6 +460,7 @@ impl TrafficSampler {
             Source::Generator {
                 gen,
                 windows_per_period,
+                ..
             } => {
                 let start = (sample_index % windows_per_period) as f64 * len;
                 // Warm-up long enough for any vehicle still on the bridge at the start (bodies
@@ -360,6 +471,9 @@ impl TrafficSampler {
                     0.0
                 };
                 let mut all = gen.interval(start - lookback, start + len, seed);
+                if let Some(f) = &self.cfg.filter {
+                    all.retain(|r| f.keeps(r));
+                }
                 if let Some(s) = self.cfg.speed_mps {
                     for r in all.iter_mut() {
                         r.speed_mps = s;
@@ -376,4 +490,10 @@ impl TrafficSampler {
             }
         }
     }
+}
+
+/// FNV-1a hash of a file's bytes (16 hex digits).
+pub fn file_hash(path: &Path) -> Result<String> {
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(crate::shared::fnv1a(&bytes))
 }

@@ -2,7 +2,17 @@
 //! 3-D multi-axle truck of seed 004, all built from a [`VehicleSpec`].
 //!
 //! Static contact loads are obtained by solving the model's own static equilibrium on a rigid road
-//! (K u = −g·m on the vertical DOFs), so every spring-supported model starts exactly in equilibrium.
+//! (K u = −g·m on the DOFs whose role is a vertical translation), so every spring-supported model
+//! starts exactly in equilibrium.
+//!
+//! The 3-D truck covers 2 to [`MAX_TRUCK_AXLES`] axles: one rigid body (bounce, sway, roll, pitch,
+//! yaw) carried by every axle through its own upper spring–dashpots, each axle two wheel sets
+//! (lateral and vertical) on their tyres. Tandem and tridem groups are axles at their (short)
+//! recorded spacings under the same body, as seed 004 models its 4- to 6-axle trucks; no bogie or
+//! load-sharing beam and no tractor–trailer articulation is modelled (a semi-trailer is taken as
+//! one rigid body over all its axles). The body's inertias are those of a uniform box over the
+//! wheelbase plus [`TruckSuspension::overhang`]; with the scaling below the static axle loads
+//! equal the recorded axle weights for any axle count.
 //!
 //! Truck suspension (seed 004 Table 3, per wheel): upper spring 399 / 299 kN/m (vertical /
 //! lateral), upper damper 23.21 / 5.18 kN·s/m, tyre 351 / 121 kN/m, tyre damper 0.8 / 0.8 kN·s/m,
@@ -14,12 +24,24 @@
 //! mass), and a body whose centre of gravity sits at the centroid of the sprung loads settles
 //! without pitch, so the static axle loads equal the given axle weights.
 
-use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
 
-use super::{Contact, ContactSpring, VehicleModel};
-use crate::bridge::model::G;
+use super::{Contact, ContactSpring, DofRole, VehicleError, VehicleModel};
 use crate::linalg::{DMat, Lu};
+use crate::shared::GRAVITY as G;
+
+/// Most axles the 3-D truck is built for (the most a BeDIT, DITIS or fleet-model vehicle carries).
+pub const MAX_TRUCK_AXLES: usize = 20;
+
+type Result<T> = std::result::Result<T, VehicleError>;
+
+fn bad(vehicle: &str, key: &'static str, problem: String) -> VehicleError {
+    VehicleError {
+        vehicle: vehicle.to_string(),
+        key: Some(key),
+        problem,
+    }
+}
 
 /// Which model to build.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -160,20 +182,26 @@ impl VehicleSpec {
 
     /// Builds the model; errors name the missing or wrong key.
     pub fn build(&self, name: &str) -> Result<VehicleModel> {
-        let need = |v: Option<f64>, key: &str| -> Result<f64> {
+        let need = |v: Option<f64>, key: &'static str| -> Result<f64> {
             match v {
                 Some(x) if x.is_finite() && x >= 0.0 => Ok(x),
-                Some(x) => {
-                    bail!("vehicle `{name}`: `{key}` must be a non-negative number, got {x}")
-                }
-                None => bail!("vehicle `{name}`: model kind {:?} needs `{key}`", self.kind),
+                Some(x) => Err(bad(
+                    name,
+                    key,
+                    format!("must be a non-negative number, got {x}"),
+                )),
+                None => Err(bad(
+                    name,
+                    key,
+                    format!("is required by the model kind {:?}", self.kind),
+                )),
             }
         };
-        let positive = |v: f64, key: &str| -> Result<f64> {
+        let positive = |v: f64, key: &'static str| -> Result<f64> {
             if v > 0.0 && v.is_finite() {
                 Ok(v)
             } else {
-                bail!("vehicle `{name}`: `{key}` must be positive, got {v}")
+                Err(bad(name, key, format!("must be positive, got {v}")))
             }
         };
         let model = match self.kind {
@@ -201,6 +229,7 @@ impl VehicleSpec {
                 VehicleModel {
                     name: name.into(),
                     dof_names: vec![],
+                    dof_roles: vec![],
                     m: DMat::zeros(0, 0),
                     c: DMat::zeros(0, 0),
                     k: DMat::zeros(0, 0),
@@ -212,7 +241,7 @@ impl VehicleSpec {
                 let m = positive(need(self.mass, "mass")?, "mass")?;
                 let k = positive(need(self.k, "k")?, "k")?;
                 let c = need(self.c.or(Some(0.0)), "c")?;
-                let mut b = Builder::new(&["body_z"], &[m]);
+                let mut b = Builder::new(&[("body_z", DofRole::Vertical)], &[m]);
                 b.contact(0, 0.0, 0.0, 0, k, c);
                 b.finish(name, Some(0))?
             }
@@ -225,7 +254,10 @@ impl VehicleSpec {
                 );
                 let kt = positive(need(self.tyre_k, "tyre_k")?, "tyre_k")?;
                 let ct = need(self.tyre_c.or(Some(0.0)), "tyre_c")?;
-                let mut b = Builder::new(&["body_z", "axle_z"], &[ms, mu]);
+                let mut b = Builder::new(
+                    &[("body_z", DofRole::Vertical), ("axle_z", DofRole::Vertical)],
+                    &[ms, mu],
+                );
                 b.spring(k, c, &[(1, 1.0), (0, -1.0)]);
                 b.contact(0, 0.0, 0.0, 1, kt, ct);
                 b.finish(name, Some(0))?
@@ -233,7 +265,7 @@ impl VehicleSpec {
             ModelKind::HalfCar => self.half_car(name, &need, &positive)?,
             ModelKind::Truck3d => self.truck(name)?,
         };
-        model.check().map_err(anyhow::Error::msg)?;
+        model.check()?;
         Ok(model)
     }
 
@@ -241,24 +273,40 @@ impl VehicleSpec {
     fn axle_offsets(&self, name: &str) -> Result<Vec<f64>> {
         let n = self.axle_weights.len();
         if n == 0 {
-            bail!("vehicle `{name}`: `axle_weights` is empty (give one weight in N per axle)");
+            return Err(bad(
+                name,
+                "axle_weights",
+                "is empty (give one weight in N per axle)".into(),
+            ));
         }
         if self.axle_spacings.len() + 1 != n {
-            bail!(
-                "vehicle `{name}`: {n} axle weights need {} axle spacings, got {}",
-                n - 1,
-                self.axle_spacings.len()
-            );
+            return Err(bad(
+                name,
+                "axle_spacings",
+                format!(
+                    "has {} values, but {n} axle weights need {}",
+                    self.axle_spacings.len(),
+                    n - 1
+                ),
+            ));
         }
         for (i, &w) in self.axle_weights.iter().enumerate() {
             if !(w > 0.0 && w.is_finite()) {
-                bail!("vehicle `{name}`: axle_weights[{i}] must be positive (N), got {w}");
+                return Err(bad(
+                    name,
+                    "axle_weights",
+                    format!("[{i}] must be positive (N), got {w}"),
+                ));
             }
         }
         let mut x = vec![0.0];
         for (i, &s) in self.axle_spacings.iter().enumerate() {
             if !(s > 0.0 && s.is_finite()) {
-                bail!("vehicle `{name}`: axle_spacings[{i}] must be positive (m), got {s}");
+                return Err(bad(
+                    name,
+                    "axle_spacings",
+                    format!("[{i}] must be positive (m), got {s}"),
+                ));
             }
             x.push(x[i] + s);
         }
@@ -268,13 +316,17 @@ impl VehicleSpec {
     fn half_car(
         &self,
         name: &str,
-        need: &dyn Fn(Option<f64>, &str) -> Result<f64>,
-        positive: &dyn Fn(f64, &str) -> Result<f64>,
+        need: &dyn Fn(Option<f64>, &'static str) -> Result<f64>,
+        positive: &dyn Fn(f64, &'static str) -> Result<f64>,
     ) -> Result<VehicleModel> {
         let x = self.axle_offsets(name)?;
         let n = x.len();
         if n < 2 {
-            bail!("vehicle `{name}`: the half car needs at least two axles");
+            return Err(bad(
+                name,
+                "axle_weights",
+                "the half car needs at least two axles".into(),
+            ));
         }
         let mu = positive(need(self.unsprung_mass, "unsprung_mass")?, "unsprung_mass")?;
         let ks = positive(need(self.k, "k")?, "k")?;
@@ -294,14 +346,17 @@ impl VehicleSpec {
         let sprung: Vec<f64> = self.axle_weights.iter().map(|w| w - mu * G).collect();
         let cg =
             sprung.iter().zip(&x).map(|(s, x)| s * x).sum::<f64>() / sprung.iter().sum::<f64>();
-        let mut names = vec!["body_z".to_string(), "body_pitch".to_string()];
+        let mut dofs = vec![
+            ("body_z".to_string(), DofRole::Vertical),
+            ("body_pitch".to_string(), DofRole::Rotation),
+        ];
         let mut masses = vec![body, iy];
         for a in 0..n {
-            names.push(format!("axle{}_z", a + 1));
+            dofs.push((format!("axle{}_z", a + 1), DofRole::Vertical));
             masses.push(mu);
         }
-        let name_refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
-        let mut b = Builder::new(&name_refs, &masses);
+        let dof_refs: Vec<(&str, DofRole)> = dofs.iter().map(|(s, r)| (s.as_str(), *r)).collect();
+        let mut b = Builder::new(&dof_refs, &masses);
         for (a, &xa) in x.iter().enumerate() {
             let arm = cg - xa; // forward of the centre of gravity
             b.spring(ks, cs, &[(2 + a, 1.0), (0, -1.0), (1, -arm)]);
@@ -313,20 +368,31 @@ impl VehicleSpec {
     fn truck(&self, name: &str) -> Result<VehicleModel> {
         let x = self.axle_offsets(name)?;
         let n = x.len();
-        if !(2..=6).contains(&n) {
-            bail!("vehicle `{name}`: the 3-D truck is built for 2 to 6 axles, got {n}");
+        if !(2..=MAX_TRUCK_AXLES).contains(&n) {
+            return Err(bad(
+                name,
+                "axle_weights",
+                format!("has {n} axles; the 3-D truck is built for 2 to {MAX_TRUCK_AXLES}"),
+            ));
         }
-        let Some(track) = self.track_width.filter(|t| *t > 0.0) else {
-            bail!("vehicle `{name}`: the 3-D truck needs a positive `track_width` (m)");
+        let Some(track) = self.track_width.filter(|t| *t > 0.0 && t.is_finite()) else {
+            return Err(bad(
+                name,
+                "track_width",
+                "must be positive (m) for the 3-D truck".into(),
+            ));
         };
         let s = &self.suspension;
         let wheel_loads: Vec<f64> = self.axle_weights.iter().map(|w| w / 2.0).collect();
         if !(s.wheel_mass * G < s.reference_wheel_load) {
-            bail!(
-                "vehicle `{name}`: suspension.wheel_mass ({} kg) weighs more than suspension.reference_wheel_load ({} N)",
-                s.wheel_mass,
-                s.reference_wheel_load
-            );
+            return Err(bad(
+                name,
+                "suspension.wheel_mass",
+                format!(
+                    "({} kg) weighs more than suspension.reference_wheel_load ({} N)",
+                    s.wheel_mass, s.reference_wheel_load
+                ),
+            ));
         }
         // wheel-set masses scale with the wheel load like the springs (Table 3: 800 kg at 73.6 kN)
         let wheel_mass: Vec<f64> = wheel_loads
@@ -343,9 +409,15 @@ impl VehicleSpec {
         let cg =
             sprung.iter().zip(&x).map(|(w, x)| w * x).sum::<f64>() / sprung.iter().sum::<f64>();
         let (lb, wb, hb) = (x[n - 1] + s.overhang, s.body_width, s.body_height);
-        let mut names: Vec<String> = ["body_z", "body_y", "body_roll", "body_pitch", "body_yaw"]
-            .map(String::from)
-            .to_vec();
+        let mut dofs: Vec<(String, DofRole)> = [
+            ("body_z", DofRole::Vertical),
+            ("body_y", DofRole::Lateral),
+            ("body_roll", DofRole::Rotation),
+            ("body_pitch", DofRole::Rotation),
+            ("body_yaw", DofRole::Rotation),
+        ]
+        .map(|(n, r)| (n.to_string(), r))
+        .to_vec();
         let mut masses = vec![
             body,
             body,
@@ -355,14 +427,14 @@ impl VehicleSpec {
         ];
         for a in 0..n {
             for side in ["left", "right"] {
-                names.push(format!("axle{}_{side}_y", a + 1));
-                names.push(format!("axle{}_{side}_z", a + 1));
+                dofs.push((format!("axle{}_{side}_y", a + 1), DofRole::Lateral));
+                dofs.push((format!("axle{}_{side}_z", a + 1), DofRole::Vertical));
                 masses.push(wheel_mass[a]);
                 masses.push(wheel_mass[a]);
             }
         }
-        let name_refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
-        let mut b = Builder::new(&name_refs, &masses);
+        let dof_refs: Vec<(&str, DofRole)> = dofs.iter().map(|(s, r)| (s.as_str(), *r)).collect();
+        let mut b = Builder::new(&dof_refs, &masses);
         let (half, hs) = (track / 2.0, s.cg_height - s.lateral_spring_height);
         for (a, &xa) in x.iter().enumerate() {
             let arm = cg - xa;
@@ -400,6 +472,7 @@ impl VehicleSpec {
 /// Assembles diagonal-mass spring–dashpot vehicle models.
 struct Builder {
     names: Vec<String>,
+    roles: Vec<DofRole>,
     m: DMat,
     k: DMat,
     c: DMat,
@@ -407,14 +480,15 @@ struct Builder {
 }
 
 impl Builder {
-    fn new(names: &[&str], masses: &[f64]) -> Self {
-        let n = names.len();
+    fn new(dofs: &[(&str, DofRole)], masses: &[f64]) -> Self {
+        let n = dofs.len();
         let mut m = DMat::zeros(n, n);
         for (i, &v) in masses.iter().enumerate() {
             m[(i, i)] = v;
         }
         Self {
-            names: names.iter().map(|s| s.to_string()).collect(),
+            names: dofs.iter().map(|(s, _)| s.to_string()).collect(),
+            roles: dofs.iter().map(|(_, r)| *r).collect(),
             m,
             k: DMat::zeros(n, n),
             c: DMat::zeros(n, n),
@@ -447,17 +521,21 @@ impl Builder {
         });
     }
 
-    /// Solves the static equilibrium on a rigid road for the contact loads.
+    /// Solves the static equilibrium on a rigid road for the contact loads: gravity acts on
+    /// the DOFs whose role is a vertical translation.
     fn finish(mut self, name: &str, body_vertical: Option<usize>) -> Result<VehicleModel> {
         let n = self.names.len();
         let mut f = vec![0.0; n];
         for (i, fi) in f.iter_mut().enumerate() {
-            if self.names[i].ends_with("_z") {
+            if self.roles[i] == DofRole::Vertical {
                 *fi = -self.m[(i, i)] * G;
             }
         }
-        let lu = Lu::new(&self.k)
-            .map_err(|e| anyhow::anyhow!("vehicle `{name}`: stiffness matrix is singular ({e})"))?;
+        let lu = Lu::new(&self.k).map_err(|e| VehicleError {
+            vehicle: name.to_string(),
+            key: None,
+            problem: format!("the stiffness matrix is singular ({e})"),
+        })?;
         let mut w = vec![0.0; n];
         lu.solve_in_place(&mut f, &mut w);
         for c in &mut self.contacts {
@@ -467,6 +545,7 @@ impl Builder {
         Ok(VehicleModel {
             name: name.into(),
             dof_names: self.names,
+            dof_roles: self.roles,
             m: self.m,
             c: self.c,
             k: self.k,

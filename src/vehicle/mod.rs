@@ -11,6 +11,27 @@ pub mod library;
 
 use crate::linalg::DMat;
 
+/// What a vehicle DOF is: gravity acts on the vertical translations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DofRole {
+    /// Vertical translation (positive up), m.
+    Vertical,
+    /// Lateral translation (positive to the vehicle's left), m.
+    Lateral,
+    /// A rotation (roll, pitch or yaw), rad.
+    Rotation,
+}
+
+/// A vehicle that cannot be built: which vehicle, which key of its description (if one is to
+/// blame) and what is wrong.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("vehicle `{vehicle}`: {}{problem}", key.map(|k| format!("`{k}` ")).unwrap_or_default())]
+pub struct VehicleError {
+    pub vehicle: String,
+    pub key: Option<&'static str>,
+    pub problem: String,
+}
+
 /// A spring–dashpot between a vehicle DOF and the deck surface.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactSpring {
@@ -45,6 +66,8 @@ pub struct Contact {
 pub struct VehicleModel {
     pub name: String,
     pub dof_names: Vec<String>,
+    /// Role of each DOF (same order as `dof_names`).
+    pub dof_roles: Vec<DofRole>,
     pub m: DMat,
     pub c: DMat,
     pub k: DMat,
@@ -90,39 +113,39 @@ impl VehicleModel {
     }
 
     /// Checks the matrices: sizes, symmetry, positive masses, contact DOFs in range.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), VehicleError> {
+        let fail = |problem: String| VehicleError {
+            vehicle: self.name.clone(),
+            key: None,
+            problem,
+        };
         let n = self.n_dof();
+        if self.dof_names.len() != n || self.dof_roles.len() != n {
+            return Err(fail(format!("{n} DOFs need {n} names and roles")));
+        }
         for (name, a) in [("M", &self.m), ("C", &self.c), ("K", &self.k)] {
             if a.n_rows != n || a.n_cols != n {
-                return Err(format!("vehicle `{}`: {name} is not {n}×{n}", self.name));
+                return Err(fail(format!("{name} is not {n}×{n}")));
             }
             if a.asymmetry() > 1e-12 {
-                return Err(format!("vehicle `{}`: {name} is not symmetric", self.name));
+                return Err(fail(format!("{name} is not symmetric")));
             }
         }
         for i in 0..n {
             if !(self.m[(i, i)] > 0.0) {
-                return Err(format!(
-                    "vehicle `{}`: DOF `{}` has no positive mass",
-                    self.name, self.dof_names[i]
-                ));
+                return Err(fail(format!(
+                    "DOF `{}` has no positive mass",
+                    self.dof_names[i]
+                )));
             }
         }
         for c in &self.contacts {
             if !(c.static_load >= 0.0 && c.static_load.is_finite()) {
-                return Err(format!(
-                    "vehicle `{}`: negative static load on axle {}",
-                    self.name,
-                    c.axle + 1
-                ));
+                return Err(fail(format!("negative static load on axle {}", c.axle + 1)));
             }
             for s in [c.vertical, c.lateral_spring].into_iter().flatten() {
                 if s.dof >= n || s.k < 0.0 || s.c < 0.0 {
-                    return Err(format!(
-                        "vehicle `{}`: bad contact spring on axle {}",
-                        self.name,
-                        c.axle + 1
-                    ));
+                    return Err(fail(format!("bad contact spring on axle {}", c.axle + 1)));
                 }
             }
         }

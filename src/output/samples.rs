@@ -1,0 +1,436 @@
+//! The samples table of a campaign (`samples.parquet`, and the part and shard files it is merged
+//! from): one row per sample × response point × quantity, sorted by (sample_id, point, quantity).
+//! The column list is documented in docs/campaign.md; this module builds the table from finished
+//! samples and reads it back grouped by span × point × quantity (the one group-by shared by the
+//! fits and the report).
+//!
+//! Invariant: a row with status `ok` holds finite `static_peak`, `dynamic_peak` and
+//! `impact_factor`, and a non-zero static peak. A sample that finished but whose response is not a
+//! usable (1 + I) gets the row status `non_finite` with the reason in `message`.
+
+use std::collections::BTreeMap;
+
+use anyhow::{anyhow, bail, Result};
+use polars::prelude::{
+    col, lit, DataType, LazyFrame, PlRefPath, ScanArgsParquet, SortMultipleOptions,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::bridge::Quantity;
+use crate::output::table::{Column, Table};
+
+/// Why a row is (or is not) a valid (1 + I).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SampleStatus {
+    /// A valid (1 + I).
+    Ok,
+    /// No vehicle in the window (nothing to measure; not a failure).
+    Empty,
+    /// The contact coupling did not converge within `solver.max_iterations`.
+    NotConverged,
+    /// A state of the simulation became non-finite.
+    Diverged,
+    /// The simulation finished but this response gives no (1 + I) (zero static peak, or a
+    /// non-finite peak).
+    NonFinite,
+    /// The sample could not be simulated (the message says why).
+    Error,
+}
+
+impl SampleStatus {
+    pub const ALL: [SampleStatus; 6] = [
+        SampleStatus::Ok,
+        SampleStatus::Empty,
+        SampleStatus::NotConverged,
+        SampleStatus::Diverged,
+        SampleStatus::NonFinite,
+        SampleStatus::Error,
+    ];
+
+    /// The name written in the `status` column.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SampleStatus::Ok => "ok",
+            SampleStatus::Empty => "empty",
+            SampleStatus::NotConverged => "not_converged",
+            SampleStatus::Diverged => "diverged",
+            SampleStatus::NonFinite => "non_finite",
+            SampleStatus::Error => "error",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|x| x.as_str() == s)
+    }
+
+    /// A failure (neither a valid result nor an empty window).
+    pub fn is_failure(self) -> bool {
+        !matches!(self, SampleStatus::Ok | SampleStatus::Empty)
+    }
+}
+
+/// Peaks of one response of a sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RowPeaks {
+    pub static_peak: f64,
+    pub dynamic_peak: f64,
+    /// Time of the dynamic peak from the start of the simulation (s).
+    pub t_dynamic_peak_s: f64,
+}
+
+impl Default for RowPeaks {
+    /// No response: zero peaks (an empty window loads nothing), no time.
+    fn default() -> Self {
+        Self {
+            static_peak: 0.0,
+            dynamic_peak: 0.0,
+            t_dynamic_peak_s: f64::NAN,
+        }
+    }
+}
+
+/// One finished sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleRecord {
+    pub sample_id: u64,
+    /// The sample's recorded seed (`shared::seed`).
+    pub seed: u64,
+    pub window_start_s: f64,
+    pub n_vehicles: u32,
+    pub n_axles_total: u32,
+    /// Mean vehicle speed (m/s; NaN without vehicles).
+    pub mean_speed_mps: f64,
+    pub status: SampleStatus,
+    /// Why the sample failed (empty when it did not).
+    pub message: String,
+    /// CPU time of the sample on its worker thread (s).
+    pub cpu_s: f64,
+    /// Mean coupling iterations per time step (NaN when nothing was simulated).
+    pub mean_iterations: f64,
+    /// Largest body vertical acceleration of any vehicle of the sample (m/s²; NaN without one).
+    pub max_body_acc_mps2: f64,
+    /// Peaks per response of the basis, in basis order.
+    pub peaks: Vec<RowPeaks>,
+}
+
+/// A response of the basis as the table labels it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ResponseLabel {
+    pub span: String,
+    pub point: String,
+    pub quantity: Quantity,
+}
+
+/// A column of scenario factors repeated on every row.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Factor {
+    /// A number (e.g. `speed_kmh`; NaN when it varies per vehicle).
+    Number(f64),
+    /// A categorical label (e.g. `roughness`, `[campaign.factors]`).
+    Label(String),
+}
+
+/// The row status and (1 + I) of one response of a sample (see the module invariant).
+fn judge(s: &SampleRecord, p: &RowPeaks) -> (SampleStatus, f64, String) {
+    if s.status != SampleStatus::Ok {
+        return (s.status, f64::NAN, s.message.clone());
+    }
+    if !(p.static_peak.is_finite() && p.dynamic_peak.is_finite()) {
+        return (
+            SampleStatus::NonFinite,
+            f64::NAN,
+            format!(
+                "non-finite peak (static {}, dynamic {})",
+                p.static_peak, p.dynamic_peak
+            ),
+        );
+    }
+    if p.static_peak == 0.0 {
+        return (
+            SampleStatus::NonFinite,
+            f64::NAN,
+            "the static peak is 0, so (1 + I) is undefined (no load reached this response)".into(),
+        );
+    }
+    let i = p.dynamic_peak / p.static_peak;
+    if !i.is_finite() {
+        return (
+            SampleStatus::NonFinite,
+            f64::NAN,
+            format!("(1 + I) = {i} is not finite"),
+        );
+    }
+    (SampleStatus::Ok, i, String::new())
+}
+
+/// The rows of `samples` in table order: per sample, the responses in `order` (indices into the
+/// basis order, sorted by point and quantity), then the factor columns.
+pub fn samples_table(
+    samples: &[SampleRecord],
+    responses: &[ResponseLabel],
+    order: &[usize],
+    factors: &[(String, Factor)],
+) -> Table {
+    let n = samples.len() * order.len();
+    let mut c = Rows::with_capacity(n);
+    for s in samples {
+        for &j in order {
+            let r = &responses[j];
+            let p = s.peaks.get(j).copied().unwrap_or_default();
+            let (status, impact, message) = judge(s, &p);
+            c.sample_id.push(s.sample_id);
+            c.seed.push(s.seed);
+            c.window_start_s.push(s.window_start_s);
+            c.n_vehicles.push(s.n_vehicles);
+            c.n_axles_total.push(s.n_axles_total);
+            c.mean_speed_mps.push(s.mean_speed_mps);
+            c.span.push(r.span.clone());
+            c.point.push(r.point.clone());
+            c.quantity.push(r.quantity.as_str().to_string());
+            c.unit.push(r.quantity.unit().to_string());
+            c.static_peak.push(p.static_peak);
+            c.dynamic_peak.push(p.dynamic_peak);
+            c.impact_factor.push(impact);
+            c.t_dynamic_peak_s.push(p.t_dynamic_peak_s);
+            c.status.push(status.as_str().to_string());
+            c.message.push(message);
+            c.cpu_s.push(s.cpu_s);
+            c.mean_iterations.push(s.mean_iterations);
+            c.max_body_acc.push(s.max_body_acc_mps2);
+        }
+    }
+    let mut t = Table::new()
+        .with("sample_id", Column::U64(c.sample_id))
+        .with("seed", Column::U64(c.seed))
+        .with("window_start_s", Column::F64(c.window_start_s))
+        .with("n_vehicles", Column::U32(c.n_vehicles))
+        .with("n_axles_total", Column::U32(c.n_axles_total))
+        .with("mean_speed_mps", Column::F64(c.mean_speed_mps))
+        .with("span", Column::Cat(c.span))
+        .with("point", Column::Cat(c.point))
+        .with("quantity", Column::Cat(c.quantity))
+        .with("unit", Column::Cat(c.unit))
+        .with("static_peak", Column::F64(c.static_peak))
+        .with("dynamic_peak", Column::F64(c.dynamic_peak))
+        .with("impact_factor", Column::F64(c.impact_factor))
+        .with("t_dynamic_peak_s", Column::F64(c.t_dynamic_peak_s))
+        .with("status", Column::Cat(c.status))
+        .with("message", Column::Str(c.message))
+        .with("cpu_s", Column::F64(c.cpu_s))
+        .with("mean_iterations", Column::F64(c.mean_iterations))
+        .with("max_body_acc_mps2", Column::F64(c.max_body_acc));
+    for (k, v) in factors {
+        t.push(
+            k,
+            match v {
+                Factor::Number(x) => Column::F64(vec![*x; n]),
+                Factor::Label(s) => Column::Cat(vec![s.clone(); n]),
+            },
+        );
+    }
+    t
+}
+
+#[derive(Default)]
+struct Rows {
+    sample_id: Vec<u64>,
+    seed: Vec<u64>,
+    window_start_s: Vec<f64>,
+    n_vehicles: Vec<u32>,
+    n_axles_total: Vec<u32>,
+    mean_speed_mps: Vec<f64>,
+    span: Vec<String>,
+    point: Vec<String>,
+    quantity: Vec<String>,
+    unit: Vec<String>,
+    static_peak: Vec<f64>,
+    dynamic_peak: Vec<f64>,
+    impact_factor: Vec<f64>,
+    t_dynamic_peak_s: Vec<f64>,
+    status: Vec<String>,
+    message: Vec<String>,
+    cpu_s: Vec<f64>,
+    mean_iterations: Vec<f64>,
+    max_body_acc: Vec<f64>,
+}
+
+impl Rows {
+    fn with_capacity(n: usize) -> Self {
+        let mut r = Rows::default();
+        r.sample_id.reserve(n);
+        r.span.reserve(n);
+        r
+    }
+}
+
+/// Per-sample status counts of a samples table (one count per sample: its worst row status).
+pub fn status_counts(t: &Table) -> Result<BTreeMap<SampleStatus, u64>> {
+    let (id, st) = (t.u64s("sample_id")?, t.strs("status")?);
+    let mut worst: BTreeMap<u64, SampleStatus> = BTreeMap::new();
+    for (i, s) in id.iter().zip(st) {
+        let s = SampleStatus::from_name(s)
+            .ok_or_else(|| anyhow!("unknown status `{s}` in the samples table"))?;
+        let w = worst.entry(*i).or_insert(s);
+        *w = (*w).max(s);
+    }
+    let mut out = BTreeMap::new();
+    for s in worst.values() {
+        *out.entry(*s).or_insert(0) += 1;
+    }
+    Ok(out)
+}
+
+/// The (1 + I) values of one span × point × quantity and the factors of their samples.
+#[derive(Debug, Clone)]
+pub struct Group {
+    pub span: String,
+    pub point: String,
+    pub quantity: String,
+    /// (1 + I) of the rows with status `ok`.
+    pub values: Vec<f64>,
+    /// `n_vehicles`, `n_axles_total` and `mean_speed_mps` of those rows.
+    pub n_vehicles: Vec<f64>,
+    pub n_axles_total: Vec<f64>,
+    pub mean_speed_mps: Vec<f64>,
+    /// Rows left out of the statistics, by status.
+    pub excluded: BTreeMap<String, u64>,
+}
+
+impl Group {
+    /// Rows left out (every status but ok).
+    pub fn n_excluded(&self) -> u64 {
+        self.excluded.values().sum()
+    }
+
+    /// Rows left out because they failed (every status but ok and empty).
+    pub fn n_failed(&self) -> u64 {
+        self.excluded
+            .iter()
+            .filter(|(s, _)| s.as_str() != SampleStatus::Empty.as_str())
+            .map(|(_, n)| n)
+            .sum()
+    }
+}
+
+fn scan(pattern: &str) -> Result<LazyFrame> {
+    let lf = LazyFrame::scan_parquet(PlRefPath::new(pattern), ScanArgsParquet::default())
+        .map_err(|e| anyhow!("scanning {pattern}: {e}"))?;
+    // categorical columns are compared as text
+    Ok(lf.with_columns([
+        col("span").cast(DataType::String),
+        col("point").cast(DataType::String),
+        col("quantity").cast(DataType::String),
+        col("status").cast(DataType::String),
+    ]))
+}
+
+/// Reads the groups of a samples table (a file or a glob over part/shard files) with a polars
+/// lazy scan, sorted by (span, point, quantity).
+pub fn groups(pattern: &str) -> Result<Vec<Group>> {
+    let ok = col("status").eq(lit(SampleStatus::Ok.as_str()));
+    let keys = ["span", "point", "quantity"];
+    let df = scan(pattern)?
+        .group_by(keys.map(col))
+        .agg([
+            col("impact_factor").filter(ok.clone()).alias("values"),
+            col("n_vehicles")
+                .cast(DataType::Float64)
+                .filter(ok.clone())
+                .alias("nv"),
+            col("n_axles_total")
+                .cast(DataType::Float64)
+                .filter(ok.clone())
+                .alias("na"),
+            col("mean_speed_mps").filter(ok.clone()).alias("speed"),
+        ])
+        .sort(keys, SortMultipleOptions::default())
+        .collect()
+        .map_err(|e| anyhow!("aggregating {pattern}: {e}"))?;
+    let excluded = scan(pattern)?
+        .filter(ok.not())
+        .group_by([col("span"), col("point"), col("quantity"), col("status")])
+        .agg([col("sample_id").count().alias("n")])
+        .collect()
+        .map_err(|e| anyhow!("counting the excluded rows of {pattern}: {e}"))?;
+    let text = |df: &polars::prelude::DataFrame, name: &str| -> Result<Vec<String>> {
+        let c = df.column(name)?.str()?.clone();
+        Ok((0..df.height())
+            .map(|i| c.get(i).unwrap_or("").to_string())
+            .collect())
+    };
+    let lists = |name: &str| -> Result<Vec<Vec<f64>>> {
+        let l = df.column(name)?.list()?.clone();
+        (0..df.height())
+            .map(|i| match l.get_as_series(i) {
+                Some(s) => Ok(s.f64()?.into_no_null_iter().collect()),
+                None => Ok(vec![]),
+            })
+            .collect()
+    };
+    let (span, point, quantity) = (
+        text(&df, "span")?,
+        text(&df, "point")?,
+        text(&df, "quantity")?,
+    );
+    let (values, nv, na, speed) = (
+        lists("values")?,
+        lists("nv")?,
+        lists("na")?,
+        lists("speed")?,
+    );
+    let (es, ep, eq, est) = (
+        text(&excluded, "span")?,
+        text(&excluded, "point")?,
+        text(&excluded, "quantity")?,
+        text(&excluded, "status")?,
+    );
+    let en = excluded.column("n")?.cast(&DataType::UInt64)?;
+    let en = en.u64()?.clone();
+    let mut out = Vec::with_capacity(df.height());
+    for i in 0..df.height() {
+        if let Some(v) = values[i].iter().find(|v| !v.is_finite()) {
+            bail!(
+                "{pattern}: a row with status ok holds (1 + I) = {v} ({} {} {}): the table is corrupt",
+                span[i],
+                point[i],
+                quantity[i]
+            );
+        }
+        let mut ex = BTreeMap::new();
+        for k in 0..excluded.height() {
+            if (&es[k], &ep[k], &eq[k]) == (&span[i], &point[i], &quantity[i]) {
+                *ex.entry(est[k].clone()).or_insert(0) += en.get(k).unwrap_or(0);
+            }
+        }
+        out.push(Group {
+            span: span[i].clone(),
+            point: point[i].clone(),
+            quantity: quantity[i].clone(),
+            values: values[i].clone(),
+            n_vehicles: nv[i].clone(),
+            n_axles_total: na[i].clone(),
+            mean_speed_mps: speed[i].clone(),
+            excluded: ex,
+        });
+    }
+    Ok(out)
+}
+
+/// Mean axles per vehicle over the samples of a table (one row per sample counted).
+pub fn mean_axles_per_vehicle(pattern: &str) -> Result<f64> {
+    let df = LazyFrame::scan_parquet(PlRefPath::new(pattern), ScanArgsParquet::default())?
+        .group_by([col("sample_id")])
+        .agg([col("n_axles_total").first(), col("n_vehicles").first()])
+        .select([
+            col("n_axles_total")
+                .cast(DataType::Float64)
+                .sum()
+                .alias("a"),
+            col("n_vehicles").cast(DataType::Float64).sum().alias("v"),
+        ])
+        .collect()?;
+    let a = df.column("a")?.f64()?.get(0).unwrap_or(0.0);
+    let v = df.column("v")?.f64()?.get(0).unwrap_or(0.0);
+    Ok(if v > 0.0 { a / v } else { 2.0 })
+}
