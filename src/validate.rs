@@ -12,7 +12,7 @@ use crate::bridge::eigen::{self, EigenMethod, EigenRequest};
 use crate::bridge::model::{Element, FeModel, Link, PointMass};
 use crate::bridge::{Damping, ModalBasis, Quantity, ResponsePoint};
 use crate::field::RoadProfile;
-use crate::linalg::{determinant, DMat, Lu};
+use crate::linalg::{determinant, DMat};
 use crate::shared::GRAVITY as G;
 use crate::solver::{
     simulate, Coupling, Direction, Event, ModalExtras, NoLoads, Placement, SimResult, SolverOptions,
@@ -328,7 +328,7 @@ pub fn cable_structures() -> Result<Vec<Check>> {
     });
     let mut f = vec![0.0; 6 * m.nodes.len()];
     f[6 * 2 + 2] = -p;
-    let u = static_solve(&m.assemble()?, &f)?;
+    let u = m.assemble()?.static_solve(&f)?;
     let exact = p / (48.0 * ei / l.powi(3) + ea / lc);
     out.push(Check::rel(
         "cable_propped_beam",
@@ -417,7 +417,7 @@ pub fn cable_structures() -> Result<Vec<Check>> {
     let s = sec.to_section();
     let mut f = vec![0.0; 6 * m.nodes.len()];
     f[6 * arm + 2] = -p;
-    let u = static_solve(&asm, &f)?;
+    let u = asm.static_solve(&f)?;
     let exact =
         p * l.powi(3) / (48.0 * s.e * s.iy) + e_arm * p * e_arm / (2.0 * s.g * s.j / (l / 2.0));
     out.push(Check::rel(
@@ -428,23 +428,6 @@ pub fn cable_structures() -> Result<Vec<Check>> {
         1e-6,
     ));
     Ok(out)
-}
-
-/// Static displacements (full DOFs) under full-DOF nodal loads: K q = Tᵀ f, u = T q.
-fn static_solve(asm: &crate::bridge::model::Assembled, f_full: &[f64]) -> Result<Vec<f64>> {
-    let mut k = DMat::zeros(asm.n_free, asm.n_free);
-    for &(i, j, v) in &asm.k {
-        k[(i, j)] += v;
-    }
-    let mut f = vec![0.0; asm.n_free];
-    for (i, row) in asm.t.iter().enumerate() {
-        for &(j, c) in row {
-            f[j] += c * f_full[i];
-        }
-    }
-    let mut w = vec![0.0; asm.n_free];
-    Lu::new(&k)?.solve_in_place(&mut f, &mut w);
-    Ok(asm.expand(&f))
 }
 
 /// Moving-force dynamic amplification at mid-span of a simple beam (physics.md §1.1, full

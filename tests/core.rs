@@ -488,9 +488,7 @@ fn modal_command_writes_the_mode_table() {
     );
     let t = wvb::output::table::read_parquet(&out.join("modes.parquet")).unwrap();
     assert_eq!(t.n_rows(), 20);
-    let Some(wvb::output::table::Column::Str(dirs)) = t.column("direction") else {
-        panic!("direction column")
-    };
+    let dirs = t.strs("direction").unwrap();
     assert_eq!(dirs[0], "vertical");
     assert!(dirs.iter().any(|d| d == "lateral") && dirs.iter().any(|d| d == "torsion"));
 }
@@ -535,7 +533,7 @@ fn bad_scenarios_give_clear_errors() {
             "negative_mass",
             "mass = 5750.0",
             "mass = -5750.0",
-            "`mass` must be",
+            "vehicles[0].model.mass must be a non-negative number",
         ),
         (
             "zero_span",

@@ -6,11 +6,11 @@
 //! which each test quantifies. Generic lengths (a window of a longer period) are covered by the
 //! variance, smoothing and periodicity tests, whose estimators are window-insensitive.
 
-mod field_common;
+mod common;
 
 use std::sync::OnceLock;
 
-use field_common::{band_interval, bands, bin_power, dft, seed_offset, simpson_log};
+use common::spectral::{band_interval, bands, bin_power, dft, seed_offset, simpson_log};
 use wvb::field::roughness::{self, RoadSpectrumKind, RoughnessConfig, RoughnessPlan};
 use wvb::field::RoadProfile;
 

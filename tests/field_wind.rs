@@ -4,11 +4,11 @@
 //! so the DFT of a record returns its Fourier coefficients without leakage and every estimate is
 //! unbiased; the tolerances below are set from the sampling error each test quantifies.
 
-mod field_common;
+mod common;
 
 use std::sync::OnceLock;
 
-use field_common::{band_interval, bands, bin_power, forward, seed_offset, simpson_log};
+use common::spectral::{band_interval, bands, bin_power, forward, seed_offset, simpson_log};
 use rustfft::num_complex::Complex64;
 use wvb::field::wind::{
     self, USpectrumKind, WSpectrumKind, WindConfig, WindLinePlan, WindPointsPlan,

@@ -48,7 +48,8 @@ fn find(b: &ModalBasis, direction: &str, symmetry: &str, nth: usize) -> (usize, 
         .iter()
         .enumerate()
         .filter(|(_, m)| {
-            m.direction == direction && (symmetry.is_empty() || m.symmetry == symmetry)
+            m.direction.as_str() == direction
+                && (symmetry.is_empty() || m.symmetry.as_str() == symmetry)
         })
         .nth(nth)
         .map(|(i, m)| (i, m.frequency_hz))
@@ -61,7 +62,9 @@ fn end_span_mode(b: &ModalBasis, symmetry: &str) -> (usize, f64) {
         .iter()
         .enumerate()
         .find(|(i, m)| {
-            m.direction == "vertical" && m.symmetry == symmetry && end_span_share(b, *i) > 0.6
+            m.direction.as_str() == "vertical"
+                && m.symmetry.as_str() == symmetry
+                && end_span_share(b, *i) > 0.6
         })
         .map(|(i, m)| (i, m.frequency_hz))
         .unwrap_or_else(|| panic!("no {symmetry} vertical end-span mode"))

@@ -26,7 +26,7 @@ fn summary_of_a_mon_file() {
     let out = wvb()
         .args(["traffic", "summary"])
         .arg(data("examples/example.mon"))
-        .args(["--format", "mon"])
+        .args(["--format", "mon", "--lanes", "6"])
         .output()
         .unwrap();
     let j = json(&out);
@@ -37,7 +37,7 @@ fn summary_of_a_mon_file() {
     assert_eq!(j["counts_by_direction"]["increasing"], 2);
     assert_eq!(j["counts_by_direction"]["decreasing"], 1);
     // GVW (kg → kN): 14 000, 47 500, 25 000 kg.
-    let g = 9.80665e-3;
+    let g = 9.81e-3; // the writers' kg → kN factor (traffic::wim::WIM_KG_TO_N)
     let mean = j["mean_gvw_kn"].as_f64().unwrap();
     assert!((mean - (14_000.0 + 47_500.0 + 25_000.0) / 3.0 * g).abs() < 1e-9);
     assert!((j["max_gvw_kn"].as_f64().unwrap() - 47_500.0 * g).abs() < 1e-9);

@@ -2,8 +2,8 @@
 use std::path::PathBuf;
 
 use wvb::traffic::{
-    csv, generate, read_records, read_str, wim::G, Direction, FleetModel, Format, ReadOptions,
-    VehicleRecord,
+    csv, generate, read_records, read_str, wim::WIM_KG_TO_N as G, Direction, FleetModel, Format,
+    ReadOptions, VehicleRecord,
 };
 
 fn data(p: &str) -> PathBuf {
@@ -16,6 +16,7 @@ fn strict() -> ReadOptions {
     ReadOptions {
         n_lanes: Some(6),
         lenient: false,
+        lane_map: None,
     }
 }
 
@@ -443,6 +444,7 @@ fn lenient_skips_counts_and_reports() {
         &ReadOptions {
             n_lanes: Some(6),
             lenient: true,
+            lane_map: None,
         },
     )
     .unwrap();

@@ -20,6 +20,7 @@ fn day() -> Vec<VehicleRecord> {
         &ReadOptions {
             n_lanes: Some(6),
             lenient: false,
+            lane_map: None,
         },
     )
     .unwrap()

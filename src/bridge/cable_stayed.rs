@@ -26,9 +26,6 @@
 //! `stress_ratio · fpu`, with a minimum area.
 
 use anyhow::{anyhow, bail, Result};
-use faer::prelude::*;
-use faer::sparse::{SparseColMat, Triplet};
-use faer::Side;
 use serde::{Deserialize, Serialize};
 
 use super::elements::{norm, BeamSection};
@@ -805,29 +802,7 @@ impl CableStayed {
 
     /// Linear static solution of the dead loads (full DOF displacements).
     pub fn dead_load_displacements(&self) -> Result<Vec<f64>> {
-        let asm = self.model.assemble()?;
-        let f = self.dead_loads();
-        let n = asm.n_free;
-        let mut rhs = vec![0.0; n];
-        for (i, row) in asm.t.iter().enumerate() {
-            for &(j, cij) in row {
-                rhs[j] += cij * f[i];
-            }
-        }
-        let trip: Vec<Triplet<usize, usize, f64>> = asm
-            .k
-            .iter()
-            .map(|&(i, j, v)| Triplet::new(i, j, v))
-            .collect();
-        let k = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip)
-            .map_err(|e| anyhow!("cannot build the sparse stiffness: {e:?}"))?;
-        let llt = k
-            .sp_cholesky(Side::Lower)
-            .map_err(|_| anyhow!("the dead-load stiffness is not positive definite"))?;
-        let mut col = faer::Col::<f64>::from_fn(n, |i| rhs[i]);
-        llt.solve_in_place(col.as_mat_mut());
-        let q: Vec<f64> = (0..n).map(|i| col[i]).collect();
-        Ok(asm.expand(&q))
+        self.model.assemble()?.static_solve(&self.dead_loads())
     }
 
     /// The dead-load levelness check.

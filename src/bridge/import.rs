@@ -25,6 +25,8 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::{bail, Context, Result};
+
+use crate::shared::text::{read_text, split_fields};
 use serde::Deserialize;
 
 use super::modal::{
@@ -82,8 +84,7 @@ pub fn load(path: &Path, damping: &Damping) -> Result<ModalBasis> {
     let file = if path.is_dir() {
         read_csv_dir(path)?
     } else {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
+        let text = read_text(path)?;
         serde_json::from_str::<BasisFile>(&text)
             .with_context(|| format!("{}: not a valid modal basis file", path.display()))?
     };
@@ -270,19 +271,25 @@ fn read_csv_dir(dir: &Path) -> Result<BasisFile> {
             }
             return Ok(vec![]);
         }
-        let text =
-            std::fs::read_to_string(&p).with_context(|| format!("cannot read {}", p.display()))?;
+        let text = read_text(&p)?;
         let mut lines = text
             .lines()
             .enumerate()
             .filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
-        let Some((_, head)) = lines.next() else {
+        let Some((h, head)) = lines.next() else {
             bail!("{} is empty", p.display())
         };
-        let cols: Vec<String> = head.split(',').map(|s| s.trim().to_string()).collect();
+        let split = |i: usize, l: &str| -> Result<Vec<String>> {
+            Ok(split_fields(l)
+                .map_err(|e| anyhow::anyhow!("{}:{}: {e}", p.display(), i + 1))?
+                .into_iter()
+                .map(|f| f.into_owned())
+                .collect())
+        };
+        let cols: Vec<String> = split(h, head)?;
         let mut out = Vec::new();
         for (i, l) in lines {
-            let vals: Vec<&str> = l.split(',').map(|s| s.trim()).collect();
+            let vals = split(i, l)?;
             if vals.len() != cols.len() {
                 bail!(
                     "{}:{}: {} fields, the header has {}",
@@ -292,13 +299,7 @@ fn read_csv_dir(dir: &Path) -> Result<BasisFile> {
                     cols.len()
                 );
             }
-            out.push((
-                i + 1,
-                cols.iter()
-                    .cloned()
-                    .zip(vals.iter().map(|s| s.to_string()))
-                    .collect(),
-            ));
+            out.push((i + 1, cols.iter().cloned().zip(vals).collect()));
         }
         Ok(out)
     };

@@ -81,6 +81,34 @@ pub struct Assembled {
 }
 
 impl Assembled {
+    /// Linear static displacements (full DOFs) under full-DOF nodal loads `f`: K q = Tᵀ f by a
+    /// sparse Cholesky factorisation, u = T q. The one static solve of the crate.
+    pub fn static_solve(&self, f: &[f64]) -> Result<Vec<f64>> {
+        use faer::prelude::*;
+        use faer::sparse::{SparseColMat, Triplet};
+        let n = self.n_free;
+        let mut rhs = vec![0.0; n];
+        for (i, row) in self.t.iter().enumerate() {
+            for &(j, cij) in row {
+                rhs[j] += cij * f[i];
+            }
+        }
+        let trip: Vec<Triplet<usize, usize, f64>> = self
+            .k
+            .iter()
+            .map(|&(i, j, v)| Triplet::new(i, j, v))
+            .collect();
+        let k = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip)
+            .map_err(|e| anyhow::anyhow!("cannot build the sparse stiffness: {e:?}"))?;
+        let llt = k.sp_cholesky(faer::Side::Lower).map_err(|_| {
+            anyhow::anyhow!("the stiffness is not positive definite: the structure is a mechanism (add supports or links)")
+        })?;
+        let mut col = faer::Col::<f64>::from_fn(n, |i| rhs[i]);
+        llt.solve_in_place(col.as_mat_mut());
+        let q: Vec<f64> = (0..n).map(|i| col[i]).collect();
+        Ok(self.expand(&q))
+    }
+
     /// Full DOF vector u = T q.
     pub fn expand(&self, q: &[f64]) -> Vec<f64> {
         self.t

@@ -36,8 +36,9 @@ use crate::shared::seed::{derive, substream, SAMPLE};
 use crate::solver::{
     simulate_in, Event, ModalExtras, NoLoads, Placement, Scratch, SolverOptions, Status,
 };
+use crate::traffic::record::LaneNumbering;
 use crate::traffic::window::{TrafficSampler, WindowMode};
-use crate::traffic::VehicleRecord;
+use crate::traffic::{Format, VehicleRecord};
 use aggregate::{CampaignFacts, Manifest};
 use lock::Lock;
 use preflight::{VehicleCheck, VehiclePlan};
@@ -144,7 +145,17 @@ impl Campaign {
         let traffic = scenario.traffic.clone().ok_or_else(|| {
             anyhow!("{origin}: no [traffic] section: a campaign needs a traffic source")
         })?;
-        let sampler = TrafficSampler::new(&traffic, &scenario.base_dir)
+        // formats that number lanes within each direction count the road's lanes from the
+        // bridge unless [traffic] n_lanes says otherwise
+        let mut reading = traffic.clone();
+        let per_direction = traffic
+            .format
+            .or_else(|| traffic.records.as_deref().and_then(Format::from_path))
+            .is_some_and(|f| f.lane_numbering() == LaneNumbering::PerDirection);
+        if per_direction && reading.n_lanes.is_none() && reading.lane_map.is_none() {
+            reading.n_lanes = Some(scenario.bridge.lane_count() as u32);
+        }
+        let sampler = TrafficSampler::new(&reading, &scenario.base_dir)
             .with_context(|| format!("{origin}: [traffic]"))?;
         let basis = scenario.modal_basis()?;
         scenario.check_responses(&basis)?;

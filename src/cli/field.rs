@@ -5,7 +5,7 @@
 //! point-major. Errors name the flag and the fix.
 use std::path::PathBuf;
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{bail, Result};
 use wvb::field::roughness::{self, CoherenceWavenumber, RoadSpectrumKind, RoughnessConfig};
 use wvb::field::wind::{self, USpectrumKind, WSpectrumKind, WindConfig};
 use wvb::field::Amplitudes;
@@ -167,13 +167,10 @@ pub struct WindArgs {
     out: PathBuf,
 }
 
-/// Rewrites the configuration keys quoted in a validation message as the flags that set them.
-fn as_flags(msg: &str, map: &[(&str, &str)]) -> String {
-    let mut s = msg.to_string();
-    for (key, flag) in map {
-        s = s.replace(&format!("`{key}`"), &format!("`{flag}`"));
-    }
-    s
+/// The flag that sets a configuration key, as messages write it (`` `--dx` ``).
+fn flag(map: &[(&str, &str)], key: &'static str) -> String {
+    let f = map.iter().find(|(k, _)| *k == key).map_or(key, |(_, f)| *f);
+    format!("`{f}`")
 }
 
 const ROUGHNESS_FLAGS: &[(&str, &str)] = &[
@@ -261,14 +258,14 @@ fn run_roughness(a: RoughnessArgs) -> Result<()> {
         approach_m: a.approach,
         amplitudes: amplitudes(a.random_phase),
     };
-    cfg.validate()
-        .map_err(|e| anyhow!("{}", as_flags(&e, ROUGHNESS_FLAGS)))?;
+    let names = |k: &'static str| flag(ROUGHNESS_FLAGS, k);
+    cfg.validate_named(&names)?;
+    cfg.check_paths(&names, a.length, a.paths as usize)?;
     let k = a.paths as usize;
     let y: Vec<f64> = (0..k)
         .map(|i| (i as f64 - 0.5 * (k as f64 - 1.0)) * a.path_spacing)
         .collect();
-    let profile = roughness::generate(&cfg, 0.0, a.length, &y, a.seed)
-        .map_err(|e| anyhow!("{}", as_flags(&format!("{e:#}"), ROUGHNESS_FLAGS)))?;
+    let profile = roughness::generate(&cfg, 0.0, a.length, &y, a.seed)?;
     let n = profile.z[0].len();
     let mut path = Vec::with_capacity(k * n);
     let mut ys = Vec::with_capacity(k * n);
@@ -335,19 +332,18 @@ fn run_wind(a: WindArgs) -> Result<()> {
         duration_s: a.duration,
         amplitudes: amplitudes(a.random_phase),
     };
-    cfg.validate()
-        .map_err(|e| anyhow!("{}", as_flags(&e, WIND_FLAGS)))?;
+    let names = |k: &'static str| flag(WIND_FLAGS, k);
+    cfg.validate_named(&names)?;
+    cfg.check_points(&names, a.points as usize)?;
     let x: Vec<f64> = (0..a.points).map(|i| i as f64 * a.spacing).collect();
     let (n_t, dt, u, w) = match a.method {
         Method::Line => {
-            let f = wind::generate_line(&cfg, &x, a.height, a.seed)
-                .map_err(|e| anyhow!("{}", as_flags(&format!("{e:#}"), WIND_FLAGS)))?;
+            let f = wind::generate_line(&cfg, &x, a.height, a.seed)?;
             (f.n_t, f.dt, f.u, f.w)
         }
         Method::Cholesky => {
             let pts: Vec<[f64; 3]> = x.iter().map(|&xi| [xi, 0.0, a.height]).collect();
-            let f = wind::generate_points(&cfg, &pts, a.seed)
-                .map_err(|e| anyhow!("{}", as_flags(&format!("{e:#}"), WIND_FLAGS)))?;
+            let f = wind::generate_points(&cfg, &pts, a.seed)?;
             (f.n_t, f.dt, f.u, f.w)
         }
     };

@@ -24,6 +24,8 @@ use rand_chacha::ChaCha8Rng;
 use rustfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
+use crate::shared::error::{positive, toml_key, KeyError, Names};
+
 use super::profile::RoadProfile;
 use super::spectrum::{iso8608_gd_n0, RoadSpectrum};
 use super::synth::{ar1_step, draw, Amplitudes, Grid, Synth};
@@ -115,94 +117,116 @@ impl Default for RoughnessConfig {
     }
 }
 
-fn positive(key: &str, v: f64, what: &str) -> Result<(), String> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(format!("`{key}` = {v} must be a positive number ({what})"))
-    }
-}
-
 impl RoughnessConfig {
-    /// Checks every key; the message names the key and the fix.
-    pub fn validate(&self) -> Result<(), String> {
-        positive("dx", self.dx, "sample spacing along the deck, m")?;
-        positive("n_min", self.n_min, "lower band edge, cycle/m")?;
+    /// Checks every key with scenario key names; the message names the key and the fix.
+    pub fn validate(&self) -> Result<(), KeyError> {
+        self.validate_named(&toml_key)
+    }
+
+    /// Checks every key; messages name keys with `name` (scenario keys or command-line flags).
+    pub fn validate_named(&self, name: Names) -> Result<(), KeyError> {
+        positive(name, "dx", self.dx, "sample spacing along the deck, m")?;
+        positive(name, "n_min", self.n_min, "lower band edge, cycle/m")?;
         let nyq = 0.5 / self.dx;
         if let Some(n_max) = self.n_max {
-            positive("n_max", n_max, "upper band edge, cycle/m")?;
+            positive(name, "n_max", n_max, "upper band edge, cycle/m")?;
             if n_max > nyq * (1.0 + 1e-9) {
-                return Err(format!(
-                    "`n_max` = {n_max} cycle/m is above the Nyquist wavenumber 1/(2·`dx`) = {nyq} \
-                     cycle/m; lower `n_max` or set `dx` ≤ {} m",
-                    0.5 / n_max
-                ));
+                return Err(KeyError::new("n_max", format!(
+                    "{n_n_max} = {n_max} cycle/m is above the Nyquist wavenumber 1/(2·{n_dx}) = {nyq} \
+                     cycle/m; lower {n_n_max} or set {n_dx} ≤ {} m",
+                    0.5 / n_max, n_dx = name("dx"), n_n_max = name("n_max"))));
             }
         }
         if BINS_BELOW_NMIN / (self.n_min * self.dx) > 1e8 {
-            return Err(format!(
-                "`n_min` = {} cycle/m is too low for `dx` = {} m: resolving it needs a period of \
-                 {:.1e} samples; raise `n_min` (wavelengths above 1/n_min do not excite vehicles)",
+            return Err(KeyError::new("n_min", format!(
+                "{n_n_min} = {} cycle/m is too low for {n_dx} = {} m: resolving it needs a period of \
+                 {:.1e} samples; raise {n_n_min} (wavelengths above 1/n_min do not excite vehicles)",
                 self.n_min,
                 self.dx,
-                BINS_BELOW_NMIN / (self.n_min * self.dx)
-            ));
+                BINS_BELOW_NMIN / (self.n_min * self.dx), n_dx = name("dx"), n_n_min = name("n_min"))));
         }
         let n_max = self.n_max();
         if n_max <= self.n_min {
-            return Err(format!(
-                "the band is empty: `n_min` = {} cycle/m must be below `n_max` = {n_max} cycle/m \
+            return Err(KeyError::new("n_min", format!(
+                "the band is empty: {n_n_min} = {} cycle/m must be below {n_n_max} = {n_max} cycle/m \
                  (default n_max is 1/(2·dx))",
-                self.n_min
-            ));
+                self.n_min, n_n_max = name("n_max"), n_n_min = name("n_min"))));
         }
         if !(self.coherence_rho.is_finite() && self.coherence_rho >= 0.0) {
-            return Err(format!(
-                "`coherence_rho` = {} must be ≥ 0 (measured roads: 3.1–5.5; 0 = identical paths)",
-                self.coherence_rho
+            return Err(KeyError::new(
+                "coherence_rho",
+                format!(
+                "{n_coherence_rho} = {} must be ≥ 0 (measured roads: 3.1–5.5; 0 = identical paths)",
+                self.coherence_rho, n_coherence_rho = name("coherence_rho")),
             ));
         }
         if !(self.approach_m.is_finite() && self.approach_m >= 0.0) {
-            return Err(format!(
-                "`approach_m` = {} must be ≥ 0 (run-in length before the deck, m)",
-                self.approach_m
+            return Err(KeyError::new(
+                "approach_m",
+                format!(
+                    "{n_approach_m} = {} must be ≥ 0 (run-in length before the deck, m)",
+                    self.approach_m,
+                    n_approach_m = name("approach_m")
+                ),
             ));
         }
         if let Some(b) = self.smoothing_m {
             if !(b.is_finite() && b >= 0.0) {
-                return Err(format!(
-                    "`smoothing_m` = {b} must be ≥ 0 (tyre-footprint length, m; typical 0.24)"
-                ));
+                return Err(KeyError::new("smoothing_m", format!(
+                    "{n_smoothing_m} = {b} must be ≥ 0 (tyre-footprint length, m; typical 0.24)", n_smoothing_m = name("smoothing_m")
+                )));
             }
         }
         match self.spectrum {
             RoadSpectrumKind::Iso8608 => match self.gd_n0 {
-                Some(g) => positive("gd_n0", g, "ISO 8608 G_d(0.1 cycle/m), m³")?,
+                Some(g) => positive(name, "gd_n0", g, "ISO 8608 G_d(0.1 cycle/m), m³")?,
                 None => {
                     if iso8608_gd_n0(&self.class).is_none() {
-                        return Err(format!(
-                            "`class` = \"{}\" is not an ISO 8608 class; use one of A, B, C, D, E, \
-                             F, G, H, or give `gd_n0` (m³)",
-                            self.class
-                        ));
+                        return Err(KeyError::new("class", format!(
+                            "{n_class} = \"{}\" is not an ISO 8608 class; use one of A, B, C, D, E, \
+                             F, G, H, or give {n_gd_n0} (m³)",
+                            self.class, n_class = name("class"), n_gd_n0 = name("gd_n0"))));
                     }
                 }
             },
             RoadSpectrumKind::DoddsRobson => {
                 let a = self.a.ok_or_else(|| {
-                    "`a` is required when `spectrum` = \"dodds-robson\" (roughness coefficient A, \
-                     m³/cycle, e.g. 16e-6 for a good principal road)"
-                        .to_string()
+                    KeyError::new("a", format!("{n_a} is required when {n_spectrum} = \"dodds-robson\" (roughness coefficient A, \
+                     m³/cycle, e.g. 16e-6 for a good principal road)", n_a = name("a"), n_spectrum = name("spectrum")))
                 })?;
-                positive("a", a, "Dodds–Robson coefficient A, m³/cycle")?;
+                positive(name, "a", a, "Dodds–Robson coefficient A, m³/cycle")?;
                 for (k, w) in [("w1", self.w1), ("w2", self.w2)] {
                     if !(w.is_finite() && w > 0.0 && w < 10.0) {
-                        return Err(format!(
-                            "`{k}` = {w} must be a waviness exponent in (0, 10) (typically 1.5–3)"
+                        return Err(KeyError::new(
+                            k,
+                            format!(
+                                "{} = {w} must be a waviness exponent in (0, 10) (typically 1.5–3)",
+                                name(k)
+                            ),
                         ));
                     }
                 }
             }
+        }
+        Ok(())
+    }
+
+    /// Refuses a profile of `paths` paths over `length` m (plus the approach) too large to hold
+    /// (2e8 samples).
+    pub fn check_paths(&self, name: Names, length: f64, paths: usize) -> Result<(), KeyError> {
+        let total = self.approach_m + length;
+        let n_out = (total / self.dx - 1e-9).ceil() + 1.0;
+        if n_out * paths as f64 > 2e8 {
+            return Err(KeyError::new(
+                "dx",
+                format!(
+                    "roughness: {paths} paths × {n_out} samples ({total} m at {} = {} m) is too many; \
+                     increase {} or use fewer paths",
+                    name("dx"),
+                    self.dx,
+                    name("dx")
+                ),
+            ));
         }
         Ok(())
     }
@@ -214,7 +238,7 @@ impl RoughnessConfig {
 
     /// The displacement PSD (validate first).
     pub fn road_spectrum(&self) -> Result<RoadSpectrum> {
-        self.validate().map_err(anyhow::Error::msg)?;
+        self.validate()?;
         Ok(match self.spectrum {
             RoadSpectrumKind::Iso8608 => RoadSpectrum::iso8608(
                 self.gd_n0
@@ -295,13 +319,7 @@ impl RoughnessPlan {
             Some(b) => ((b / dx - 1.0) / 2.0).round().max(0.0) as usize,
             None => 0,
         };
-        if n_out as f64 * paths_y.len() as f64 > 2e8 {
-            bail!(
-                "roughness: {} paths × {n_out} samples ({total} m at dx = {dx} m) is too many; \
-                 increase `dx` or use fewer paths",
-                paths_y.len()
-            );
-        }
+        cfg.check_paths(&toml_key, length, paths_y.len())?;
         let grid = Grid::new(
             n_out + 2 * half_window,
             dx,

@@ -25,6 +25,8 @@ use rand_chacha::ChaCha8Rng;
 use rustfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
+use crate::shared::error::{positive, toml_key, KeyError, Names};
+
 use super::spectrum::{variance_ratio, TurbulenceModel, TurbulenceSpectrum, KARMAN};
 use super::synth::{cholesky_packed, complex_gaussian, Amplitudes, Grid, Synth};
 
@@ -121,83 +123,85 @@ impl Default for WindConfig {
 /// Largest number of samples per component a field may hold (2e8 ≈ 1.6 GB of f64 each).
 const MAX_VALUES: f64 = 2e8;
 
-fn check_size(points: usize, n_t: usize) -> Result<()> {
-    let v = points as f64 * n_t as f64;
-    if v > MAX_VALUES {
-        bail!(
-            "wind: {points} points × {n_t} steps = {v:.2e} values per component ({:.1} GB for u \
-             and w) is too large; use fewer points, a shorter `duration_s` or a larger `dt_s`",
-            v * 16.0 / 1e9
-        );
-    }
-    Ok(())
-}
-
 /// Default roughness length when neither `z0_m` nor `turbulence_intensity_u` is given (m).
 pub const DEFAULT_Z0_M: f64 = 0.01;
 
-fn positive(key: &str, v: f64, what: &str) -> Result<(), String> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(format!("`{key}` = {v} must be a positive number ({what})"))
-    }
-}
-
 impl WindConfig {
-    /// Checks every key; the message names the key and the fix.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks every key with scenario key names; the message names the key and the fix.
+    pub fn validate(&self) -> Result<(), KeyError> {
+        self.validate_named(&toml_key)
+    }
+
+    /// Checks every key; messages name keys with `name` (scenario keys or command-line flags).
+    pub fn validate_named(&self, name: Names) -> Result<(), KeyError> {
         positive(
+            name,
             "mean_speed_mps",
             self.mean_speed_mps,
             "mean wind speed, m/s",
         )?;
         positive(
+            name,
             "reference_height_m",
             self.reference_height_m,
             "height of the mean speed, m",
         )?;
         match (self.z0_m, self.turbulence_intensity_u) {
-            (Some(_), Some(_)) => {
-                return Err(
-                    "give either `z0_m` or `turbulence_intensity_u`, not both (both set u*)"
-                        .to_string(),
-                )
-            }
+            (Some(_), Some(_)) => return Err(KeyError::new(
+                "z0_m",
+                format!(
+                    "give either {n_z0_m} or {n_turbulence_intensity_u}, not both (both set u*)",
+                    n_turbulence_intensity_u = name("turbulence_intensity_u"),
+                    n_z0_m = name("z0_m")
+                ),
+            )),
             (Some(z0), None) => {
-                positive("z0_m", z0, "roughness length, m")?;
+                positive(name, "z0_m", z0, "roughness length, m")?;
                 if z0 >= self.reference_height_m {
-                    return Err(format!(
-                        "`z0_m` = {z0} m must be below `reference_height_m` = {} m",
-                        self.reference_height_m
+                    return Err(KeyError::new(
+                        "z0_m",
+                        format!(
+                            "{n_z0_m} = {z0} m must be below {n_reference_height_m} = {} m",
+                            self.reference_height_m,
+                            n_reference_height_m = name("reference_height_m"),
+                            n_z0_m = name("z0_m")
+                        ),
                     ));
                 }
             }
             (None, Some(iu)) => {
                 if !(iu.is_finite() && iu > 0.0 && iu < 1.0) {
-                    return Err(format!(
-                        "`turbulence_intensity_u` = {iu} must be in (0, 1) (e.g. 0.12)"
+                    return Err(KeyError::new(
+                        "turbulence_intensity_u",
+                        format!(
+                            "{n_turbulence_intensity_u} = {iu} must be in (0, 1) (e.g. 0.12)",
+                            n_turbulence_intensity_u = name("turbulence_intensity_u")
+                        ),
                     ));
                 }
             }
             (None, None) => {}
         }
         positive(
+            name,
             "length_scale_u_m",
             self.length_scale_u_m,
             "von Kármán L_u, m",
         )?;
         positive(
+            name,
             "length_scale_w_m",
             self.length_scale_w_m,
             "von Kármán L_w, m",
         )?;
         positive(
+            name,
             "coherence_cu",
             self.coherence_cu,
             "Davenport C_u, typically 7–16",
         )?;
         positive(
+            name,
             "coherence_cw",
             self.coherence_cw,
             "Davenport C_w, typically 6.5–8",
@@ -206,52 +210,82 @@ impl WindConfig {
             && self.profile_exponent >= 0.0
             && self.profile_exponent < 1.0)
         {
-            return Err(format!(
-                "`profile_exponent` = {} must be in [0, 1) (0.12 over water/open country)",
-                self.profile_exponent
+            return Err(KeyError::new(
+                "profile_exponent",
+                format!(
+                    "{n_profile_exponent} = {} must be in [0, 1) (0.12 over water/open country)",
+                    self.profile_exponent,
+                    n_profile_exponent = name("profile_exponent")
+                ),
             ));
         }
-        positive("dt_s", self.dt_s, "time step, s")?;
-        positive("duration_s", self.duration_s, "record length, s")?;
+        positive(name, "dt_s", self.dt_s, "time step, s")?;
+        positive(name, "duration_s", self.duration_s, "record length, s")?;
         if self.duration_s < 4.0 * self.dt_s {
-            return Err(format!(
-                "`duration_s` = {} s must cover at least 4 steps of `dt_s` = {} s",
-                self.duration_s, self.dt_s
+            return Err(KeyError::new(
+                "duration_s",
+                format!(
+                    "{n_duration_s} = {} s must cover at least 4 steps of {n_dt_s} = {} s",
+                    self.duration_s,
+                    self.dt_s,
+                    n_dt_s = name("dt_s"),
+                    n_duration_s = name("duration_s")
+                ),
             ));
         }
         if self.duration_s / self.dt_s > 1e8 {
-            return Err(format!(
-                "`duration_s`/`dt_s` = {:.3e} samples per point is too many; increase `dt_s`",
-                self.duration_s / self.dt_s
-            ));
+            return Err(KeyError::new("duration_s", format!(
+                "{n_duration_s}/{n_dt_s} = {:.3e} samples per point is too many; increase {n_dt_s}",
+                self.duration_s / self.dt_s, n_dt_s = name("dt_s"), n_duration_s = name("duration_s"))));
         }
         let nyq = 0.5 / self.dt_s;
         if let Some(f) = self.f_max_hz {
-            positive("f_max_hz", f, "upper band edge, Hz")?;
+            positive(name, "f_max_hz", f, "upper band edge, Hz")?;
             if f > nyq * (1.0 + 1e-9) {
-                return Err(format!(
-                    "`dt_s` = {} s is above the Nyquist limit of the band: `f_max_hz` = {f} Hz \
-                     needs `dt_s` ≤ {} s (or lower `f_max_hz` to ≤ {nyq} Hz)",
+                return Err(KeyError::new(
+                    "dt_s",
+                    format!(
+                    "{n_dt_s} = {} s is above the Nyquist limit of the band: {n_f_max_hz} = {f} Hz \
+                     needs {n_dt_s} ≤ {} s (or lower {n_f_max_hz} to ≤ {nyq} Hz)",
                     self.dt_s,
-                    0.5 / f
+                    0.5 / f, n_dt_s = name("dt_s"), n_f_max_hz = name("f_max_hz")),
                 ));
             }
         }
         if let Some(f) = self.f_min_hz {
-            positive("f_min_hz", f, "lower band edge, Hz")?;
+            positive(name, "f_min_hz", f, "lower band edge, Hz")?;
             if 1.0 / (f * self.dt_s) > 1e8 {
-                return Err(format!(
-                    "`f_min_hz` = {f} Hz is too low for `dt_s` = {} s: its period would need \
-                     {:.1e} samples; raise `f_min_hz` (default 1/`duration_s`)",
+                return Err(KeyError::new("f_min_hz", format!(
+                    "{n_f_min_hz} = {f} Hz is too low for {n_dt_s} = {} s: its period would need \
+                     {:.1e} samples; raise {n_f_min_hz} (default 1/{n_duration_s})",
                     self.dt_s,
-                    1.0 / (f * self.dt_s)
-                ));
+                    1.0 / (f * self.dt_s), n_dt_s = name("dt_s"), n_duration_s = name("duration_s"), n_f_min_hz = name("f_min_hz"))));
             }
         }
         let (f_min, f_max) = self.band();
         if f_min >= f_max {
-            return Err(format!(
-                "the band is empty: `f_min_hz` = {f_min} Hz must be below `f_max_hz` = {f_max} Hz"
+            return Err(KeyError::new("f_min_hz", format!(
+                "the band is empty: {n_f_min_hz} = {f_min} Hz must be below {n_f_max_hz} = {f_max} Hz", n_f_max_hz = name("f_max_hz"), n_f_min_hz = name("f_min_hz")
+            )));
+        }
+        Ok(())
+    }
+
+    /// Refuses a field of `points` points too large to hold (more than [`MAX_VALUES`] samples per
+    /// component).
+    pub fn check_points(&self, name: Names, points: usize) -> Result<(), KeyError> {
+        let n_t = self.n_t();
+        let v = points as f64 * n_t as f64;
+        if v > MAX_VALUES {
+            return Err(KeyError::new(
+                "duration_s",
+                format!(
+                    "wind: {points} points × {n_t} steps = {v:.2e} values per component ({:.1} GB for u \
+                     and w) is too large; use fewer points, a shorter {} or a larger {}",
+                    v * 16.0 / 1e9,
+                    name("duration_s"),
+                    name("dt_s")
+                ),
             ));
         }
         Ok(())
@@ -463,7 +497,7 @@ impl WindLinePlan {
         }
         let (f_min, f_max) = cfg.band();
         let n_t = cfg.n_t();
-        check_size(x.len(), n_t)?;
+        cfg.check_points(&toml_key, x.len())?;
         let grid = Grid::new(n_t, cfg.dt_s, f_min, f_max, 1.0)?;
         let su = cfg.spectrum_u_at(z);
         let sw = cfg.spectrum_w_at(z);
@@ -585,7 +619,7 @@ impl WindPointsPlan {
         }
         let (f_min, f_max) = cfg.band();
         let n_t = cfg.n_t();
-        check_size(points.len(), n_t)?;
+        cfg.check_points(&toml_key, points.len())?;
         let grid = Grid::new(n_t, cfg.dt_s, f_min, f_max, 1.0)?;
         let mut amp_u = Vec::with_capacity(points.len() * grid.n_bins());
         let mut amp_w = Vec::with_capacity(points.len() * grid.n_bins());

@@ -37,3 +37,15 @@ impl fmt::Display for KeyError {
 }
 
 impl std::error::Error for KeyError {}
+
+/// Checks that `v` is a finite positive number; `what` says what the key holds (with its unit).
+pub fn positive(name: Names, key: &'static str, v: f64, what: &str) -> Result<(), KeyError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(KeyError::new(
+            key,
+            format!("{} = {v} must be a positive number ({what})", name(key)),
+        ))
+    }
+}

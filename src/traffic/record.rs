@@ -333,9 +333,10 @@ pub(crate) struct Origins {
 
 /// Puts every record on its deck lane: through the lane map when one is given, else by the
 /// format's numbering — CSV lanes are deck lanes; in the WIM formats lane `l` of the increasing
-/// direction is deck lane `l` and lane `l` of the decreasing direction is deck lane `N − l + 1`,
-/// `N` = (most lanes used by the increasing direction) + (most used by the decreasing one), the
-/// reference simulator's cumulative numbering. Then checks the deck lanes against `n_lanes`.
+/// direction is deck lane `l` and lane `l` of the decreasing direction is deck lane `N − l + 1`
+/// (the reference simulator's cumulative numbering), `N` the road's lanes: `n_lanes` when given,
+/// else (most lanes the file uses in the increasing direction) + (most in the decreasing one).
+/// Then checks the deck lanes against `n_lanes`.
 fn assign_deck_lanes(
     set: &mut RecordSet,
     parsed: Origins,
@@ -353,7 +354,10 @@ fn assign_deck_lanes(
             .max()
             .unwrap_or(0)
     };
-    let n_road = most(Direction::Increasing) + most(Direction::Decreasing);
+    // the road's lanes: as given (the bridge's), else as many as the file uses
+    let n_road = opts
+        .n_lanes
+        .unwrap_or(most(Direction::Increasing) + most(Direction::Decreasing));
     let mut counts: std::collections::BTreeMap<(Direction, u32, u32), usize> = Default::default();
     let mut keep = Vec::with_capacity(set.records.len());
     for (k, r) in set.records.iter_mut().enumerate() {
@@ -382,17 +386,31 @@ fn assign_deck_lanes(
                         ),
                     )
                 }),
-            None => Ok(match (numbering, r.direction) {
-                (LaneNumbering::PerDirection, Direction::Decreasing) => n_road + 1 - r.lane,
-                _ => r.lane,
-            }),
+            None => match (numbering, r.direction) {
+                (LaneNumbering::PerDirection, Direction::Decreasing) => {
+                    (n_road + 1).checked_sub(r.lane).ok_or_else(|| {
+                        err(
+                            format!(
+                                "unknown lane {} of the decreasing direction: the road has {n_road} lanes",
+                                r.lane
+                            ),
+                            "correct the lane, --lanes / [traffic] n_lanes, or map it with [traffic] lane_map".into(),
+                        )
+                    })
+                }
+                _ => Ok(r.lane),
+            },
         };
         let deck = deck.and_then(|d| match opts.n_lanes {
             Some(n) if d == 0 || d > n => Err(err(
-                format!(
-                    "lane {} of the {} direction is deck lane {d}, outside 1..={n}",
-                    r.lane, r.direction
-                ),
+                if numbering == LaneNumbering::Deck || opts.lane_map.is_some() {
+                    format!("unknown lane {d}: the deck has lanes 1..={n}")
+                } else {
+                    format!(
+                        "unknown lane {} of the {} direction: it would be deck lane {d}, outside 1..={n}",
+                        r.lane, r.direction
+                    )
+                },
                 "correct the lane, --lanes / [traffic] n_lanes, or map it with [traffic] lane_map"
                     .into(),
             )),
