@@ -1,34 +1,21 @@
 //! Campaigns through the real binary: determinism over threads and shards, kill and resume,
-//! merge verification, failures, and the tables read by a second Parquet reader (pyarrow).
+//! merge verification, the lock and the fingerprint, failed writes, the failed-share verdict,
+//! third-party WIM records with 7- and 9-axle vehicles, and the tables as a second Parquet reader
+//! (pyarrow) sees them.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+mod common;
+
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use wvb::output::table::{read_parquet, Column, Table};
+use common::{
+    assert_same_results, fails, have_pyarrow, manifest, ok, ok_both, repo, samples,
+    scenario_variant, tmp, tmp_dir, wvb,
+};
+use wvb::output::table::read_parquet;
 
 const SCENARIO: &str = "tests/data/campaign_small.toml";
-
-fn wvb() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wvb"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wvb-campaign-{}-{name}", std::process::id()));
-    std::fs::remove_dir_all(&d).ok();
-    d
-}
-
-fn ok(cmd: &mut Command) -> String {
-    let out = cmd.output().unwrap();
-    assert!(
-        out.status.success(),
-        "command failed:\n{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).to_string()
-}
 
 fn run(out: &Path, extra: &[&str]) -> String {
     ok(wvb()
@@ -37,28 +24,39 @@ fn run(out: &Path, extra: &[&str]) -> String {
         .args(extra))
 }
 
-/// Tables equal value for value (NaN equal to NaN).
-fn assert_same(a: &Table, b: &Table, what: &str) {
-    assert_eq!(a.columns.len(), b.columns.len(), "{what}: column count");
-    for ((na, ca), (nb, cb)) in a.columns.iter().zip(&b.columns) {
-        assert_eq!(na, nb, "{what}: column names");
-        match (ca, cb) {
-            (Column::F64(x), Column::F64(y)) => {
-                assert_eq!(x.len(), y.len(), "{what}: {na} length");
-                for (i, (u, v)) in x.iter().zip(y).enumerate() {
-                    assert!(
-                        u.to_bits() == v.to_bits() || (u.is_nan() && v.is_nan()),
-                        "{what}: {na}[{i}] {u} vs {v}"
-                    );
-                }
-            }
-            _ => assert_eq!(ca, cb, "{what}: column {na}"),
-        }
-    }
+fn run_cmd(scenario: &Path, out: &Path, extra: &[&str]) -> Command {
+    let mut c = wvb();
+    c.arg("run")
+        .arg(scenario)
+        .args(["--quiet", "--out"])
+        .arg(out)
+        .args(extra);
+    c
 }
 
-fn samples(dir: &Path) -> Table {
-    read_parquet(&dir.join("samples.parquet")).unwrap()
+/// Starts a 40-sample run and SIGKILLs it once a few batches are on disk.
+fn start_and_kill(scenario: &Path, out: &Path) {
+    let mut child: Child = run_cmd(scenario, out, &["--samples", "40", "--threads", "2"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    loop {
+        let n = std::fs::read_dir(out.join("parts"))
+            .map(|d| d.count())
+            .unwrap_or(0);
+        if n >= 3 || t0.elapsed() > Duration::from_secs(120) {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        !out.join("samples.parquet").exists(),
+        "the run finished before it could be killed"
+    );
 }
 
 #[test]
@@ -69,23 +67,26 @@ fn threads_and_shards_give_identical_samples() {
     run(&b, &["--threads", "2"]);
     let ta = samples(&a);
     assert_eq!(ta.n_rows(), 12 * 6, "12 samples × 3 points × 2 quantities");
-    assert_same(&ta, &samples(&b), "threads 1 vs 2");
+    assert_same_results(&ta, &samples(&b), "threads 1 vs 2");
     for i in 0..4 {
         let text = run(&c, &["--shard", &format!("{i}/4"), "--threads", "1"]);
         assert!(text.contains("wvb merge"), "{text}");
     }
     ok(wvb().arg("merge").arg(&c));
-    assert_same(&ta, &samples(&c), "1 shard vs 4 shards merged");
+    assert_same_results(&ta, &samples(&c), "1 shard vs 4 shards merged");
     for f in ["fits.parquet", "codes.parquet", "manifest.json"] {
         assert!(a.join(f).exists() && c.join(f).exists(), "{f}");
     }
-    let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(a.join("manifest.json")).unwrap()).unwrap();
+    let m = manifest(&a);
     assert_eq!(m["samples"], 12);
     assert_eq!(m["campaign_seed"], 7);
-    assert!(m["scenario_hash"].as_str().unwrap().len() == 16);
+    assert_eq!(m["scenario_hash"].as_str().unwrap().len(), 16);
+    assert_eq!(m["fingerprint"], manifest(&c)["fingerprint"]);
+    // the first frequency and the spans travel in the manifest (wvb fit needs no basis)
+    assert!(m["f1_hz"].as_f64().unwrap() > 1.0);
+    assert_eq!(m["span_lengths_m"]["2"], 30.0);
     // the same seed in a fresh process reproduces the statistics exactly
-    assert_same(
+    assert_same_results(
         &read_parquet(&a.join("fits.parquet")).unwrap(),
         &read_parquet(&c.join("fits.parquet")).unwrap(),
         "fits",
@@ -100,54 +101,23 @@ fn threads_and_shards_give_identical_samples() {
 fn killed_run_resumes_to_the_same_tables() {
     let (reference, killed) = (tmp("ref"), tmp("killed"));
     run(&reference, &["--samples", "40", "--threads", "2"]);
-    let mut child = wvb()
-        .args([
-            "run",
-            SCENARIO,
-            "--quiet",
-            "--samples",
-            "40",
-            "--threads",
-            "2",
-            "--out",
-        ])
-        .arg(&killed)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    // wait until a few batches are on disk, then SIGKILL
-    let t0 = Instant::now();
-    loop {
-        let n = std::fs::read_dir(killed.join("parts"))
-            .map(|d| d.count())
-            .unwrap_or(0);
-        if n >= 3 || t0.elapsed() > Duration::from_secs(120) {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
-    assert!(
-        !killed.join("samples.parquet").exists(),
-        "the run finished before it could be killed"
-    );
-    // without --resume the directory is refused
-    let out = wvb()
-        .args(["run", SCENARIO, "--quiet", "--samples", "40", "--out"])
-        .arg(&killed)
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--resume"));
-    let text = run(&killed, &["--samples", "40", "--threads", "2", "--resume"]);
+    start_and_kill(&repo(SCENARIO), &killed);
+    // the killed run's lock names a dead process: the next run takes it over, with a message;
+    // without --resume it then refuses the directory
+    let (_, err) = fails(&mut run_cmd(&repo(SCENARIO), &killed, &["--samples", "40"]));
+    assert!(err.contains("taking over the stale lock"), "{err}");
+    assert!(err.contains("--resume"), "{err}");
+    let text = ok(&mut run_cmd(
+        &repo(SCENARIO),
+        &killed,
+        &["--samples", "40", "--threads", "2", "--resume"],
+    ));
     assert!(text.contains("already done"), "{text}");
     assert!(
         !text.contains(" 0 already done"),
         "nothing was kept from the killed run: {text}"
     );
-    assert_same(
+    assert_same_results(
         &samples(&reference),
         &samples(&killed),
         "uninterrupted vs killed and resumed",
@@ -155,107 +125,483 @@ fn killed_run_resumes_to_the_same_tables() {
 }
 
 #[test]
-fn merge_refuses_incomplete_or_mixed_sets() {
+fn editing_the_records_between_kill_and_resume_is_refused() {
+    let dir = tmp_dir("edited");
+    let records = dir.join("records.csv");
+    std::fs::copy(repo("traffic_data/sutong_day.csv"), &records).unwrap();
+    let sc = scenario_variant(
+        SCENARIO,
+        &dir,
+        "edited.toml",
+        &[("../../traffic_data/sutong_day.csv", "records.csv")],
+    );
+    let out = dir.join("out");
+    start_and_kill(&sc, &out);
+    // one vehicle a little heavier: another campaign
+    let text = std::fs::read_to_string(&records).unwrap();
+    std::fs::write(&records, text.replacen("23390;", "23391;", 1)).unwrap();
+    let (_, err) = fails(&mut run_cmd(&sc, &out, &["--samples", "40", "--resume"]));
+    assert!(
+        err.contains("records.csv changed") && err.contains("cannot be mixed"),
+        "{err}"
+    );
+    // restoring the file lets the run resume
+    std::fs::write(&records, text).unwrap();
+    ok(&mut run_cmd(&sc, &out, &["--samples", "40", "--resume"]));
+    // a part file of another campaign (another seed) in parts/ is refused, naming it
+    let (other, seed99) = (dir.join("other"), dir.join("seed99"));
+    start_and_kill(&sc, &other);
+    let mut child = run_cmd(&sc, &seed99, &["--samples", "40", "--seed", "99"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while std::fs::read_dir(seed99.join("parts")).map_or(0, |d| d.count()) < 2
+        && t0.elapsed() < Duration::from_secs(120)
+    {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let foreign = std::fs::read_dir(seed99.join("parts"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "parquet"))
+        .unwrap();
+    let planted = "s0-of-1-000000000000-000000000000-deadbeef.parquet";
+    std::fs::copy(&foreign, other.join("parts").join(planted)).unwrap();
+    let (_, err) = fails(&mut run_cmd(&sc, &other, &["--samples", "40", "--resume"]));
+    assert!(
+        err.contains(planted) && err.contains("foreign or swapped"),
+        "{err}"
+    );
+}
+
+#[test]
+fn merge_refuses_incomplete_mixed_or_swapped_sets() {
     let dir = tmp("incomplete");
     for i in [0, 1, 3] {
         run(&dir, &["--shard", &format!("{i}/4")]);
     }
-    let out = wvb().arg("merge").arg(&dir).output().unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let (_, err) = fails(wvb().arg("merge").arg(&dir));
     assert!(err.contains("shard(s) 2 of 4 missing"), "{err}");
     // a shard of another seed is refused
     let other = tmp("other");
     run(&other, &["--shard", "2/4", "--seed", "99"]);
-    let out = wvb().arg("merge").arg(&dir).arg(&other).output().unwrap();
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("another campaign"));
+    let (_, err) = fails(wvb().arg("merge").arg(&dir).arg(&other));
+    assert!(err.contains("another campaign"), "{err}");
     // the right shard completes the campaign
     run(&dir, &["--shard", "2/4"]);
+    // swapped shard files (1 ↔ 2) are refused by their metadata
+    let (p1, p2) = (
+        dir.join("shard-1-of-4.parquet"),
+        dir.join("shard-2-of-4.parquet"),
+    );
+    let t = dir.join("swap.tmp");
+    std::fs::rename(&p1, &t).unwrap();
+    std::fs::rename(&p2, &p1).unwrap();
+    std::fs::rename(&t, &p2).unwrap();
+    let (_, err) = fails(wvb().arg("merge").arg(&dir));
+    assert!(err.contains("foreign or swapped"), "{err}");
+    std::fs::rename(&p1, &t).unwrap();
+    std::fs::rename(&p2, &p1).unwrap();
+    std::fs::rename(&t, &p2).unwrap();
     ok(wvb().arg("merge").arg(&dir));
     assert_eq!(samples(&dir).n_rows(), 72);
+    // merging again reports the finished campaign
+    let (_, err) = ok_both(wvb().arg("merge").arg(&dir));
+    assert!(err.contains("already merged"), "{err}");
+    // merge --out never overwrites a different finished campaign
+    let finished = tmp("finished");
+    run(&finished, &["--seed", "3"]);
+    let before = std::fs::read(finished.join("samples.parquet")).unwrap();
+    let shards = tmp("shards-again");
+    for i in 0..2 {
+        run(&shards, &["--shard", &format!("{i}/2")]);
+    }
+    let (_, err) = fails(wvb().arg("merge").arg(&shards).arg("--out").arg(&finished));
+    assert!(err.contains("holds another finished campaign"), "{err}");
+    assert_eq!(
+        std::fs::read(finished.join("samples.parquet")).unwrap(),
+        before
+    );
+}
+
+/// A failed write stops the run naming the file; the finished samples stay and the run resumes;
+/// a merge that could not write its tables is completed by the next `wvb merge`. Disk space is
+/// limited with the shell's file-size limit (`ulimit -f`, SIGXFSZ ignored, so a write past it
+/// fails with EFBIG exactly as on a full disk).
+#[test]
+fn failed_writes_stop_the_run_and_resume_cleanly() {
+    let reference = tmp("write-ref");
+    run(&reference, &[]);
+    let limited = |out: &Path, kb: u64, args: &str| {
+        Command::new("sh")
+            .arg("-c")
+            .arg(format!(
+                "trap '' XFSZ; ulimit -f {kb}; exec \"$0\" {args} --quiet --out \"$1\"",
+            ))
+            .arg(env!("CARGO_BIN_EXE_wvb"))
+            .arg(out)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap()
+    };
+    // ulimit -f counts 512-byte blocks (POSIX sh). A part file holds one sample (batch = 1), the
+    // shard file all twelve: a limit of 3/4 of the finished table passes the parts and stops the
+    // shard file.
+    let full = std::fs::metadata(reference.join("samples.parquet"))
+        .unwrap()
+        .len();
+    let out = tmp("write-full");
+    let o = limited(&out, full * 3 / 4 / 512, &format!("run {SCENARIO}"));
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(!o.status.success(), "the limited run succeeded");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("cannot write") && err.contains("shard-0-of-1.parquet"),
+        "the error names the file: {err}"
+    );
+    assert!(err.contains("--resume"), "{err}");
+    let kept = std::fs::read_dir(out.join("parts")).unwrap().count();
+    assert_eq!(kept, 12, "every finished sample is kept as a part file");
+    let text = run(&out, &["--resume"]);
+    assert!(
+        text.contains("0 samples computed, 12 already done"),
+        "{text}"
+    );
+    assert_same_results(&samples(&reference), &samples(&out), "after a failed write");
+    // a merge that fails to write samples.parquet leaves the shard files; the next merge repairs
+    let shards = tmp("write-merge");
+    for i in 0..2 {
+        run(&shards, &["--shard", &format!("{i}/2"), "--samples", "40"]);
+    }
+    let shard_size = std::fs::metadata(shards.join("shard-0-of-2.parquet"))
+        .unwrap()
+        .len();
+    let o = limited(
+        &shards,
+        shard_size / 512 + 4,
+        &format!("merge '{}'", shards.display()),
+    );
+    assert!(!o.status.success(), "the limited merge succeeded");
+    assert!(!shards.join("manifest.json").exists());
+    assert!(shards.join("shard-0-of-2.json").exists());
+    ok(wvb().arg("merge").arg(&shards));
+    let whole = tmp("write-merge-ref");
+    run(&whole, &["--samples", "40"]);
+    assert_same_results(&samples(&whole), &samples(&shards), "repaired merge");
 }
 
 #[test]
-fn failed_samples_are_recorded_and_the_campaign_goes_on() {
-    let text = std::fs::read_to_string(SCENARIO).unwrap().replace(
-        "free_vibration = 0.5",
-        "free_vibration = 0.5\nmax_iterations = 1",
-    );
-    let dir = tmp("fail");
-    std::fs::create_dir_all(&dir).unwrap();
-    let sc = Path::new("tests/data/campaign_fail.toml");
-    std::fs::write(sc, text).unwrap();
-    let out = wvb()
-        .args([
-            "run",
-            "tests/data/campaign_fail.toml",
-            "--quiet",
-            "--samples",
-            "4",
-            "--out",
-        ])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    std::fs::remove_file(sc).ok();
+fn a_second_run_on_a_live_directory_refuses_at_once() {
+    let out = tmp("locked");
+    let mut first = run_cmd(
+        &repo(SCENARIO),
+        &out,
+        &["--samples", "60", "--threads", "1"],
+    )
+    .stdout(Stdio::null())
+    .stderr(Stdio::null())
+    .spawn()
+    .unwrap();
+    let t0 = Instant::now();
+    while !out.join("lock-0-of-1.json").exists() && t0.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let t = Instant::now();
+    let (_, err) = fails(&mut run_cmd(
+        &repo(SCENARIO),
+        &out,
+        &["--samples", "60", "--resume"],
+    ));
     assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+        t.elapsed() < Duration::from_secs(30),
+        "refusal took {:?}",
+        t.elapsed()
     );
-    let t = samples(&dir);
-    let Some(Column::Str(st)) = t.column("status") else {
-        panic!()
-    };
     assert!(
-        st.iter()
-            .all(|s| s.contains("not converged") || s == "empty"),
-        "{st:?}"
+        err.contains("is being written by pid") && err.contains(&first.id().to_string()),
+        "{err}"
     );
-    let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    assert!(first.wait().unwrap().success(), "the first run was damaged");
+    let m = manifest(&out);
+    assert_eq!(
+        m["samples_ok"].as_u64().unwrap() + m["samples_empty"].as_u64().unwrap(),
+        60
+    );
+    assert!(
+        !out.join("lock-0-of-1.json").exists(),
+        "the lock was not released"
+    );
+}
+
+#[test]
+fn failed_share_above_the_limit_exits_non_zero() {
+    let dir = tmp_dir("fail");
+    let sc = scenario_variant(
+        SCENARIO,
+        &dir,
+        "fail.toml",
+        &[(
+            "free_vibration = 0.5",
+            "free_vibration = 0.5\nmax_iterations = 1",
+        )],
+    );
+    let out = dir.join("out");
+    let (code, err) = fails(&mut run_cmd(&sc, &out, &["--samples", "4"]));
+    assert_eq!(code, 3, "{err}");
+    assert!(
+        err.contains("max_failed_share") && err.contains("samples failed"),
+        "{err}"
+    );
+    let t = samples(&out);
+    let st = t.strs("status").unwrap();
+    let msg = t.strs("message").unwrap();
+    for (s, m) in st.iter().zip(msg) {
+        assert!(
+            (s == "not_converged" && m.contains("not converged")) || (s == "empty" && m.is_empty()),
+            "{s}: {m}"
+        );
+    }
+    let m = manifest(&out);
+    assert!(m["failed_share_exceeded"].as_bool().unwrap());
     assert_eq!(
         m["samples_failed"].as_u64().unwrap() + m["samples_empty"].as_u64().unwrap(),
         4
     );
+    assert!(m["samples_by_status"]["not_converged"].as_u64().unwrap() > 0);
+    // the summary says how many samples were left out and why
+    let text = ok(wvb().arg("summary").arg(&out));
+    assert!(
+        text.contains("left out of the statistics") && text.contains("not_converged"),
+        "{text}"
+    );
+    assert!(text.contains("FAILED"), "{text}");
+    // with a limit of 100 % the same campaign succeeds
+    let sc = scenario_variant(
+        SCENARIO,
+        &dir,
+        "tolerant.toml",
+        &[
+            (
+                "free_vibration = 0.5",
+                "free_vibration = 0.5\nmax_iterations = 1",
+            ),
+            ("bootstrap = 200", "bootstrap = 200\nmax_failed_share = 1.0"),
+        ],
+    );
+    ok(&mut run_cmd(
+        &sc,
+        &dir.join("tolerant"),
+        &["--samples", "4"],
+    ));
 }
 
 #[test]
-fn bad_campaign_fails_before_any_sample() {
-    let text = std::fs::read_to_string(SCENARIO)
-        .unwrap()
-        .replace("sutong_day.csv", "no_such_file.csv");
-    let sc = Path::new("tests/data/campaign_bad.toml");
-    std::fs::write(sc, text).unwrap();
-    let dir = tmp("bad");
-    let out = wvb()
-        .args(["run", "tests/data/campaign_bad.toml", "--quiet", "--out"])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    std::fs::remove_file(sc).ok();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+fn bad_campaigns_fail_before_any_sample() {
+    let dir = tmp_dir("bad");
+    let cases: Vec<(&str, Vec<(&str, &str)>, &str)> = vec![
+        (
+            "missing_records",
+            vec![("sutong_day.csv", "no_such_file.csv")],
+            "no_such_file.csv",
+        ),
+        (
+            "no_lanes",
+            vec![(
+                "lanes = [-9.375, -5.625, -1.875, 1.875, 5.625, 9.375]",
+                "lanes = []",
+            )],
+            "bridge.lanes = [] defines no lane",
+        ),
+        (
+            "one_lane",
+            vec![("lanes = [-9.375, -5.625, -1.875, 1.875, 5.625, 9.375]\n", "")],
+            "but the traffic uses lane 2",
+        ),
+        (
+            "nan_point",
+            vec![(
+                "[bridge.girder]",
+                "response_points = [{ name = \"P\", span = \"1\", x = nan }]\n\n[bridge.girder]",
+            )],
+            "`P` has x = NaN",
+        ),
+        (
+            "support_point",
+            vec![(
+                "[bridge.girder]",
+                "response_points = [{ name = \"S\", span = \"1\", x = 20.0 }, { name = \"M\", span = \"1\", x = 10.0 }]\n\n[bridge.girder]",
+            )],
+            "response point `S` at x = 20 m: its displacement is zero under any load",
+        ),
+        ("too_many", vec![("samples = 12", "samples = 100000000000")], "more than the 10000000"),
+        ("dt", vec![("dt = 0.005", "dt = 0.05")], "largest admissible time step"),
+    ];
+    for (name, edits, expect) in cases {
+        let sc = scenario_variant(SCENARIO, &dir, &format!("{name}.toml"), &edits);
+        let out = dir.join(name);
+        let (_, err) = fails(&mut run_cmd(&sc, &out, &[]));
+        assert!(err.contains(expect), "{name}: {err}");
+        assert!(!err.contains("probe"), "{name}: internal name in {err}");
+        assert!(!out.exists(), "{name}: output written for a bad scenario");
+    }
+}
+
+#[test]
+fn a_day_of_mon_records_with_7_and_9_axle_vehicles_runs() {
+    let out = tmp("mon");
+    ok(wvb()
+        .args(["run", "tests/data/campaign_mon.toml", "--quiet", "--out"])
+        .arg(&out));
+    let t = samples(&out);
+    let (st, imp) = (t.strs("status").unwrap(), t.f64s("impact_factor").unwrap());
+    assert!(st.iter().all(|s| s == "ok"), "{st:?}");
     assert!(
-        err.contains("no_such_file.csv") && !err.contains("panicked"),
+        imp.iter().all(|v| v.is_finite() && *v > 0.9 && *v < 1.5),
+        "{imp:?}"
+    );
+    // 2-, 3-, 5-, 7- and 9-axle vehicles of both directions took part
+    let axles: u32 = t.u32s("n_axles_total").unwrap().iter().step_by(6).sum();
+    assert_eq!(axles, 2 + 7 + 9 + 5 + 7 + 2 + 9 + 5 + 3);
+    // per-sample measurements
+    let (cpu, it, tp, acc) = (
+        t.f64s("cpu_s").unwrap(),
+        t.f64s("mean_iterations").unwrap(),
+        t.f64s("t_dynamic_peak_s").unwrap(),
+        t.f64s("max_body_acc_mps2").unwrap(),
+    );
+    for i in 0..t.n_rows() {
+        assert!(
+            cpu[i] > 0.0 && it[i] >= 1.0,
+            "row {i}: cpu {} iterations {}",
+            cpu[i],
+            it[i]
+        );
+        // the peak happens while the vehicles cross (the window plus the crossing)
+        assert!(
+            tp[i] > 0.0 && tp[i] < 30.0 + 100.0 / 20.0 + 0.5,
+            "row {i}: t {}",
+            tp[i]
+        );
+        assert!(
+            acc[i] > 0.0 && acc[i] < 5.0,
+            "row {i}: body acceleration {}",
+            acc[i]
+        );
+    }
+    let units = t.strs("unit").unwrap();
+    for (q, u) in t.strs("quantity").unwrap().iter().zip(units) {
+        assert_eq!(u, if q == "displacement" { "m" } else { "N·m" });
+    }
+}
+
+#[test]
+fn vehicles_the_model_cannot_build_are_refused_or_mapped() {
+    let dir = tmp_dir("unbuildable");
+    let heavy = [(
+        "records = \"two_directions.mon\"",
+        "records = \"heavy_haulage.mon\"",
+    )];
+    let sc = scenario_variant("tests/data/campaign_mon.toml", &dir, "refuse.toml", &heavy);
+    let out = dir.join("refused");
+    let (_, err) = fails(&mut run_cmd(&sc, &out, &[]));
+    assert!(
+        err.contains("1 of the 10 records cannot be built")
+            && err.contains("has 24 axles")
+            && err.contains("vehicle_model")
+            && err.contains("[traffic.filter]")
+            && err.contains("unbuildable"),
         "{err}"
     );
-    assert!(!dir.exists(), "output written for a bad scenario");
+    assert!(!out.exists());
+    // the mapping rule runs it as a moving force, and says so
+    let sc = scenario_variant(
+        "tests/data/campaign_mon.toml",
+        &dir,
+        "map.toml",
+        &[
+            heavy[0],
+            (
+                "bootstrap = 50",
+                "bootstrap = 50\nunbuildable = \"moving_force\"",
+            ),
+        ],
+    );
+    let out = dir.join("mapped");
+    let (_, err) = ok_both(&mut run_cmd(&sc, &out, &[]));
+    assert!(err.contains("1 record(s) run as moving forces"), "{err}");
+    let m = manifest(&out);
+    assert_eq!(
+        m["vehicles_mapped"]
+            .as_object()
+            .unwrap()
+            .values()
+            .next()
+            .unwrap(),
+        1
+    );
+    // a records filter drops it, and the manifest counts it
+    let sc = scenario_variant(
+        "tests/data/campaign_mon.toml",
+        &dir,
+        "filter.toml",
+        &[
+            heavy[0],
+            (
+                "first_window = 1200",
+                "first_window = 1200\nfilter = { max_axles = 20 }",
+            ),
+        ],
+    );
+    let out = dir.join("filtered");
+    ok(&mut run_cmd(&sc, &out, &[]));
+    assert_eq!(manifest(&out)["records_filtered"], 1);
 }
 
-/// Reads the tables with pyarrow (a reader other than wvb's) and checks names and types. CI
-/// installs pyarrow; elsewhere the check is skipped with a message.
+#[test]
+fn lenient_rows_and_cpu_time_are_reported() {
+    let dir = tmp_dir("lenient");
+    let mut text = std::fs::read_to_string(repo("traffic_data/sutong_day.csv")).unwrap();
+    let second = text.lines().nth(2).unwrap().to_string();
+    text = text.replacen(&second, &format!("{second}\nnot,a,valid,row,,,,,,,"), 1);
+    std::fs::write(dir.join("records.csv"), &text).unwrap();
+    let sc = scenario_variant(
+        SCENARIO,
+        &dir,
+        "lenient.toml",
+        &[(
+            "../../traffic_data/sutong_day.csv\"",
+            "records.csv\"\nlenient = true",
+        )],
+    );
+    let out = dir.join("out");
+    let (_, err) = ok_both(&mut run_cmd(&sc, &out, &["--threads", "2"]));
+    assert!(err.contains("skipped 1 malformed row(s)"), "{err}");
+    let m = manifest(&out);
+    assert_eq!(m["records_skipped"], 1);
+    // CPU time is measured (getrusage), not wall × threads: the samples' own CPU time is a
+    // share of the process's, which also counts the writer and the setup
+    let t = samples(&out);
+    let per_sample: f64 = t.f64s("cpu_s").unwrap().iter().step_by(6).sum();
+    let total = m["cpu_s"].as_f64().unwrap();
+    assert!(
+        per_sample > 0.0 && per_sample <= total * 1.02 + 0.01,
+        "{per_sample} vs {total}"
+    );
+    assert!(per_sample >= 0.5 * total, "{per_sample} vs {total}");
+    let per = m["time_per_sample_s"].as_f64().unwrap();
+    assert!((per - total / 12.0).abs() < 1e-12, "{per} vs {total}");
+}
+
+/// Reads the tables with pyarrow (a reader other than wvb's) and checks names, types, the
+/// dictionary-encoded categories and the provenance metadata. CI installs pyarrow; elsewhere the
+/// check is skipped with a message.
 #[test]
 fn tables_read_by_pyarrow_with_the_documented_schema() {
-    let have = Command::new("python3")
-        .args(["-c", "import pyarrow"])
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    if !have {
-        assert!(std::env::var("CI").is_err(), "pyarrow is required in CI");
-        eprintln!("skipped: python3 with pyarrow is not installed");
+    if !have_pyarrow() {
         return;
     }
     let dir = tmp("pyarrow");
@@ -264,23 +610,36 @@ fn tables_read_by_pyarrow_with_the_documented_schema() {
 import sys, pyarrow.parquet as pq
 d = sys.argv[1]
 s = pq.read_table(d + "/samples.parquet").schema
+cat = "dictionary<values=string, indices=int32, ordered=0>"
 want = {"sample_id": "uint64", "seed": "uint64", "window_start_s": "double", "n_vehicles": "uint32",
-        "n_axles_total": "uint32", "span": "string", "point": "string", "quantity": "string",
-        "static_peak": "double", "dynamic_peak": "double", "impact_factor": "double", "status": "string",
-        "speed_kmh": "string", "roughness": "string"}
+        "n_axles_total": "uint32", "span": cat, "point": cat, "quantity": cat, "unit": cat,
+        "static_peak": "double", "dynamic_peak": "double", "impact_factor": "double",
+        "t_dynamic_peak_s": "double", "status": cat, "message": "string", "cpu_s": "double",
+        "mean_iterations": "double", "max_body_acc_mps2": "double", "speed_kmh": "double",
+        "roughness": cat}
 for k, v in want.items():
     assert str(s.field(k).type) == v, (k, s.field(k).type)
 t = pq.read_table(d + "/samples.parquet").to_pydict()
 assert set(t["quantity"]) <= {"displacement", "moment"}
+assert {(q, u) for q, u in zip(t["quantity"], t["unit"])} <= {("displacement", "m"), ("moment", "N·m")}
 assert len(t["sample_id"]) == 6 * 6
+for i, st in enumerate(t["status"]):
+    if st == "ok":
+        assert t["impact_factor"][i] == t["impact_factor"][i], i   # finite, not NaN
 f = pq.read_table(d + "/fits.parquet").to_pydict()
-for k in ["distribution", "log_likelihood", "aic", "ks_statistic", "ks_p_value", "ad_statistic", "ad_p_value",
-          "mean", "std", "p50", "p95", "p99", "characteristic", "ci_lower", "ci_upper"]:
+for k in ["distribution", "n_excluded", "n_failed", "excluded", "log_likelihood", "aic", "ks_statistic",
+          "ks_p_value", "ad_statistic", "ad_p_value", "mean", "std", "p50", "p95", "p99",
+          "characteristic", "ci_lower", "ci_upper"]:
     assert k in f, k
 assert set(f["distribution"]) <= {"normal", "lognormal", "gumbel", "gev", "weibull"}
 c = pq.read_table(d + "/codes.parquet").to_pydict()
 for k in ["span", "aashto_1996", "aashto_lrfd", "jtg_d60_2004", "ohbdc_1983", "ohbdc_1991", "simulated_characteristic"]:
     assert k in c, k
+for name in ["samples", "fits", "codes"]:
+    md = pq.read_metadata(d + "/" + name + ".parquet").metadata
+    for key in [b"wvb_version", b"wvb_scenario_hash", b"wvb_records_hash", b"wvb_campaign_seed", b"wvb_created"]:
+        assert key in md and md[key], (name, key)
+    assert md[b"wvb_campaign_seed"] == b"7", md[b"wvb_campaign_seed"]
 print("pyarrow ok")
 "#;
     let out = Command::new("python3")

@@ -2,11 +2,14 @@
 //! cluster; .ci/run does so before the tests). Where no cluster answers, the tests say they were
 //! skipped and why; in CI (CI set) a missing cluster is a failure.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use wvb::output::table::{read_parquet, Column, Table};
+use common::{assert_same_results, tmp, wvb};
+use wvb::output::table::read_parquet;
 
 const SCENARIO: &str = "tests/data/campaign_small.toml";
 
@@ -21,16 +24,6 @@ fn cluster_up() -> bool {
         eprintln!("skipped: no Slurm cluster answers `sinfo` (start one with `sudo scripts/local-slurm.sh start` and export SLURM_CONF)");
     }
     ok
-}
-
-fn wvb() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wvb"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wvb-slurm-{}-{name}", std::process::id()));
-    std::fs::remove_dir_all(&d).ok();
-    d
 }
 
 /// Runs `wvb slurm … --submit` and returns the two job ids.
@@ -84,24 +77,6 @@ fn wait(ids: &[&str]) {
     }
 }
 
-fn same(a: &Table, b: &Table) {
-    assert_eq!(a.columns.len(), b.columns.len());
-    for ((na, ca), (nb, cb)) in a.columns.iter().zip(&b.columns) {
-        assert_eq!(na, nb);
-        match (ca, cb) {
-            (Column::F64(x), Column::F64(y)) => {
-                assert!(
-                    x.iter()
-                        .zip(y)
-                        .all(|(u, v)| u.to_bits() == v.to_bits() || (u.is_nan() && v.is_nan())),
-                    "column {na} differs"
-                );
-            }
-            _ => assert_eq!(ca, cb, "column {na} differs"),
-        }
-    }
-}
-
 #[test]
 fn array_campaign_matches_a_local_run_and_a_failed_shard_is_rerun() {
     if !cluster_up() {
@@ -127,7 +102,11 @@ fn array_campaign_matches_a_local_run_and_a_failed_shard_is_rerun() {
         "merge job wrote no samples.parquet; log:\n{}",
         std::fs::read_to_string(out.join("slurm/merge.log")).unwrap_or_default()
     );
-    same(&reference, &read_parquet(&merged).unwrap());
+    assert_same_results(
+        &reference,
+        &read_parquet(&merged).unwrap(),
+        "array vs local",
+    );
     for f in ["fits.parquet", "codes.parquet", "manifest.json"] {
         assert!(out.join(f).exists(), "{f}");
     }
@@ -144,7 +123,7 @@ fn array_campaign_matches_a_local_run_and_a_failed_shard_is_rerun() {
     let out = tmp("failing");
     std::fs::create_dir_all(&out).unwrap();
     let stale = out.join("run-2-of-4.json");
-    std::fs::write(&stale, r#"{"scenario_name":"other","scenario_hash":"0000000000000000","seed":1,"samples":12,"shard":{"index":2,"count":4}}"#).unwrap();
+    std::fs::write(&stale, r#"{"scenario_name":"other","scenario_hash":"0000000000000000","traffic_file":null,"traffic_hash":null,"wvb_version":"0.1.0","seed":1,"samples":12,"shard":{"index":2,"count":4}}"#).unwrap();
     let (a, m) = submit(&out, &[]);
     wait(&[&a, &m]);
     assert!(
@@ -165,8 +144,9 @@ fn array_campaign_matches_a_local_run_and_a_failed_shard_is_rerun() {
         "re-run did not complete; log:\n{}",
         std::fs::read_to_string(out.join("slurm/merge-only-2.log")).unwrap_or_default()
     );
-    same(
+    assert_same_results(
         &reference,
         &read_parquet(&out.join("samples.parquet")).unwrap(),
+        "re-run shard vs local",
     );
 }

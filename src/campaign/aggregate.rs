@@ -56,16 +56,19 @@ pub struct Manifest {
     /// Records (or fleet classes) run as moving forces by `[campaign] unbuildable`, by reason.
     pub vehicles_mapped: BTreeMap<String, u64>,
     pub shards: u64,
-    /// CPU seconds per computed sample: process CPU time (getrusage, all threads) over the samples.
-    pub time_per_sample_s: f64,
-    /// Total process CPU time of the sample loops (s).
+    /// CPU seconds per sample: the process CPU time (getrusage, all threads) of the sample loops
+    /// over the samples they computed (the last run of each shard; `None` if it computed none).
+    pub time_per_sample_s: Option<f64>,
+    /// Total process CPU time of those sample loops (s).
     pub cpu_s: f64,
+    /// Mean CPU time of one sample on its worker thread (the `cpu_s` column, every sample).
+    pub sample_cpu_s_mean: f64,
     pub threads: Vec<usize>,
     pub start_time: String,
     pub end_time: String,
     /// First vertical bending frequency of the bridge (Hz) and the span lengths (m) used by the
     /// design-code comparison (so `wvb fit` needs no modal basis).
-    pub f1_hz: f64,
+    pub f1_hz: Option<f64>,
     pub span_lengths_m: BTreeMap<String, f64>,
     /// Plausibility warnings about the inputs and results.
     pub warnings: Vec<String>,
@@ -80,7 +83,7 @@ pub struct CampaignFacts {
     pub records_skipped: u64,
     pub records_filtered: u64,
     pub vehicles_mapped: BTreeMap<String, u64>,
-    pub f1_hz: f64,
+    pub f1_hz: Option<f64>,
     pub span_lengths_m: BTreeMap<String, f64>,
     pub warnings: Vec<String>,
 }
@@ -135,12 +138,9 @@ impl Manifest {
             records_filtered: facts.records_filtered,
             vehicles_mapped: facts.vehicles_mapped,
             shards: run.shard.count,
-            time_per_sample_s: if computed > 0 {
-                cpu / computed as f64
-            } else {
-                f64::NAN
-            },
+            time_per_sample_s: (computed > 0).then(|| cpu / computed as f64),
             cpu_s: cpu,
+            sample_cpu_s_mean: sample_cpu_mean(table)?,
             threads: infos.iter().map(|i| i.threads).collect(),
             start_time: infos
                 .iter()
@@ -158,12 +158,31 @@ impl Manifest {
         })
     }
 
+    /// CPU seconds per sample for display: the process figure, else the per-sample mean.
+    pub fn cpu_per_sample(&self) -> f64 {
+        self.time_per_sample_s.unwrap_or(self.sample_cpu_s_mean)
+    }
+
     /// The `[campaign]` settings of the manifest's scenario (parsed, no modal basis built).
     pub fn campaign_config(&self) -> Result<CampaignConfig> {
         let sc = Scenario::parse(&self.scenario, "the scenario recorded in manifest.json")?;
         sc.campaign
             .ok_or_else(|| anyhow!("the manifest's scenario has no [campaign]"))
     }
+}
+
+/// Mean of the per-sample `cpu_s` (one value per sample).
+fn sample_cpu_mean(t: &Table) -> Result<f64> {
+    let (id, cpu) = (t.u64s("sample_id")?, t.f64s("cpu_s")?);
+    let (mut sum, mut n, mut last) = (0.0, 0u64, None);
+    for (i, c) in id.iter().zip(cpu) {
+        if last != Some(*i) {
+            sum += c;
+            n += 1;
+            last = Some(*i);
+        }
+    }
+    Ok(if n > 0 { sum / n as f64 } else { 0.0 })
 }
 
 /// Recomputes `fits.parquet` and `codes.parquet` of a campaign directory from its
@@ -193,7 +212,7 @@ pub fn provenance_of(m: &Manifest) -> BTreeMap<String, String> {
 pub fn write_fits(
     dir: &Path,
     cfg: &CampaignConfig,
-    f1_hz: f64,
+    f1_hz: Option<f64>,
     spans: &BTreeMap<String, f64>,
     provenance: &BTreeMap<String, String>,
 ) -> Result<()> {
@@ -352,13 +371,13 @@ type CodeRow = (String, String, String, f64, [f64; 5], f64, f64);
 fn codes_table(
     groups: &[Group],
     opts: &SummaryOptions,
-    f1: f64,
+    f1: Option<f64>,
     spans: &BTreeMap<String, f64>,
     axles: f64,
 ) -> Result<Table> {
-    if !(f1 > 0.0 && f1.is_finite()) {
-        bail!("the campaign records no first vertical frequency (f1_hz = {f1}): the modal basis has no vertical mode");
-    }
+    let Some(f1) = f1.filter(|f| *f > 0.0 && f.is_finite()) else {
+        bail!("the campaign records no first vertical frequency (f1_hz): the modal basis has no vertical mode");
+    };
     let mut rows: Vec<CodeRow> = Vec::new();
     for g in groups {
         let Some(&len) = spans.get(&g.span) else {

@@ -237,7 +237,12 @@ impl Campaign {
                 )
                 .as_bytes(),
             ),
-            traffic_file: input.file.as_ref().map(|p| p.display().to_string()),
+            traffic_file: input.file.as_ref().map(|p| {
+                std::fs::canonicalize(p)
+                    .unwrap_or_else(|_| p.clone())
+                    .display()
+                    .to_string()
+            }),
             traffic_hash: input.content_hash.clone(),
             wvb_version: env!("CARGO_PKG_VERSION").to_string(),
             seed: config.seed,
@@ -267,7 +272,7 @@ impl Campaign {
             .modes
             .iter()
             .find(|m| m.direction == ModeDirection::Vertical)
-            .map_or(f64::NAN, |m| m.frequency_hz);
+            .map(|m| m.frequency_hz);
         let facts = CampaignFacts {
             scenario: toml::to_string(&scenario)
                 .map_err(|e| anyhow!("cannot serialise the scenario: {e}"))?,
@@ -505,7 +510,7 @@ struct ScenarioRecord {
     records_skipped: u64,
     records_filtered: u64,
     vehicles_mapped: BTreeMap<String, u64>,
-    f1_hz: f64,
+    f1_hz: Option<f64>,
     span_lengths_m: BTreeMap<String, f64>,
     warnings: Vec<String>,
 }
@@ -679,7 +684,12 @@ pub fn run(campaign: &Campaign, ov: &Overrides) -> Result<RunSummary> {
         cpu_s: cpu,
         computed_samples: computed,
     };
-    store.finish(&mut info)?;
+    store.finish(&mut info).map_err(|e| {
+        e.context(format!(
+            "every sample is computed and kept in {}, but the shard file could not be written: fix the cause (free disk space, make the directory writable) and run again with --resume",
+            campaign.out.join("parts").display()
+        ))
+    })?;
     let merged = campaign.run.shard.count == 1;
     let manifest = if merged {
         Some(finalize(
@@ -745,7 +755,7 @@ fn already_complete(c: &Campaign) -> Result<Option<RunSummary>> {
     let shard_json = c.out.join(format!("shard-{}.json", c.run.shard.label()));
     if shard_json.exists() {
         let info: ShardInfo = store::read_json(&shard_json)?;
-        if info.run != c.run {
+        if info.run.fingerprint() != c.run.fingerprint() || info.run.shard != c.run.shard {
             bail!(
                 "{} belongs to another campaign ({}): choose another --out",
                 shard_json.display(),

@@ -20,7 +20,7 @@ pub fn print(dir: &Path) -> Result<()> {
         m.samples_failed,
         m.samples_empty,
         m.campaign_seed,
-        m.time_per_sample_s
+        m.cpu_per_sample()
     );
     if m.samples_failed > 0 {
         let why: Vec<String> = m

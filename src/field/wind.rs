@@ -147,14 +147,16 @@ impl WindConfig {
             "height of the mean speed, m",
         )?;
         match (self.z0_m, self.turbulence_intensity_u) {
-            (Some(_), Some(_)) => return Err(KeyError::new(
-                "z0_m",
-                format!(
+            (Some(_), Some(_)) => {
+                return Err(KeyError::new(
+                    "z0_m",
+                    format!(
                     "give either {n_z0_m} or {n_turbulence_intensity_u}, not both (both set u*)",
                     n_turbulence_intensity_u = name("turbulence_intensity_u"),
                     n_z0_m = name("z0_m")
                 ),
-            )),
+                ))
+            }
             (Some(z0), None) => {
                 positive(name, "z0_m", z0, "roughness length, m")?;
                 if z0 >= self.reference_height_m {

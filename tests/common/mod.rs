@@ -153,15 +153,16 @@ pub fn scenario_variant(base: &str, dir: &Path, name: &str, edits: &[(&str, &str
         assert!(text.contains(a), "`{a}` is not in {base}");
         text = text.replacen(a, b, 1);
     }
-    // relative record and fleet paths resolve against the base scenario's directory
+    // relative record and fleet paths that name files beside the base scenario resolve against
+    // its directory; others stay relative to the variant's directory
     let base_dir = repo(base).parent().unwrap().to_path_buf();
     for key in ["records = \"", "fleet = \""] {
         if let Some(p) = text.find(key) {
             let start = p + key.len();
             let end = start + text[start..].find('"').unwrap();
             let rel = text[start..end].to_string();
-            if !Path::new(&rel).is_absolute() {
-                let abs = base_dir.join(&rel);
+            let abs = base_dir.join(&rel);
+            if !Path::new(&rel).is_absolute() && abs.exists() {
                 text.replace_range(start..end, &abs.to_string_lossy());
             }
         }
