@@ -541,7 +541,31 @@ fn bad_scenarios_give_clear_errors() {
             "spans = [0.0]",
             "spans[0] must be a positive length",
         ),
-        ("dt_too_large", "dt = 0.0005", "dt = 0.2", "too large"),
+        (
+            "dt_too_large",
+            "dt = 0.0005",
+            "dt = 0.2",
+            "the limiting mode is bridge mode 2 at",
+        ),
+        (
+            "late_entry",
+            "speed = 27.777777777777778",
+            "speed = 27.7\nentry_time = 1e7",
+            "time steps of 0.0005 s (limit 2e7)",
+        ),
+        (
+            "no_lanes",
+            "[bridge.girder]",
+            "[bridge]\nlanes = []\n\n[bridge.girder]",
+            "bridge.lanes = [] defines no lane",
+        ),
+        ("nan_point", "x = 12.5", "x = nan", "`midspan` has x = NaN"),
+        (
+            "support_point",
+            "x = 12.5",
+            "x = 0.0",
+            "its displacement is zero under any load",
+        ),
         ("missing_point", "x = 12.5", "x = 40.0", "off the deck"),
         (
             "bad_lane",
@@ -553,6 +577,7 @@ fn bad_scenarios_give_clear_errors() {
     for (name, from, to, expect) in cases {
         let (ok, err) = simulate_variant(name, from, to);
         assert!(!ok, "{name}: accepted");
+        assert!(!err.contains("probe"), "{name}: internal name in {err}");
         assert!(
             err.contains(expect),
             "{name}: error does not say `{expect}`:\n{err}"
@@ -562,4 +587,170 @@ fn bad_scenarios_give_clear_errors() {
             "{name}: error does not name the file:\n{err}"
         );
     }
+}
+
+#[test]
+fn time_step_errors_name_the_limiting_mode_and_the_largest_step() {
+    let (ok, err) = simulate_variant("dt_message", "dt = 0.0005", "dt = 0.2");
+    assert!(!ok);
+    // one message: the limiting mode, its frequency and the admissible step, and the fixes
+    assert!(
+        err.contains("the limiting mode is bridge mode")
+            && err.contains("Hz")
+            && err.contains("the largest admissible time step is")
+            && err.contains("n_modes"),
+        "{err}"
+    );
+}
+
+#[test]
+fn implausible_inputs_are_warned_about() {
+    // a 5000 t vehicle at 400 m/s in a lane 90 m off the axis of a 25 m deck: legal, but each
+    // named with its key and the range
+    let text = std::fs::read_to_string("scenarios/yang_yau.toml")
+        .unwrap()
+        .replace("mass = 5750.0", "mass = 5.0e6")
+        .replace("k = 1595e3", "k = 1.3e12")
+        .replace("speed = 27.777777777777778", "speed = 400.0\nlane = 1")
+        .replace(
+            "[bridge.girder]",
+            "[bridge]\nlanes = [90.0]\n\n[bridge.girder]",
+        )
+        .replace("dt = 0.0005", "dt = 0.0005\nresolve_hz = 30.0");
+    let dir = tmp("plausible");
+    let f = dir.join("plausible.toml");
+    std::fs::write(&f, text).unwrap();
+    let st = wvb_cmd()
+        .arg("simulate")
+        .arg(&f)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&st.stderr).to_string();
+    assert!(!err.contains("panicked"), "{err}");
+    for needle in [
+        "warning: bridge.lanes[0] = 90 m lies beyond ±30 m",
+        "warning: vehicles[0].speed = 400 m/s is above 50 m/s",
+        "warning: vehicles[0].model weighs 5000 t, above the 600 t",
+    ] {
+        assert!(err.contains(needle), "`{needle}` missing in:\n{err}");
+    }
+}
+
+#[test]
+fn a_scenario_with_a_byte_order_mark_loads_and_bad_utf8_names_the_line() {
+    let dir = tmp("utf8");
+    let text = std::fs::read_to_string("scenarios/yang_yau.toml").unwrap();
+    let f = dir.join("bom.toml");
+    std::fs::write(&f, format!("\u{feff}{text}")).unwrap();
+    assert!(Scenario::load(&f).is_ok());
+    let mut bytes = text.into_bytes();
+    let at = bytes.iter().position(|&b| b == b'\n').unwrap() + 5;
+    bytes[at] = 0xE9; // a Latin-1 "é" on line 2
+    let g = dir.join("latin1.toml");
+    std::fs::write(&g, bytes).unwrap();
+    let e = format!("{:#}", Scenario::load(&g).unwrap_err());
+    assert!(e.contains("latin1.toml:2:5:") && e.contains("UTF-8"), "{e}");
+}
+
+#[test]
+fn modal_import_csv_reads_quoted_fields() {
+    let dir = tmp("csv_quoted");
+    std::fs::write(
+        dir.join("modes.csv"),
+        "mode,frequency_hz,damping_ratio\n1,2.0,0.01\n",
+    )
+    .unwrap();
+    let mut deck = String::from("mode,x,vertical\n");
+    for k in 0..=10 {
+        let x = k as f64 * 2.0;
+        deck += &format!(
+            "1,{x},{}\n",
+            0.005 * (std::f64::consts::PI * x / 20.0).sin()
+        );
+    }
+    std::fs::write(dir.join("deck.csv"), deck).unwrap();
+    // a point name with a comma, quoted as other programs write it
+    std::fs::write(
+        dir.join("responses.csv"),
+        "point,span,x,quantity,mode,value\n\"A, mid-span\",\"1\",10,moment,1,1e5\n",
+    )
+    .unwrap();
+    let b = wvb::bridge::import::load(&dir, &Damping::default()).unwrap();
+    assert!(b.response("A, mid-span", Quantity::Moment).is_some());
+}
+
+/// The coupled benchmark problem of `wvb bench` (benchmarks::coupled_case) against references:
+/// the monolithic formulation of the same problem (independent coupling), and the peak static
+/// mid-span deflection against the FE static solution of the axle loads at the same positions.
+/// Tolerances: the coupling iteration stops at 1e-9 of the largest wheel load, so the two
+/// couplings agree to ~1e-9; the 20 modes (about 7 per span) leave out the quasi-static remainder
+/// of the higher modes of a point load, which falls like 1/j⁴: Σ_{j≥9} j⁻⁴ / Σ j⁻⁴ ≈ 3e-4, hence
+/// 1e-3.
+#[test]
+fn the_benchmark_problem_matches_its_references() {
+    let (basis, event, opts) = wvb::benchmarks::coupled_case().unwrap();
+    let run = |coupling| {
+        let o = wvb::solver::SolverOptions {
+            coupling,
+            ..opts.clone()
+        };
+        simulate(
+            &basis,
+            &ModalExtras::default(),
+            &event,
+            &RoadProfile::smooth(),
+            &o,
+            &mut NoLoads,
+        )
+        .unwrap()
+    };
+    let p = run(wvb::solver::Coupling::Partitioned);
+    let m = run(wvb::solver::Coupling::Monolithic);
+    assert_eq!(p.status, wvb::solver::Status::Ok);
+    let j = basis
+        .responses
+        .iter()
+        .position(|r| r.point == "mid2" && r.quantity == Quantity::Displacement)
+        .unwrap();
+    let (dp, dm) = (p.peaks[j].dynamic_peak(), m.peaks[j].dynamic_peak());
+    // the coupling iteration stops at 1e-9 of the largest wheel load
+    assert!((dp - dm).abs() < 1e-7 * dm.abs(), "{dp} vs {dm}");
+    // the static peak: the largest static mid-span deflection of span 2 (X = 50 m) over the run,
+    // from the full FE model: its influence line (by Maxwell's reciprocity, the deflected shape
+    // under a unit load at X = 50 m) summed over the axles, at the instants when every axle is
+    // on a node (every 0.025 s: 0.5 m at 20 m/s, all vehicles entering on whole seconds)
+    let cfg = GirderConfig {
+        spans: vec![30.0, 40.0, 30.0],
+        elements_per_span: None,
+        element_length: Some(0.5),
+        section: wvb::validate::bench_section(),
+        planar: true,
+    };
+    let model = girder(&cfg).unwrap();
+    let mut f = vec![0.0; model.n_dof()];
+    f[6 * 100 + 2] = -1.0; // node 100 at X = 50 m
+    let u = model.assemble().unwrap().static_solve(&f).unwrap();
+    let influence = |x: f64| -u[6 * (x / 0.5).round() as usize + 2];
+    let mut best: f64 = 0.0;
+    for step in 0..=2400 {
+        let t = 0.025 * step as f64;
+        let mut w = 0.0;
+        for pl in &event.placements {
+            for c in &event.models[pl.model].contacts {
+                let x = pl.speed * (t - pl.entry_time) - c.offset;
+                if (0.0..=100.0).contains(&x) {
+                    w += c.static_load * influence(x);
+                }
+            }
+        }
+        best = best.max(w);
+    }
+    let st = p.peaks[j].static_peak();
+    // measured 1.9e-4 (docs/validation.md)
+    assert!(
+        (st - best).abs() < 1e-3 * best,
+        "modal static peak {st} vs FE {best}"
+    );
 }

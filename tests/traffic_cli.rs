@@ -163,3 +163,110 @@ fn generate_fit_generate() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("blok_s"));
 }
+
+#[test]
+fn summary_reports_lanes_per_direction() {
+    let out = wvb()
+        .args([
+            "traffic",
+            "summary",
+            "tests/data/two_directions.mon",
+            "--lanes",
+            "6",
+        ])
+        .output()
+        .unwrap();
+    let j = json(&out);
+    assert_eq!(j["lane_numbering"], "per_direction");
+    assert_eq!(j["counts_by_direction"]["increasing"], 5);
+    assert_eq!(j["counts_by_direction"]["decreasing"], 4);
+    assert_eq!(j["counts_by_lane"]["6"], 1);
+    let per: Vec<(String, u64, u64, u64)> = j["lanes_by_direction"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| {
+            (
+                e["direction"].as_str().unwrap().to_string(),
+                e["file_lane"].as_u64().unwrap(),
+                e["deck_lane"].as_u64().unwrap(),
+                e["vehicles"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    assert!(per.contains(&("decreasing".into(), 1, 6, 1)), "{per:?}");
+    assert!(per.contains(&("decreasing".into(), 2, 5, 2)), "{per:?}");
+    assert!(per.contains(&("increasing".into(), 1, 1, 3)), "{per:?}");
+    assert_eq!(j["counts_by_axle_count"]["7"], 2);
+    assert_eq!(j["counts_by_axle_count"]["9"], 2);
+}
+
+#[test]
+fn fit_takes_constant_track_widths_and_the_bridge_length() {
+    let dir = std::env::temp_dir().join(format!("wvb-traffic-fit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // every MON record lacks a track width (1.8 m filled): a degenerate track-width distribution
+    let f = dir.join("mon.toml");
+    let out = wvb()
+        .args([
+            "traffic",
+            "fit",
+            "tests/data/two_directions.mon",
+            "--no-overlap-length",
+            "70",
+        ])
+        .arg("--out")
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let m = wvb::traffic::FleetModel::load(&f).unwrap();
+    assert_eq!(m.no_overlap_length_m, 70.0);
+    for c in &m.classes {
+        let t = &c.track_width_m;
+        assert_eq!(
+            (t.components.len(), t.mean(), t.sd()),
+            (1, 1.8, 0.0),
+            "{}",
+            c.name
+        );
+    }
+    // the toll-style day (all templates): the length from the scenario's deck (40 + 60 + 40 m)
+    let f = dir.join("toll.toml");
+    let out = wvb()
+        .args(["traffic", "fit"])
+        .arg(data("sutong_day_toll.csv"))
+        .args(["--scenario", "scenarios/quickstart.toml", "--out"])
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let m = wvb::traffic::FleetModel::load(&f).unwrap();
+    assert!(
+        (m.no_overlap_length_m - 140.0).abs() < 1e-9,
+        "{}",
+        m.no_overlap_length_m
+    );
+    // and a model generated from the fit reads back
+    let g = dir.join("gen.csv");
+    let out = wvb()
+        .args(["traffic", "generate"])
+        .arg(&f)
+        .args(["--hours", "1", "--seed", "2", "--out"])
+        .arg(&g)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -521,3 +521,162 @@ fn file_errors_name_the_path() {
     let e = read_records(&p2, None, &strict()).unwrap_err().to_string();
     assert!(e.contains("--format"), "{e}");
 }
+
+/// The hand-made MON day with two directions (tests/data/two_directions.mon).
+fn two_directions() -> std::path::PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/two_directions.mon")
+}
+
+#[test]
+fn mon_lanes_count_within_each_direction() {
+    // the file's lanes 1–3 of each direction on a six-lane road: increasing l → deck lane l,
+    // decreasing l → deck lane 7 − l (the reference simulator's cumulative numbering)
+    let set = read_records(&two_directions(), None, &strict()).unwrap();
+    let lanes: Vec<(Direction, u32)> = set.records.iter().map(|r| (r.direction, r.lane)).collect();
+    use Direction::{Decreasing as D, Increasing as I};
+    assert_eq!(
+        lanes,
+        vec![
+            (I, 1),
+            (D, 5),
+            (D, 6),
+            (I, 3),
+            (I, 1),
+            (D, 4),
+            (I, 2),
+            (D, 5),
+            (I, 1)
+        ]
+    );
+    let n_axles: Vec<usize> = set.records.iter().map(|r| r.n_axles()).collect();
+    assert_eq!(n_axles, vec![2, 7, 9, 5, 7, 2, 9, 5, 3]);
+    // without the road's lane count, the file's own (3 + 3) gives the same lanes
+    let own = read_records(
+        &two_directions(),
+        None,
+        &ReadOptions {
+            n_lanes: None,
+            ..strict()
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        own.records.iter().map(|r| r.lane).collect::<Vec<_>>(),
+        lanes.iter().map(|l| l.1).collect::<Vec<_>>()
+    );
+    // an explicit map: both directions' lane 1 on the inner lanes 3 and 4, and so on
+    let map = |d: Direction, lane: u32, deck: u32| wvb::traffic::record::LaneMapEntry {
+        direction: d,
+        lane,
+        deck_lane: deck,
+    };
+    let mapped = read_records(
+        &two_directions(),
+        None,
+        &ReadOptions {
+            lane_map: Some(vec![
+                map(I, 1, 3),
+                map(I, 2, 2),
+                map(I, 3, 1),
+                map(D, 1, 4),
+                map(D, 2, 5),
+                map(D, 3, 6),
+            ]),
+            ..strict()
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        mapped.records.iter().map(|r| r.lane).collect::<Vec<_>>(),
+        vec![3, 5, 4, 1, 3, 6, 2, 5, 3]
+    );
+    // a lane the map does not name is an error naming line and field
+    let e = read_records(
+        &two_directions(),
+        None,
+        &ReadOptions {
+            lane_map: Some(vec![map(I, 1, 1)]),
+            ..strict()
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("two_directions.mon:4:45:") && e.contains("lane_map"),
+        "{e}"
+    );
+    // writing MON and reading it back keeps the deck lanes
+    let text = wvb::traffic::wim::to_string(&set.records, Format::Mon).unwrap();
+    let back = read_str(&text, "back.mon", Format::Mon, &strict()).unwrap();
+    assert_eq!(
+        back.records
+            .iter()
+            .map(|r| (r.direction, r.lane))
+            .collect::<Vec<_>>(),
+        lanes
+    );
+    // deck lanes the format cannot express are refused, not written wrongly
+    let mut odd = set.records.clone();
+    odd[1].lane = 2; // a decreasing vehicle on an increasing-direction lane
+    let e = wvb::traffic::wim::to_string(&odd, Format::Mon)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("numbers lanes within each direction"), "{e}");
+}
+
+#[test]
+fn wim_weights_use_the_writers_kilogram_factor() {
+    // the reference simulator converts kg with 9.81 N/kg: a 9-axle crane of 9 × 12 000 kg
+    let set = read_records(&two_directions(), None, &strict()).unwrap();
+    let crane = &set.records[2];
+    assert_eq!(crane.n_axles(), 9);
+    assert!(
+        (crane.gvw_n() - 108_000.0 * 9.81).abs() < 1e-6,
+        "{}",
+        crane.gvw_n()
+    );
+    assert_eq!(G, 9.81);
+    assert!(set.report.warnings.is_empty(), "{:?}", set.report.warnings);
+}
+
+#[test]
+fn csv_quoted_fields_bom_and_bad_utf8() {
+    let o = strict();
+    let text = "\u{feff}time_s,lane,direction,n_axles,axle_weights_n,axle_spacings_m,class\n\
+                10,1,inc,2,40000;100000,5.5,\"crane, 2-axle\"\n";
+    let set = read_str(text, "q.csv", Format::Csv, &o).unwrap();
+    assert_eq!(set.records[0].class.as_deref(), Some("crane, 2-axle"));
+    // the writer quotes it, and reading back gives the same record
+    let back = read_str(
+        &csv::to_string(&set.records).unwrap(),
+        "b.csv",
+        Format::Csv,
+        &o,
+    )
+    .unwrap();
+    assert_eq!(back.records, set.records);
+    // an unclosed quote names line and field
+    let e = read_str(
+        "time_s,lane,direction,n_axles,class\n10,1,inc,2,\"open\n",
+        "u.csv",
+        Format::Csv,
+        &o,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("u.csv:2:5:") && e.contains("closing quote"),
+        "{e}"
+    );
+    // a file that is not UTF-8: the line and column of the bad byte
+    let d = std::env::temp_dir().join(format!("wvb-utf8-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let p = d.join("latin1.csv");
+    std::fs::write(
+        &p,
+        b"time_s,lane,direction,n_axles,class\n10,1,inc,2,Stra\xdfe\n",
+    )
+    .unwrap();
+    let e = format!("{:#}", read_records(&p, None, &o).unwrap_err());
+    assert!(e.contains("latin1.csv:2:16:") && e.contains("UTF-8"), "{e}");
+}

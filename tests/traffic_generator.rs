@@ -312,7 +312,20 @@ fn fit_recovers_the_model() {
     let m = model();
     let days = 20.0;
     let recs = generate(&m, 24.0 * days, 11);
-    let f = try_fit(&recs, &FitOptions::default()).unwrap();
+    // constant speeds: the records cannot tell the no-overlap length, the fit asks for it
+    let e = try_fit(&recs, &FitOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("--no-overlap-length"), "{e}");
+    let f = try_fit(
+        &recs,
+        &FitOptions {
+            no_overlap_length_m: Some(m.no_overlap_length_m),
+            ..FitOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(f.no_overlap_length_m, m.no_overlap_length_m);
     assert_eq!(f.lanes.len(), 2);
     for (lt, lf) in m.lanes.iter().zip(&f.lanes) {
         assert_eq!((lt.lane, lt.direction), (lf.lane, lf.direction));
@@ -439,4 +452,23 @@ fn follow_rule_keeps_the_flow_profile() {
     // Followers never speed past their leader within the bridge, so speeds can only go down.
     let (vm, _) = mean_std(&recs.iter().map(|r| r.speed_mps).collect::<Vec<_>>());
     assert!(vm < 24.5, "mean speed {vm}");
+}
+
+#[test]
+fn the_no_overlap_length_is_read_from_the_records() {
+    // Generated with speed scatter under `delay` over D = 2088 m, every pair of the records obeys
+    // the rule with D (some delayed pairs exactly, up to the 1 ms time quantum), so the longest
+    // length the records obey is D, within what 1 ms allows: ΔD = 1 ms / (1/v_l − 1/v_f), a few
+    // metres for the largest speed differences and larger for small ones, hence a 2 % margin.
+    let mut m = FleetModel::load(&data("sutong_fleet.toml")).unwrap();
+    m.no_overlap = wvb::traffic::NoOverlap::Delay;
+    let recs = generate(&m, 24.0, 5);
+    let d = wvb::traffic::no_overlap_length_of_records(&recs).unwrap();
+    assert!(
+        d >= m.no_overlap_length_m * (1.0 - 1e-6) && d < 1.02 * m.no_overlap_length_m,
+        "{d} vs {}",
+        m.no_overlap_length_m
+    );
+    let f = try_fit(&recs, &FitOptions::default()).unwrap();
+    assert_eq!(f.no_overlap_length_m, d);
 }

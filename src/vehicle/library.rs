@@ -590,6 +590,123 @@ mod tests {
     }
 
     #[test]
+    fn trucks_of_2_to_6_axles_are_the_seed_model_unchanged() {
+        // natural frequencies (Hz) of the seed 004 Table 2 2- and 6-axle trucks with Table 3
+        // suspension as the 2–6-axle model computed them before it was generalised (kept to
+        // round-off: campaign outputs of existing scenarios must not move)
+        let two = [
+            0.4165578926897174,
+            0.5677564251848559,
+            0.825971877731607,
+            0.8473981991421045,
+            0.9444588924847626,
+            3.646697869724997,
+            3.6466978697250028,
+            3.7640570589537927,
+            3.8624595738285894,
+            4.873105007710482,
+            4.944698018686292,
+            4.957156312288577,
+            4.961836459959348,
+        ];
+        let f = truck(&[40e3, 100e3], &[5.5]).natural_frequencies();
+        assert!(
+            f.iter().zip(&two).all(|(a, b)| (a - b).abs() < 1e-12 * b),
+            "{f:?}"
+        );
+        let f6 = truck(
+            &[45e3, 75e3, 130e3, 100e3, 100e3, 100e3],
+            &[2.0, 2.5, 7.0, 1.4, 1.4],
+        )
+        .natural_frequencies();
+        let six_low = [
+            0.41655789268971793,
+            0.581795124853938,
+            0.8259718777316087,
+            0.8689626674297012,
+            0.9444588924847646,
+        ];
+        assert!(
+            f6.iter()
+                .zip(&six_low)
+                .all(|(a, b)| (a - b).abs() < 1e-12 * b),
+            "{f6:?}"
+        );
+        assert!((f6[28] - 4.966697106961523).abs() < 1e-11, "{f6:?}");
+    }
+
+    #[test]
+    fn long_vehicles_carry_their_axle_weights() {
+        // a 7-axle tractor–semitrailer (2 + 2 + 3), a 9-axle crane, a 12- and a 20-axle
+        // modular transport: one body on every axle; the static loads equal the weights for any
+        // axle count (each wheel's springs and wheel-set mass scale with its load)
+        let cases: Vec<(Vec<f64>, Vec<f64>)> = vec![
+            (
+                vec![63e3, 93e3, 93e3, 78e3, 78e3, 78e3, 78e3],
+                vec![3.6, 1.35, 5.8, 1.31, 1.31, 1.31],
+            ),
+            (
+                vec![118e3; 9],
+                vec![1.65, 2.4, 1.65, 2.0, 1.65, 2.4, 1.65, 1.65],
+            ),
+            (vec![110e3; 12], vec![1.5; 11]),
+            (vec![118e3; 20], vec![1.5; 19]),
+        ];
+        let reference = truck(&[40e3, 100e3], &[5.5]).natural_frequencies();
+        for (w, s) in cases {
+            let t = truck(&w, &s);
+            assert_eq!(t.n_dof(), 5 + 4 * w.len());
+            for (a, &wa) in w.iter().enumerate() {
+                let load: f64 = t
+                    .contacts
+                    .iter()
+                    .filter(|c| c.axle == a)
+                    .map(|c| c.static_load)
+                    .sum();
+                assert!(
+                    (load - wa).abs() < 1e-6 * wa,
+                    "{} axles, axle {a}: {load} vs {wa}",
+                    w.len()
+                );
+            }
+            // wheel hop (the highest mode) is that of the seed's wheel set, whatever the length
+            let f = t.natural_frequencies();
+            let (hi, hi_ref) = (f[f.len() - 1], reference[reference.len() - 1]);
+            assert!(
+                (hi - hi_ref).abs() < 0.02 * hi_ref,
+                "{} axles: {hi} vs {hi_ref}",
+                w.len()
+            );
+        }
+        let e = VehicleSpec::from_axles(
+            ModelKind::Truck3d,
+            &[50e3; 21],
+            &[1.5; 20],
+            1.8,
+            TruckSuspension::default(),
+        )
+        .build("t")
+        .unwrap_err();
+        assert_eq!(e.key, Some("axle_weights"));
+        assert!(e.to_string().contains("has 21 axles"), "{e}");
+    }
+
+    #[test]
+    fn gravity_acts_on_the_vertical_dofs_by_role() {
+        // the body rises by the same static deflection under each axle and does not pitch or
+        // roll: only vertical translations carry weight
+        let t = truck(&[60e3, 120e3, 120e3], &[4.0, 1.3]);
+        assert_eq!(t.dof_roles[0], DofRole::Vertical);
+        assert_eq!(t.dof_roles[3], DofRole::Rotation);
+        let body = t.m[(0, 0)];
+        let unsprung: f64 = (5..t.n_dof())
+            .filter(|&i| t.dof_roles[i] == DofRole::Vertical)
+            .map(|i| t.m[(i, i)])
+            .sum();
+        assert!(((body + unsprung) * G - t.weight()).abs() < 1e-9 * t.weight());
+    }
+
+    #[test]
     fn truck_frequencies_do_not_depend_on_axle_load() {
         let a = truck(&[40e3, 100e3], &[5.5]).natural_frequencies();
         let b = truck(&[80e3, 200e3], &[5.5]).natural_frequencies();
