@@ -9,9 +9,17 @@
 //!   tension). Both are positive under gravity loads at a mid-span, so static and dynamic peaks and
 //!   the impact coefficient (1+I) read as in the literature.
 //!
-//! Pipeline: `scenario` → `bridge` (FE model → `ModalBasis`, built once) → `vehicle` models →
-//! `solver` (Newmark, vehicle–deck contact coupling) → `response` (peaks, impact coefficient) →
-//! `output` (Parquet). Each module depends only on modules before it in this list.
+//! Pipeline, ground floor first; a module uses only modules on the lines above its own
+//! (checked by tests/house.rs):
+//! 1. `shared` — the words and rules of every layer: gravity, direction, civil dates, the
+//!    seeding rule, text and CSV reading, atomic writes, key errors.
+//! 2. `linalg`, `stats`, `response`, `field`, `bridge` — small dense algebra; statistics;
+//!    response peaks; random fields; the FE model and its `ModalBasis` (built once).
+//! 3. `traffic`, `vehicle` — traffic records, fleet model and windows; vehicle models.
+//! 4. `solver` — Newmark integration and the vehicle–deck contact coupling.
+//! 5. `scenario`, `output`, `validate` — the scenario schema; the table schemas, Parquet and
+//!    plots; the benchmark suite.
+//! 6. `campaign`, `benchmarks` — Monte Carlo campaigns; the reference problems of the benches.
 
 // Numerical kernels index several arrays in step, and `!(x > 0.0)` is used on purpose to reject NaN.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]

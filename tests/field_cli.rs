@@ -5,7 +5,7 @@ use std::process::Command;
 
 use wvb::field::roughness::{self, RoadSpectrumKind, RoughnessConfig};
 use wvb::field::wind::{self, WindConfig};
-use wvb::output::table::{read_parquet, Column, Table};
+use wvb::output::table::{read_parquet, Table};
 
 fn wvb(args: &[&str]) -> (bool, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_wvb"))
@@ -19,17 +19,11 @@ fn wvb(args: &[&str]) -> (bool, String) {
 }
 
 fn f64s<'a>(t: &'a Table, name: &str) -> &'a [f64] {
-    match t.column(name) {
-        Some(Column::F64(v)) => v,
-        other => panic!("column {name}: {other:?}"),
-    }
+    t.f64s(name).unwrap()
 }
 
 fn u32s<'a>(t: &'a Table, name: &str) -> &'a [u32] {
-    match t.column(name) {
-        Some(Column::U32(v)) => v,
-        other => panic!("column {name}: {other:?}"),
-    }
+    t.u32s(name).unwrap()
 }
 
 fn names(t: &Table) -> Vec<&str> {

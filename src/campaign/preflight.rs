@@ -10,22 +10,11 @@ use std::collections::BTreeMap;
 
 use anyhow::{bail, Result};
 
-use crate::scenario::{CampaignConfig, RecordModel, Scenario, Unbuildable};
+use crate::scenario::{plausible, CampaignConfig, RecordModel, Scenario, Unbuildable};
+use crate::shared::GRAVITY;
 use crate::traffic::{FleetModel, VehicleRecord};
 use crate::vehicle::library::{ModelKind, VehicleSpec};
 use crate::vehicle::{VehicleError, VehicleModel};
-
-/// Gross weight above which a vehicle is reported as implausible (N): 600 t, beyond the heaviest
-/// permitted road transports.
-pub const PLAUSIBLE_GVW_N: f64 = 600e3 * 9.81;
-/// Axle weight above which an axle is reported as implausible (N): 40 t.
-pub const PLAUSIBLE_AXLE_N: f64 = 40e3 * 9.81;
-/// Speed above which a vehicle is reported as implausible (m/s): 50 m/s = 180 km/h.
-pub const PLAUSIBLE_SPEED_MPS: f64 = 50.0;
-/// Lateral lane position beyond which a lane is reported as implausible (m): a 60 m wide deck.
-pub const PLAUSIBLE_LANE_Y_M: f64 = 30.0;
-/// (1 + I) above which a result is reported as implausible.
-pub const PLAUSIBLE_IMPACT: f64 = 3.0;
 
 /// How a record becomes a vehicle model: the chosen model, or the moving force for records it
 /// cannot build when the mapping rule says so.
@@ -260,44 +249,37 @@ pub fn check_lanes(scenario: &Scenario, used: &BTreeMap<u32, u64>) -> Result<()>
     Ok(())
 }
 
-/// Warnings for records outside engineering ranges (at most a few examples each).
+/// Warnings for records outside engineering ranges ([`plausible`]), naming the field and the
+/// range, with the first offending record.
 pub fn record_warnings(records: &[VehicleRecord]) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut report = |what: &str, bad: Vec<&VehicleRecord>| {
-        if let Some(first) = bad.first() {
-            out.push(format!(
-                "{} record(s) with {what} (first: {})",
-                bad.len(),
-                describe(first)
-            ));
-        }
-    };
-    report(
-        &format!(
-            "a gross weight above {:.0} t: traffic records",
-            PLAUSIBLE_GVW_N / 9.81e3
+    let t = |n: f64| n / GRAVITY / 1e3;
+    let checks: [(String, Box<dyn Fn(&VehicleRecord) -> bool>); 3] = [
+        (
+            format!(
+                "a gross weight above {:.0} t (the heaviest road transports)",
+                t(plausible::GVW_N)
+            ),
+            Box::new(|r| r.gvw_n() > plausible::GVW_N),
         ),
-        records
-            .iter()
-            .filter(|r| r.gvw_n() > PLAUSIBLE_GVW_N)
-            .collect(),
-    );
-    report(
-        &format!(
-            "an axle above {:.0} t: traffic records",
-            PLAUSIBLE_AXLE_N / 9.81e3
+        (
+            format!("an axle above {:.0} t", t(plausible::AXLE_N)),
+            Box::new(|r| r.axle_weights_n.iter().any(|w| *w > plausible::AXLE_N)),
         ),
-        records
-            .iter()
-            .filter(|r| r.axle_weights_n.iter().any(|w| *w > PLAUSIBLE_AXLE_N))
-            .collect(),
-    );
-    report(
-        &format!("a speed above {PLAUSIBLE_SPEED_MPS} m/s: traffic records"),
-        records
-            .iter()
-            .filter(|r| r.speed_mps > PLAUSIBLE_SPEED_MPS)
-            .collect(),
-    );
-    out
+        (
+            format!("a speed above {} m/s (180 km/h)", plausible::SPEED_MPS),
+            Box::new(|r| r.speed_mps > plausible::SPEED_MPS),
+        ),
+    ];
+    checks
+        .iter()
+        .filter_map(|(what, bad)| {
+            let n = records.iter().filter(|r| bad(r)).count();
+            records.iter().find(|r| bad(r)).map(|first| {
+                format!(
+                    "traffic records: {n} vehicle(s) with {what}, e.g. {}: are the weights in N and the speeds in m/s?",
+                    describe(first)
+                )
+            })
+        })
+        .collect()
 }

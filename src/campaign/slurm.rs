@@ -8,6 +8,8 @@ use std::process::Command;
 
 use anyhow::{anyhow, bail, Context, Result};
 
+use crate::shared::fsio::write_atomic;
+
 /// What the scripts run and where.
 #[derive(Debug, Clone)]
 pub struct SlurmPlan {
@@ -132,8 +134,8 @@ impl SlurmPlan {
             dir.join(format!("array{suffix}.sbatch")),
             dir.join(format!("merge{suffix}.sbatch")),
         );
-        std::fs::write(&a, self.array_script())?;
-        std::fs::write(&m, self.merge_script())?;
+        write_atomic(&a, self.array_script().as_bytes())?;
+        write_atomic(&m, self.merge_script().as_bytes())?;
         Ok((a, m))
     }
 }

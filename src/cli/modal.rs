@@ -45,7 +45,7 @@ pub fn run(a: ModalArgs) -> Result<()> {
     println!("wrote {}", path.display());
     if let Some(e) = a.export {
         let json = serde_json::to_string_pretty(&wvb::bridge::import::to_json(&basis))?;
-        std::fs::write(&e, json).with_context(|| format!("cannot write {}", e.display()))?;
+        wvb::shared::fsio::write_atomic(&e, json.as_bytes())?;
         println!("wrote {}", e.display());
     }
     Ok(())

@@ -195,8 +195,7 @@ pub fn run(cmd: TrafficCmd) -> Result<()> {
                 if fmt != Format::Csv {
                     bail!("--toll writes CSV; drop --format {fmt} or use a .csv file");
                 }
-                std::fs::write(&out, csv::to_toll_string(&recs)?)
-                    .with_context(|| format!("cannot write {}", out.display()))?;
+                wvb::shared::fsio::write_atomic(&out, csv::to_toll_string(&recs)?.as_bytes())?;
             } else {
                 write_records(&out, fmt, &recs)?;
             }

@@ -317,10 +317,9 @@ impl Table {
             .set_key_value_metadata((!kv.is_empty()).then_some(kv))
             .build();
         write_atomic_with(path, |w| {
-            let mut writer =
-                ArrowWriter::try_new(w, batch.schema(), Some(props)).map_err(|e| e.to_string())?;
-            writer.write(&batch).map_err(|e| e.to_string())?;
-            writer.close().map_err(|e| e.to_string())?;
+            let mut writer = ArrowWriter::try_new(w, batch.schema(), Some(props))?;
+            writer.write(&batch)?;
+            writer.close()?;
             Ok(())
         })?;
         Ok(())

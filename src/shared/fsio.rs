@@ -42,23 +42,26 @@ fn temporary(path: &Path) -> PathBuf {
 
 /// Writes `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
-    write_atomic_with(path, |w| w.write_all(bytes).map_err(|e| e.to_string()))
+    write_atomic_with(path, |w| Ok(w.write_all(bytes)?))
 }
 
+/// What the content writer of [`write_atomic_with`] may fail with (an encoder's error).
+pub type FillError = Box<dyn std::error::Error + Send + Sync>;
+
 /// Writes `path` atomically with `fill`, which writes the content into the buffered temporary
-/// file and returns a description of its own failures.
+/// file.
 pub fn write_atomic_with(
     path: &Path,
-    fill: impl FnOnce(&mut BufWriter<File>) -> Result<(), String>,
+    fill: impl FnOnce(&mut BufWriter<File>) -> Result<(), FillError>,
 ) -> Result<(), WriteError> {
     let tmp = temporary(path);
     let result = (|| {
         let file = File::create(&tmp).map_err(|e| WriteError::io(path, e))?;
         let mut w = BufWriter::new(file);
-        fill(&mut w).map_err(|reason| WriteError {
+        fill(&mut w).map_err(|e| WriteError {
             file: path.to_path_buf(),
             kind: None,
-            reason,
+            reason: e.to_string(),
         })?;
         let file = w
             .into_inner()

@@ -200,13 +200,18 @@ pub(crate) fn parse(text: &str, file: &str, opts: &ReadOptions) -> Result<(Recor
     Ok((set, parsed))
 }
 
-fn parse_list(s: &str, scale: f64) -> Result<Vec<f64>, String> {
+/// An item of a `;`-separated list that is not a number.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("'{0}' is not a number")]
+struct NotANumber(String);
+
+fn parse_list(s: &str, scale: f64) -> Result<Vec<f64>, NotANumber> {
     s.split(';')
         .map(|v| {
             let v = v.trim();
             v.parse::<f64>()
                 .map(|x| x * scale)
-                .map_err(|_| format!("'{v}' is not a number"))
+                .map_err(|_| NotANumber(v.to_string()))
         })
         .collect()
 }
@@ -356,7 +361,7 @@ fn parse_row(
                 flags = FilledFields::from_csv(v).map_err(|item| {
                     ctx.err(
                         col,
-                        format!("unknown filled field '{item}'"),
+                        item.to_string(),
                         "use axle_weights, axle_spacings, speed, track_width separated by ';'",
                     )
                 })?;
@@ -405,7 +410,7 @@ fn parse_row(
     template::complete(&mut r, n_axles, need_w, need_s, gvw.map(|g| g.0), row).map_err(|m| {
         ctx.err(
             n_col,
-            m,
+            m.to_string(),
             "give the axle weights and spacings for this vehicle",
         )
     })?;

@@ -140,6 +140,24 @@ impl Component {
     }
 }
 
+/// A wrong parameter of a fleet model: where it is (e.g. `classes[2] ('6-axle').gvw_n`) and what
+/// is wrong.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{at}: {problem}")]
+pub struct ModelError {
+    pub at: String,
+    pub problem: String,
+}
+
+impl ModelError {
+    pub fn new(at: &str, problem: impl Into<String>) -> Self {
+        Self {
+            at: at.to_string(),
+            problem: problem.into(),
+        }
+    }
+}
+
 /// A finite mixture of normal / lognormal components, optionally truncated to [min, max].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -203,36 +221,48 @@ impl Mixture {
     }
 
     /// Checks parameters; `what` names the mixture in the message.
-    pub fn validate(&self, what: &str) -> Result<(), String> {
+    pub fn validate(&self, what: &str) -> Result<(), ModelError> {
         if self.components.is_empty() {
-            return Err(format!("{what}: a mixture needs at least one component"));
+            return Err(ModelError::new(
+                what,
+                "a mixture needs at least one component",
+            ));
         }
         for (i, c) in self.components.iter().enumerate() {
             if !(c.weight.is_finite() && c.weight > 0.0) {
-                return Err(format!(
-                    "{what}: component {} has weight {}; weights must be > 0",
-                    i + 1,
-                    c.weight
+                return Err(ModelError::new(
+                    what,
+                    format!(
+                        "component {} has weight {}; weights must be > 0",
+                        i + 1,
+                        c.weight
+                    ),
                 ));
             }
             if !(c.mean.is_finite() && c.sd.is_finite() && c.sd >= 0.0) {
-                return Err(format!(
-                    "{what}: component {} has mean {} and sd {}; both must be finite, sd ≥ 0",
-                    i + 1,
-                    c.mean,
-                    c.sd
+                return Err(ModelError::new(
+                    what,
+                    format!(
+                        "component {} has mean {} and sd {}; both must be finite, sd ≥ 0",
+                        i + 1,
+                        c.mean,
+                        c.sd
+                    ),
                 ));
             }
             if c.dist == Kind::Lognormal && c.mean <= 0.0 {
-                return Err(format!(
-                    "{what}: lognormal component {} needs mean > 0",
-                    i + 1
+                return Err(ModelError::new(
+                    what,
+                    format!("lognormal component {} needs mean > 0", i + 1),
                 ));
             }
         }
         if let (Some(a), Some(b)) = (self.min, self.max) {
             if a >= b {
-                return Err(format!("{what}: min {a} must be below max {b}"));
+                return Err(ModelError::new(
+                    what,
+                    format!("min {a} must be below max {b}"),
+                ));
             }
         }
         Ok(())

@@ -240,15 +240,10 @@ impl FleetModel {
                     c.n_axles - 1
                 );
             }
-            c.gvw_n
-                .validate(&format!("{what}.gvw_n"))
-                .map_err(anyhow::Error::msg)?;
-            c.track_width_m
-                .validate(&format!("{what}.track_width_m"))
-                .map_err(anyhow::Error::msg)?;
+            c.gvw_n.validate(&format!("{what}.gvw_n"))?;
+            c.track_width_m.validate(&format!("{what}.track_width_m"))?;
             for (j, s) in c.axle_spacings_m.iter().enumerate() {
-                s.validate(&format!("{what}.axle_spacings_m[{}]", j + 1))
-                    .map_err(anyhow::Error::msg)?;
+                s.validate(&format!("{what}.axle_spacings_m[{}]", j + 1))?;
             }
             for (j, s) in c.axle_shares.iter().enumerate() {
                 if !(s.mean > 0.0 && s.mean.is_finite() && s.sd >= 0.0 && s.sd.is_finite()) {

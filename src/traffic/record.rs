@@ -50,8 +50,8 @@ impl FilledFields {
         v.join(";")
     }
 
-    /// Parses the CSV `filled` column; `Err` names the unknown item.
-    pub fn from_csv(s: &str) -> Result<Self, String> {
+    /// Parses the CSV `filled` column; `Err` holds the unknown item.
+    pub fn from_csv(s: &str) -> Result<Self, UnknownFilledField> {
         let mut f = Self::default();
         for item in s.split(';').map(str::trim).filter(|x| !x.is_empty()) {
             match item {
@@ -59,12 +59,17 @@ impl FilledFields {
                 "axle_spacings" => f.axle_spacings = true,
                 "speed" => f.speed = true,
                 "track_width" => f.track_width = true,
-                other => return Err(other.to_string()),
+                other => return Err(UnknownFilledField(other.to_string())),
             }
         }
         Ok(f)
     }
 }
+
+/// An item of the CSV `filled` column that is not a field name.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown filled field '{0}'")]
+pub struct UnknownFilledField(pub String);
 
 /// One vehicle passing the reference section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -458,7 +463,7 @@ pub fn write_records(path: &Path, format: Format, records: &[VehicleRecord]) -> 
         Format::Csv => crate::traffic::csv::to_string(records)?,
         f => crate::traffic::wim::to_string(records, f)?,
     };
-    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+    Ok(crate::shared::fsio::write_atomic(path, text.as_bytes())?)
 }
 
 /// Checks that apply to a complete record whatever the format. Returns (column-name, problem, fix)

@@ -77,7 +77,7 @@ fn trunc_z(s: &mut Sampler) -> f64 {
 /// Completes missing weights and/or spacings of `r` (which has `n_axles` axles) from the Table 2
 /// template with the variability above, drawn from the stream of data row `row`. `gvw_n`, when
 /// given, fixes the GVW instead of the random factor. Sets `r.filled` accordingly. Returns `Err`
-/// with a reason when there is no template for that axle count.
+/// when there is no template for that axle count.
 pub fn complete(
     r: &mut VehicleRecord,
     n_axles: usize,
@@ -85,13 +85,11 @@ pub fn complete(
     need_spacings: bool,
     gvw_n: Option<f64>,
     row: u64,
-) -> Result<(), String> {
+) -> Result<(), NoTemplate> {
     if !need_weights && !need_spacings {
         return Ok(());
     }
-    let t = table2(n_axles).ok_or_else(|| {
-        format!("no class template for {n_axles} axles (templates exist for 2–6 axles)")
-    })?;
+    let t = table2(n_axles).ok_or(NoTemplate { n_axles })?;
     let mut s = Sampler::new(rng(substream(TEMPLATE_SEED, row)));
     // Always draw in the same order so a row's values do not depend on which fields are missing.
     let lnf = {
@@ -130,6 +128,13 @@ pub fn complete(
         r.class = Some(t.class.to_string());
     }
     Ok(())
+}
+
+/// A toll record whose axle count has no Table 2 template.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("no class template for {n_axles} axles (templates exist for 2–6 axles)")]
+pub struct NoTemplate {
+    pub n_axles: usize,
 }
 
 /// A record skeleton whose weights/spacings are to be completed.
