@@ -28,7 +28,7 @@ pub use error::KeyError;
 /// Acceleration of gravity (m/s²), used for every weight ↔ mass conversion of the physics.
 /// (Weigh-in-motion files convert kilograms with their writers' own factor, see
 /// `traffic::wim::WIM_KG_TO_N`.)
-pub const GRAVITY: f64 = 9.81;
+pub const GRAVITY: f64 = 9.80665;
 
 /// Track width (wheel centre to wheel centre, m) of a vehicle whose record does not give one,
 /// and the spacing of the two roughness wheel paths of a lane.
