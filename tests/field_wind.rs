@@ -530,9 +530,9 @@ fn deterministic_interpolation_and_layout() {
     let i = 123;
     let expect = 0.25 * (a.u[6000 + i] + a.u[6000 + i + 1] + a.u[12000 + i] + a.u[12000 + i + 1]);
     assert!((u - expect).abs() < 1e-12);
-    // Roughness and wind from the same sample seed are different streams.
-    let r = wvb::field::roughness::generate(&Default::default(), 0.0, 100.0, &[0.0], 11).unwrap();
-    assert!(r.z[0][..100].iter().zip(&a.u[..100]).all(|(p, q)| p != q));
+    // A campaign sample's roughness and wind come from different seeds (the one seeding rule).
+    use wvb::shared::seed::{derive, ROUGHNESS, WIND};
+    assert_ne!(derive(7, ROUGHNESS, 3), derive(7, WIND, 3));
 }
 
 #[test]

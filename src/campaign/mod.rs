@@ -32,7 +32,7 @@ use crate::output::samples::{
 use crate::output::table::Table;
 use crate::scenario::{plausible, CampaignConfig, Scenario};
 use crate::shared::os::{process_cpu_seconds, thread_cpu_seconds};
-use crate::shared::seed::{derive, substream, SAMPLE};
+use crate::shared::seed::{derive, ROUGHNESS, SAMPLE};
 use crate::solver::{
     simulate_in, Event, ModalExtras, NoLoads, Placement, Scratch, SolverOptions, Status,
 };
@@ -391,7 +391,7 @@ impl Campaign {
             let outcome = (|| -> Result<Status> {
                 let event = self.event(&window.vehicles)?;
                 let road = match &self.roughness {
-                    Some(plan) => plan.generate(substream(seed, 1)),
+                    Some(plan) => plan.generate(derive(self.config.seed, ROUGHNESS, i)),
                     None => RoadProfile::smooth(),
                 };
                 let r = simulate_in(

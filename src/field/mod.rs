@@ -7,8 +7,9 @@
 //! - [`spectrum`]: the one-sided PSDs and their exact band integrals.
 //! - [`synth`]: the shared frequency grid, random coefficients and FFT synthesis.
 //!
-//! Both generators are deterministic in the seed (ChaCha8, one stream each, so the same sample
-//! seed may drive both), single-threaded, and independent of the rayon thread count.
+//! Both generators draw from `shared::seed::rng(seed)` (the one seeding rule: a campaign gives a
+//! sample's roughness and wind different seeds), are single-threaded, and independent of the
+//! rayon thread count.
 pub mod profile;
 pub mod roughness;
 pub mod spectrum;

@@ -19,8 +19,6 @@
 //!   `|sin(π n m dx)/(m sin(π n dx))|²` multiplies the PSD.
 
 use anyhow::{bail, Context, Result};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use rustfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
@@ -29,10 +27,6 @@ use crate::shared::error::{positive, toml_key, KeyError, Names};
 use super::profile::RoadProfile;
 use super::spectrum::{iso8608_gd_n0, RoadSpectrum};
 use super::synth::{ar1_step, draw, Amplitudes, Grid, Synth};
-
-/// ChaCha stream of the roughness generator (so the same sample seed can drive wind and
-/// roughness without correlating them).
-pub const ROUGHNESS_STREAM: u64 = 0x524f_5547;
 
 /// Low-wavenumber resolution: the FFT period is long enough for at least this many bins below
 /// `n_min`, so the spectrum and the coherence are resolved at the low end of the band.
@@ -367,8 +361,7 @@ impl RoughnessPlan {
 
     /// One realisation for `seed` (deterministic, single-threaded).
     pub fn generate(&self, seed: u64) -> RoadProfile {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        rng.set_stream(ROUGHNESS_STREAM);
+        let mut rng = crate::shared::seed::rng(seed);
         let nb = self.grid.n_bins();
         let n = self.grid.n_fft;
         let k = self.y.len();

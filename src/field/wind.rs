@@ -20,7 +20,6 @@
 //! in the same order, so on a line they give the same field to round-off.
 
 use anyhow::{bail, Result};
-use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rustfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -29,9 +28,6 @@ use crate::shared::error::{positive, toml_key, KeyError, Names};
 
 use super::spectrum::{variance_ratio, TurbulenceModel, TurbulenceSpectrum, KARMAN};
 use super::synth::{cholesky_packed, complex_gaussian, Amplitudes, Grid, Synth};
-
-/// ChaCha stream of the wind generator (independent of the roughness stream for the same seed).
-pub const WIND_STREAM: u64 = 0x5749_4e44;
 
 /// Along-wind spectrum.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -457,12 +453,6 @@ fn draw_point(rng: &mut ChaCha8Rng, kind: Amplitudes, u: &mut [Complex64], w: &m
     }
 }
 
-fn seeded(seed: u64) -> ChaCha8Rng {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    rng.set_stream(WIND_STREAM);
-    rng
-}
-
 /// Seed-independent precomputation for a line of points at one height (AR(1) algorithm).
 #[derive(Debug, Clone)]
 pub struct WindLinePlan {
@@ -526,7 +516,7 @@ impl WindLinePlan {
 
     /// One realisation for `seed` (deterministic, single-threaded).
     pub fn generate(&self, seed: u64) -> WindField {
-        let mut rng = seeded(seed);
+        let mut rng = crate::shared::seed::rng(seed);
         let nb = self.grid.n_bins();
         let (n, n_t, np) = (self.grid.n_fft, self.n_t, self.x.len());
         let zero = Complex64::new(0.0, 0.0);
@@ -652,7 +642,7 @@ impl WindPointsPlan {
 
     /// One realisation for `seed` (deterministic, single-threaded). Cost O(N³) per frequency.
     pub fn generate(&self, seed: u64) -> Result<WindPoints> {
-        let mut rng = seeded(seed);
+        let mut rng = crate::shared::seed::rng(seed);
         let nb = self.grid.n_bins();
         let (n, n_t, np) = (self.grid.n_fft, self.n_t, self.points.len());
         let zero = Complex64::new(0.0, 0.0);

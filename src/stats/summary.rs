@@ -11,12 +11,11 @@
 //!   best family refitted to each (GEV: warm-started, see [`Refitter`]), the fractile of each
 //!   refit computed; the interval is the type-7 (1 − level)/2 and (1 + level)/2 quantiles of the B
 //!   fractiles. A resample is held as multinomial counts over the original points. Resample b
-//!   draws its n indices from `ChaCha8Rng::seed_from_u64(seed)` on stream b,
+//!   draws its n indices from `shared::seed::rng(substream(seed, b))` (the one seeding rule),
 //!   so the result depends only on (data, seed, B) and not on the order of evaluation. The family
 //!   is not reselected on resamples (model uncertainty is not included).
 
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 use super::dist::{ContinuousDistribution, Family};
@@ -225,8 +224,7 @@ pub fn bootstrap_replicates(
     let mut counts = vec![0u32; n];
     (0..n_boot)
         .map(|b| {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            rng.set_stream(b as u64);
+            let mut rng = crate::shared::seed::rng(crate::shared::seed::substream(seed, b as u64));
             counts.iter_mut().for_each(|c| *c = 0);
             for _ in 0..n {
                 counts[rng.random_range(0..n as u64) as usize] += 1;
