@@ -1,5 +1,5 @@
 //! The built-in benchmark suite run by `wvb validate` and the test suite: closed forms and
-//! published values from `physics.md`, an independent formulation (monolithic vs partitioned
+//! published values of `docs/validation.md`, an independent formulation (monolithic vs partitioned
 //! coupling, a transcendental solution of continuous beams) and convergence checks.
 //! Each case states its tolerance and why.
 
@@ -430,7 +430,7 @@ pub fn cable_structures() -> Result<Vec<Check>> {
     Ok(out)
 }
 
-/// Moving-force dynamic amplification at mid-span of a simple beam (physics.md §1.1, full
+/// Moving-force dynamic amplification at mid-span of a simple beam (docs/validation.md §1.1, full
 /// series): 20 modes and Δt = T₁/400 reproduce the series within 0.5 % (issue tolerance).
 pub fn moving_force() -> Result<Vec<Check>> {
     let s = yang_yau_section();
@@ -460,7 +460,7 @@ pub fn moving_force() -> Result<Vec<Check>> {
             5e-3,
         ));
     }
-    // α = 1/3: no residual vibration after exit (physics.md §1.1)
+    // α = 1/3: no residual vibration after exit (docs/validation.md §1.1)
     let v = 2.0 * f1 * l / 3.0;
     let opts = SolverOptions {
         dt: 1.0 / f1 / 400.0,
@@ -494,7 +494,7 @@ pub fn moving_force() -> Result<Vec<Check>> {
     Ok(out)
 }
 
-/// The Yang & Yau sprung mass (physics.md §1.2): static 2.2062 mm (±0.2 %), peak 2.4075 mm (±1 %),
+/// The Yang & Yau sprung mass (docs/validation.md §1.2): static 2.2062 mm (±0.2 %), peak 2.4075 mm (±1 %),
 /// vehicle peak acceleration 0.148 m/s² (±3 %); plus Δt convergence and energy conservation.
 pub fn yang_yau() -> Result<Vec<Check>> {
     let b = planar_girder(&[25.0], yang_yau_section(), 40, 10, Damping::default())?;

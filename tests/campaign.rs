@@ -402,7 +402,8 @@ fn failed_share_above_the_limit_exits_non_zero() {
 #[test]
 fn bad_campaigns_fail_before_any_sample() {
     let dir = tmp_dir("bad");
-    let cases: Vec<(&str, Vec<(&str, &str)>, &str)> = vec![
+    type Case<'a> = (&'a str, Vec<(&'a str, &'a str)>, &'a str);
+    let cases: Vec<Case> = vec![
         (
             "missing_records",
             vec![("sutong_day.csv", "no_such_file.csv")],
@@ -652,4 +653,37 @@ print("pyarrow ok")
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+}
+
+#[test]
+fn implausible_results_are_flagged_and_fit_reads_the_manifest() {
+    // ISO class H roughness (the worst class, an unpaved track) under trucks gives (1 + I) far
+    // above road-bridge values: the run warns, naming the threshold
+    let dir = tmp_dir("class_h");
+    let sc = scenario_variant(
+        SCENARIO,
+        &dir,
+        "h.toml",
+        &[("class = \"B\"", "class = \"H\"")],
+    );
+    let out = dir.join("out");
+    let text = ok(&mut run_cmd(&sc, &out, &["--samples", "4"]));
+    assert!(
+        text.contains("warning:") && text.contains("(1 + I) above 3"),
+        "{text}"
+    );
+    let m = manifest(&out);
+    assert!(
+        m["warnings"][0].as_str().unwrap().contains("above 3"),
+        "{m}"
+    );
+    // `wvb fit` takes the first frequency and the spans from the manifest (no modal basis): a
+    // changed f1 in the manifest shows in the recomputed codes table
+    let path = out.join("manifest.json");
+    let mut j = m.clone();
+    j["f1_hz"] = serde_json::json!(2.0);
+    std::fs::write(&path, serde_json::to_string_pretty(&j).unwrap()).unwrap();
+    ok(wvb().arg("fit").arg(&out));
+    let codes = read_parquet(&out.join("codes.parquet")).unwrap();
+    assert!(codes.f64s("f1_hz").unwrap().iter().all(|f| *f == 2.0));
 }

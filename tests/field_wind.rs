@@ -225,7 +225,7 @@ fn sigma_u_and_w_match_band_limited_variances() {
         * us
         * ((1.0 + 50.0 * c * f1).powf(-2.0 / 3.0) - (1.0 + 50.0 * c * f2).powf(-2.0 / 3.0));
     let vw = 1.5 * us * us * (1.0 / (1.0 + 4.0 * c * f1) - 1.0 / (1.0 + 4.0 * c * f2));
-    // The band carries less than the full variance, as physics.md §2.1 warns.
+    // The band carries less than the full variance, as docs/validation.md §2.1 warns.
     assert!(vu < 6.0 * us * us * 0.97 && vw < 1.5 * us * us);
     let (lu, lw) = cfg().band_variances_at(Z);
     assert!((lu / vu - 1.0).abs() < 1e-12 && (lw / vw - 1.0).abs() < 1e-12);

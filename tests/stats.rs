@@ -424,7 +424,7 @@ fn ks_and_ad_pvalues_are_calibrated_by_simulation() {
 }
 
 // --------------------------------------------------------------------------------------------
-// Design codes (physics.md §3)
+// Design codes (docs/validation.md §3)
 // --------------------------------------------------------------------------------------------
 
 #[test]
@@ -469,7 +469,7 @@ fn design_code_test_vectors() {
     assert_eq!(eurocode_rail_phi2(1.0).unwrap(), 1.67);
     assert_eq!(eurocode_rail_phi2(1000.0).unwrap(), 1.0);
     assert!(jtg_d60(0.0).is_err() && aashto_standard_1996(f64::NAN).is_err());
-    // 1 + I and the Sutong-like comparison of physics.md §3 (f₁ ≈ 0.18 Hz): JTG 1.05, OHBDC-1983 1.20.
+    // 1 + I and the Sutong-like comparison of docs/validation.md §3 (f₁ ≈ 0.18 Hz): JTG 1.05, OHBDC-1983 1.20.
     assert!((impact_coefficient(0.224) - 1.224).abs() < 1e-15);
     assert!(
         (DesignCode::JtgD60 { f_hz: 0.18 }

@@ -177,14 +177,14 @@ impl Campaign {
                 for r in records {
                     *used.entry(r.lane).or_insert(0) += 1;
                 }
-                preflight::check_lanes(&scenario, &used).with_context(|| format!("{origin}"))?;
+                preflight::check_lanes(&scenario, &used).with_context(|| origin.clone())?;
                 warnings.extend(preflight::record_warnings(records));
                 preflight::check_records(records, &config, &plan)
                     .with_context(|| format!("{origin}: the traffic records"))?
             }
             (None, Some(model)) => {
                 let used = model.lanes.iter().map(|l| (l.lane, 0)).collect();
-                preflight::check_lanes(&scenario, &used).with_context(|| format!("{origin}"))?;
+                preflight::check_lanes(&scenario, &used).with_context(|| origin.clone())?;
                 preflight::check_fleet(model, &config, &plan)
                     .with_context(|| format!("{origin}: the fleet model"))?
             }

@@ -253,7 +253,8 @@ pub fn check_lanes(scenario: &Scenario, used: &BTreeMap<u32, u64>) -> Result<()>
 /// range, with the first offending record.
 pub fn record_warnings(records: &[VehicleRecord]) -> Vec<String> {
     let t = |n: f64| n / GRAVITY / 1e3;
-    let checks: [(String, Box<dyn Fn(&VehicleRecord) -> bool>); 3] = [
+    type Check = (String, Box<dyn Fn(&VehicleRecord) -> bool>);
+    let checks: [Check; 3] = [
         (
             format!(
                 "a gross weight above {:.0} t (the heaviest road transports)",

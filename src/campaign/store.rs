@@ -416,9 +416,12 @@ pub fn check_sample_ids(t: &Table, a: u64, b: u64) -> Result<()> {
     Ok(())
 }
 
+/// Finished shards (Parquet path, record) and the labels of unfinished runs found in directories.
+type Found = (Vec<(PathBuf, ShardInfo)>, Vec<String>);
+
 /// The finished shards found in `dirs` (their records and Parquet paths), and the unfinished
 /// runs.
-fn find_shards(dirs: &[PathBuf]) -> Result<(Vec<(PathBuf, ShardInfo)>, Vec<String>)> {
+fn find_shards(dirs: &[PathBuf]) -> Result<Found> {
     let mut infos: Vec<(PathBuf, ShardInfo)> = Vec::new();
     let mut partial: Vec<String> = Vec::new();
     for d in dirs {

@@ -1,6 +1,6 @@
 //! Road roughness on parallel wheel paths.
 //!
-//! Physics (physics.md §2.2, `docs/fields.md`):
+//! Physics (docs/validation.md §2.2, `docs/fields.md`):
 //! - Along each path the elevation is a zero-mean stationary Gaussian process with the one-sided
 //!   displacement PSD `S(n)` (m³ = m² per cycle/m, n in cycle/m) of ISO 8608
 //!   (`G_d(n) = G_d(n₀)(n/n₀)^(−2)`, n₀ = 0.1 cycle/m) or Dodds–Robson

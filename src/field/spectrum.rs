@@ -96,7 +96,7 @@ impl RoadSpectrum {
     }
 }
 
-/// The turbulence spectrum models of physics.md §2.1.
+/// The turbulence spectrum models of docs/validation.md §2.1.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TurbulenceModel {
     /// Kaimal (Simiu–Scanlan form), along-wind: `n S/u*² = 200 f/(1 + 50 f)^(5/3)`, σ² = 6 u*².

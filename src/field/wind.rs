@@ -1,7 +1,7 @@
 //! Turbulent wind: along-wind `u` and vertical `w` fluctuations at the deck points (or any set of
 //! 3-D points), by the spectral representation method with FFT synthesis.
 //!
-//! Physics (physics.md §2.1, `docs/fields.md`):
+//! Physics (docs/validation.md §2.1, `docs/fields.md`):
 //! - Mean speed: power law `U(z) = U_ref (z/z_ref)^α` (seed 002 eq. 9, α = 0.12), `U_ref` at the
 //!   reference (deck) height `z_ref`.
 //! - Friction velocity `u* = κ U_ref / ln(z_ref/z₀)` (κ = 0.4), or from a given along-wind

@@ -2,7 +2,7 @@
 //!
 //! Each function returns the allowance I (a fraction: 0.30 = 30 %); [`impact_coefficient`] and
 //! [`DesignCode::impact_coefficient`] give 1 + I. The Eurocode railway factors Φ₂, Φ₃ are
-//! multipliers already (the analogue of 1 + I). Formulas and test values: physics.md §3.
+//! multipliers already (the analogue of 1 + I). Formulas and test values: docs/validation.md §3.
 //!
 //! | code | allowance |
 //! |---|---|
