@@ -1,8 +1,9 @@
 //! Core solver: validation suite, eigen-solver agreement, modal import, scenario errors and the
 //! `wvb` binary's single-event interface.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use wvb::bridge::config::{girder, GirderConfig};
 use wvb::bridge::eigen::{self, EigenMethod, EigenRequest};
@@ -290,10 +291,29 @@ fn convergence_with_number_of_modes() {
     assert!((peaks[1] - peaks[0]).abs() < 1e-3 * peaks[0], "{peaks:?}");
 }
 
+/// A scratch directory that exists.
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wvb-core-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::tmp_dir(name)
+}
+
+/// Writes a two-station-per-2-m CSV modal basis of `n_modes` sine modes on a 20 m deck
+/// (`modes.csv`, `deck.csv`) and the given `responses.csv`.
+fn write_csv_basis(dir: &Path, n_modes: usize, responses: &str) {
+    let mut modes = String::from("mode,frequency_hz,damping_ratio\n");
+    let mut deck = String::from("mode,x,vertical\n");
+    for n in 1..=n_modes {
+        modes += &format!("{n},{},0.01\n", 2.0 * (n * n) as f64);
+        for k in 0..=10 {
+            let x = k as f64 * 2.0;
+            deck += &format!(
+                "{n},{x},{}\n",
+                0.005 * (n as f64 * std::f64::consts::PI * x / 20.0).sin()
+            );
+        }
+    }
+    std::fs::write(dir.join("modes.csv"), modes).unwrap();
+    std::fs::write(dir.join("deck.csv"), deck).unwrap();
+    std::fs::write(dir.join("responses.csv"), responses).unwrap();
 }
 
 #[test]
@@ -382,27 +402,11 @@ fn modal_import_rejects_bad_files() {
 #[test]
 fn modal_import_from_csv_directory() {
     let dir = tmp("csv");
-    std::fs::write(
-        dir.join("modes.csv"),
-        "mode,frequency_hz,damping_ratio\n1,2.0,0.01\n2,8.0,0.01\n",
-    )
-    .unwrap();
-    let mut deck = String::from("mode,x,vertical\n");
-    for n in 1..=2 {
-        for k in 0..=10 {
-            let x = k as f64 * 2.0;
-            deck += &format!(
-                "{n},{x},{}\n",
-                0.005 * (n as f64 * std::f64::consts::PI * x / 20.0).sin()
-            );
-        }
-    }
-    std::fs::write(dir.join("deck.csv"), deck).unwrap();
-    std::fs::write(
-        dir.join("responses.csv"),
+    write_csv_basis(
+        &dir,
+        2,
         "point,span,x,quantity,mode,value\nA,1,10,moment,1,1e5\nA,1,10,moment,2,0\n",
-    )
-    .unwrap();
+    );
     let b = wvb::bridge::import::load(&dir, &Damping::default()).unwrap();
     assert_eq!(b.n_modes(), 2);
     let d = b.response("A", Quantity::Displacement).unwrap();
@@ -417,14 +421,10 @@ fn modal_import_from_csv_directory() {
     );
 }
 
-fn wvb_cmd() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wvb"))
-}
-
 /// Runs `wvb simulate SCENARIO` into a fresh directory; returns it and the parsed summary list.
 fn simulate_summary(scenario: &str, name: &str) -> (PathBuf, Vec<serde_json::Value>) {
     let out = tmp(name);
-    let st = wvb_cmd()
+    let st = common::wvb()
         .args(["simulate", scenario, "--out"])
         .arg(&out)
         .output()
@@ -446,9 +446,18 @@ fn simulate_writes_histories_and_summary() {
         .iter()
         .find(|o| o["point"] == "midspan" && o["quantity"] == "displacement")
         .unwrap();
-    for k in ["static_peak", "dynamic_peak", "impact_factor"] {
+    for k in [
+        "static_peak",
+        "dynamic_peak",
+        "impact_factor",
+        "t_dynamic_peak_s",
+    ] {
         assert!(disp[k].is_f64(), "{k}");
     }
+    assert_eq!(disp["unit"], "m");
+    // the peak while the mass crosses the 25 m span at 100 km/h (0.9 s)
+    let tp = disp["t_dynamic_peak_s"].as_f64().unwrap();
+    assert!(tp > 0.3 && tp < 0.9, "{tp}");
     assert!((disp["static_peak"].as_f64().unwrap() - 2.2062e-3).abs() < 2e-3 * 2.2062e-3);
     assert!((disp["dynamic_peak"].as_f64().unwrap() - 2.4075e-3).abs() < 1e-2 * 2.4075e-3);
     let veh = list
@@ -466,6 +475,14 @@ fn simulate_writes_histories_and_summary() {
     ] {
         assert!(h.column(c).is_some(), "missing column {c}");
     }
+    for k in [
+        "wvb_version",
+        "wvb_created",
+        "wvb_scenario_hash",
+        "wvb_roughness_seed",
+    ] {
+        assert!(h.metadata.contains_key(k), "histories.parquet lacks {k}");
+    }
     // Fryba's scenario: DAF 1.7317 at α = 0.617
     let (_, s) = simulate_summary("scenarios/fryba_alpha_0617.toml", "fryba");
     let d = s.iter().find(|o| o["quantity"] == "displacement").unwrap();
@@ -476,7 +493,7 @@ fn simulate_writes_histories_and_summary() {
 #[test]
 fn modal_command_writes_the_mode_table() {
     let out = tmp("modal");
-    let st = wvb_cmd()
+    let st = common::wvb()
         .args(["modal", "scenarios/girder_trucks.toml", "--out"])
         .arg(&out)
         .output()
@@ -495,7 +512,7 @@ fn modal_command_writes_the_mode_table() {
 
 #[test]
 fn validate_command_passes() {
-    let st = wvb_cmd().arg("validate").output().unwrap();
+    let st = common::wvb().arg("validate").output().unwrap();
     let text = String::from_utf8_lossy(&st.stdout);
     assert!(st.status.success(), "{text}");
     assert!(text.contains(" 0 failed"));
@@ -508,7 +525,7 @@ fn simulate_variant(name: &str, from: &str, to: &str) -> (bool, String) {
     let dir = tmp(name);
     let f = dir.join(format!("{name}.toml"));
     std::fs::write(&f, text.replacen(from, to, 1)).unwrap();
-    let st = wvb_cmd()
+    let st = common::wvb()
         .arg("simulate")
         .arg(&f)
         .arg("--out")
@@ -620,7 +637,7 @@ fn implausible_inputs_are_warned_about() {
     let dir = tmp("plausible");
     let f = dir.join("plausible.toml");
     std::fs::write(&f, text).unwrap();
-    let st = wvb_cmd()
+    let st = common::wvb()
         .arg("simulate")
         .arg(&f)
         .arg("--out")
@@ -657,26 +674,12 @@ fn a_scenario_with_a_byte_order_mark_loads_and_bad_utf8_names_the_line() {
 #[test]
 fn modal_import_csv_reads_quoted_fields() {
     let dir = tmp("csv_quoted");
-    std::fs::write(
-        dir.join("modes.csv"),
-        "mode,frequency_hz,damping_ratio\n1,2.0,0.01\n",
-    )
-    .unwrap();
-    let mut deck = String::from("mode,x,vertical\n");
-    for k in 0..=10 {
-        let x = k as f64 * 2.0;
-        deck += &format!(
-            "1,{x},{}\n",
-            0.005 * (std::f64::consts::PI * x / 20.0).sin()
-        );
-    }
-    std::fs::write(dir.join("deck.csv"), deck).unwrap();
     // a point name with a comma, quoted as other programs write it
-    std::fs::write(
-        dir.join("responses.csv"),
+    write_csv_basis(
+        &dir,
+        1,
         "point,span,x,quantity,mode,value\n\"A, mid-span\",\"1\",10,moment,1,1e5\n",
-    )
-    .unwrap();
+    );
     let b = wvb::bridge::import::load(&dir, &Damping::default()).unwrap();
     assert!(b.response("A, mid-span", Quantity::Moment).is_some());
 }

@@ -1,17 +1,15 @@
 //! The `wvb field …` subcommands, driven through the real binary.
 
+mod common;
+
 use std::path::Path;
-use std::process::Command;
 
 use wvb::field::roughness::{self, RoadSpectrumKind, RoughnessConfig};
 use wvb::field::wind::{self, WindConfig};
 use wvb::output::table::{read_parquet, Table};
 
 fn wvb(args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_wvb"))
-        .args(args)
-        .output()
-        .expect("run wvb");
+    let out = common::wvb().args(args).output().expect("run wvb");
     (
         out.status.success(),
         String::from_utf8_lossy(&out.stderr).into_owned(),

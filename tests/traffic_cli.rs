@@ -1,24 +1,12 @@
 //! The `wvb traffic` subcommands, driven through the real binary.
-use std::path::PathBuf;
-use std::process::Command;
 
-fn wvb() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wvb"))
-}
+mod common;
+use std::path::PathBuf;
+
+use common::{json, wvb};
 
 fn data(p: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("traffic_data")
-        .join(p)
-}
-
-fn json(out: &std::process::Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    common::repo("traffic_data").join(p)
 }
 
 #[test]

@@ -1,4 +1,6 @@
 //! Record formats: hand-made fixtures (files wvb did not write), round trips, malformed input.
+
+mod common;
 use std::path::PathBuf;
 
 use wvb::traffic::{
@@ -7,9 +9,7 @@ use wvb::traffic::{
 };
 
 fn data(p: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("traffic_data")
-        .join(p)
+    common::repo("traffic_data").join(p)
 }
 
 fn strict() -> ReadOptions {
@@ -524,7 +524,7 @@ fn file_errors_name_the_path() {
 
 /// The hand-made MON day with two directions (tests/data/two_directions.mon).
 fn two_directions() -> std::path::PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/two_directions.mon")
+    common::repo("tests/data/two_directions.mon")
 }
 
 #[test]

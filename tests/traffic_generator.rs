@@ -1,4 +1,6 @@
 //! Generator statistics against the model, determinism, no overlap, and fit recovery.
+
+mod common;
 use std::path::PathBuf;
 
 use wvb::stats::gof::ks_statistic;
@@ -6,9 +8,7 @@ use wvb::stats::summary::mean_std;
 use wvb::traffic::{generate, try_fit, FitOptions, FleetModel, Headway, PerBlock, VehicleRecord};
 
 fn data(p: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("traffic_data")
-        .join(p)
+    common::repo("traffic_data").join(p)
 }
 
 /// Two lanes at constant speed 25 m/s (so the no-overlap rule, ≤ (18 m + 1 m)/25 + 0.1 = 0.86 s,

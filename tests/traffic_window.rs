@@ -1,4 +1,6 @@
 //! Window sampling: partition of the record day, continuous mode, determinism by (seed, index).
+
+mod common;
 use std::path::PathBuf;
 
 use rayon::prelude::*;
@@ -8,9 +10,7 @@ use wvb::traffic::{
 };
 
 fn data(p: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("traffic_data")
-        .join(p)
+    common::repo("traffic_data").join(p)
 }
 
 fn day() -> Vec<VehicleRecord> {

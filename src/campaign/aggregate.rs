@@ -195,17 +195,15 @@ pub fn fit_directory(dir: &Path) -> Result<()> {
 
 /// The provenance metadata of a finished campaign's tables.
 pub fn provenance_of(m: &Manifest) -> BTreeMap<String, String> {
-    let mut p = BTreeMap::new();
-    p.insert("wvb_version".into(), m.wvb_version.clone());
-    p.insert("wvb_scenario_hash".into(), m.scenario_hash.clone());
-    p.insert(
-        "wvb_records_hash".into(),
-        m.traffic_hash.clone().unwrap_or_default(),
-    );
-    p.insert("wvb_campaign_seed".into(), m.campaign_seed.to_string());
-    p.insert(super::store::META_CAMPAIGN.into(), m.fingerprint.clone());
-    p.insert("wvb_created".into(), crate::shared::civil::utc_now());
-    p
+    crate::output::table::provenance(&[
+        ("wvb_scenario_hash", m.scenario_hash.clone()),
+        (
+            "wvb_records_hash",
+            m.traffic_hash.clone().unwrap_or_default(),
+        ),
+        ("wvb_campaign_seed", m.campaign_seed.to_string()),
+        (super::store::META_CAMPAIGN, m.fingerprint.clone()),
+    ])
 }
 
 /// Writes the fits and codes tables of `dir/samples.parquet`.

@@ -345,18 +345,16 @@ impl Campaign {
 
     /// The provenance written into every table of this campaign.
     fn provenance(&self) -> BTreeMap<String, String> {
-        let mut p = BTreeMap::new();
-        p.insert("wvb_version".into(), self.run.wvb_version.clone());
-        p.insert("wvb_scenario_hash".into(), self.run.scenario_hash.clone());
-        p.insert(
-            "wvb_records_hash".into(),
-            self.run.traffic_hash.clone().unwrap_or_default(),
-        );
-        p.insert("wvb_campaign_seed".into(), self.run.seed.to_string());
-        p.insert(store::META_CAMPAIGN.into(), self.run.fingerprint());
-        p.insert(store::META_SHARD.into(), self.run.shard.label());
-        p.insert("wvb_created".into(), crate::shared::civil::utc_now());
-        p
+        crate::output::table::provenance(&[
+            ("wvb_scenario_hash", self.run.scenario_hash.clone()),
+            (
+                "wvb_records_hash",
+                self.run.traffic_hash.clone().unwrap_or_default(),
+            ),
+            ("wvb_campaign_seed", self.run.seed.to_string()),
+            (store::META_CAMPAIGN, self.run.fingerprint()),
+            (store::META_SHARD, self.run.shard.label()),
+        ])
     }
 
     /// Runs one sample (never panics on bad data: failures become the status and message).

@@ -9,7 +9,7 @@ use anyhow::{bail, Result};
 use wvb::field::roughness::{self, CoherenceWavenumber, RoadSpectrumKind, RoughnessConfig};
 use wvb::field::wind::{self, USpectrumKind, WSpectrumKind, WindConfig};
 use wvb::field::Amplitudes;
-use wvb::output::table::{Column, Table};
+use wvb::output::table::{provenance, Column, Table};
 
 #[derive(Debug, clap::Subcommand)]
 pub enum FieldCmd {
@@ -279,12 +279,13 @@ fn run_roughness(a: RoughnessArgs) -> Result<()> {
             zs.push(z);
         }
     }
-    Table::new()
+    let mut table = Table::new()
         .with("path", Column::U32(path))
         .with("y_m", Column::F64(ys))
         .with("x_m", Column::F64(xs))
-        .with("z_m", Column::F64(zs))
-        .write_parquet(&a.out)?;
+        .with("z_m", Column::F64(zs));
+    table.metadata = provenance(&[("wvb_seed", a.seed.to_string())]);
+    table.write_parquet(&a.out)?;
     eprintln!(
         "wrote {} paths × {n} samples to {} (band {}–{} cycle/m, target σ_z = {:.4} mm before \
          smoothing)",
@@ -358,13 +359,14 @@ fn run_wind(a: WindArgs) -> Result<()> {
             ts.push(i as f64 * dt);
         }
     }
-    Table::new()
+    let mut table = Table::new()
         .with("point", Column::U32(point))
         .with("x_m", Column::F64(xs))
         .with("t_s", Column::F64(ts))
         .with("u_mps", Column::F64(u))
-        .with("w_mps", Column::F64(w))
-        .write_parquet(&a.out)?;
+        .with("w_mps", Column::F64(w));
+    table.metadata = provenance(&[("wvb_seed", a.seed.to_string())]);
+    table.write_parquet(&a.out)?;
     let (vu, vw) = cfg.band_variances_at(a.height);
     let (f0, f1) = cfg.band();
     eprintln!(

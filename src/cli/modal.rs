@@ -3,6 +3,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use wvb::output::modes::{description, modes_table};
+use wvb::output::table::provenance;
 use wvb::scenario::Scenario;
 
 #[derive(Debug, clap::Args)]
@@ -25,7 +26,8 @@ pub fn run(a: ModalArgs) -> Result<()> {
         .unwrap_or_else(|| PathBuf::from("results").join(&sc.name));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let m = &basis.modes;
-    let table = modes_table(&basis);
+    let mut table = modes_table(&basis);
+    table.metadata = provenance(&[("wvb_scenario_hash", super::simulate::scenario_hash(&sc)?)]);
     let path = out.join("modes.parquet");
     table.write_parquet(&path)?;
     println!(

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use wvb::field::RoadProfile;
 use wvb::output::event::{histories_table, summary_json};
+use wvb::output::table::provenance;
 use wvb::scenario::{Scenario, DEFAULT_SCENARIO};
 use wvb::shared::fsio::write_atomic;
 use wvb::solver::{simulate, ModalExtras, NoLoads, Status};
@@ -69,7 +70,12 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         .as_ref()
         .ok_or_else(|| anyhow::anyhow!("the solver recorded no histories"))?;
     let name = |v: usize| sc.vehicle_name(v);
-    histories_table(&basis, h, &name).write_parquet(&out.join("histories.parquet"))?;
+    let mut table = histories_table(&basis, h, &name);
+    table.metadata = provenance(&[
+        ("wvb_scenario_hash", scenario_hash(&sc)?),
+        ("wvb_roughness_seed", a.seed.to_string()),
+    ]);
+    table.write_parquet(&out.join("histories.parquet"))?;
     write_atomic(
         &out.join("summary.json"),
         serde_json::to_string_pretty(&summary_json(&basis, &r, &name))?.as_bytes(),
@@ -117,4 +123,10 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     }
     println!("wrote {}/histories.parquet and summary.json", out.display());
     Ok(())
+}
+
+/// The scenario's hash as campaigns record it (FNV-1a of its canonical TOML).
+pub fn scenario_hash(sc: &Scenario) -> Result<String> {
+    let text = toml::to_string(sc).context("cannot serialise the scenario")?;
+    Ok(wvb::shared::fnv1a(text.as_bytes()))
 }

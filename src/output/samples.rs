@@ -434,3 +434,67 @@ pub fn mean_axles_per_vehicle(pattern: &str) -> Result<f64> {
     let v = df.column("v")?.f64()?.get(0).unwrap_or(0.0);
     Ok(if v > 0.0 { a / v } else { 2.0 })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(status: SampleStatus, peaks: Vec<RowPeaks>) -> SampleRecord {
+        SampleRecord {
+            sample_id: 0,
+            seed: 1,
+            window_start_s: 0.0,
+            n_vehicles: 1,
+            n_axles_total: 2,
+            mean_speed_mps: 20.0,
+            status,
+            message: String::new(),
+            cpu_s: 0.1,
+            mean_iterations: 2.0,
+            max_body_acc_mps2: 0.3,
+            peaks,
+        }
+    }
+
+    #[test]
+    fn no_ok_row_holds_a_non_finite_value() {
+        let p = |s: f64, d: f64| RowPeaks {
+            static_peak: s,
+            dynamic_peak: d,
+            t_dynamic_peak_s: 1.0,
+        };
+        let labels: Vec<ResponseLabel> = ["a", "b", "c", "d"]
+            .iter()
+            .map(|n| ResponseLabel {
+                span: "1".into(),
+                point: n.to_string(),
+                quantity: Quantity::Displacement,
+            })
+            .collect();
+        let s = sample(
+            SampleStatus::Ok,
+            vec![p(2.0, 2.2), p(0.0, 0.0), p(f64::NAN, 1.0), p(1e-300, 1e10)],
+        );
+        let t = samples_table(&[s], &labels, &[0, 1, 2, 3], &[]);
+        let (st, imp, msg) = (
+            t.strs("status").unwrap(),
+            t.f64s("impact_factor").unwrap(),
+            t.strs("message").unwrap(),
+        );
+        assert_eq!(st, ["ok", "non_finite", "non_finite", "non_finite"]);
+        assert!((imp[0] - 1.1).abs() < 1e-15);
+        assert!(msg[1].contains("static peak is 0") && msg[2].contains("non-finite"));
+        // a failed sample keeps its status on every row, with the message
+        let mut f = sample(SampleStatus::NotConverged, vec![p(2.0, 2.2); 4]);
+        f.message = "coupling not converged at t = 1 s".into();
+        let t = samples_table(&[f], &labels, &[0, 1, 2, 3], &[]);
+        assert!(t
+            .strs("status")
+            .unwrap()
+            .iter()
+            .all(|s| s == "not_converged"));
+        assert!(t.f64s("impact_factor").unwrap().iter().all(|v| v.is_nan()));
+        let counts = status_counts(&t).unwrap();
+        assert_eq!(counts.get(&SampleStatus::NotConverged), Some(&1));
+    }
+}

@@ -326,6 +326,18 @@ impl Table {
     }
 }
 
+/// Provenance metadata for a table: `wvb_version`, `wvb_created` (UTC, RFC 3339) and the given
+/// entries (e.g. `wvb_scenario_hash`, `wvb_campaign_seed`).
+pub fn provenance(entries: &[(&str, String)]) -> BTreeMap<String, String> {
+    let mut p = BTreeMap::new();
+    p.insert("wvb_version".into(), env!("CARGO_PKG_VERSION").to_string());
+    p.insert("wvb_created".into(), crate::shared::civil::utc_now());
+    for (k, v) in entries {
+        p.insert(k.to_string(), v.clone());
+    }
+    p
+}
+
 /// Reads a whole Parquet file back into a [`Table`], with its key–value metadata.
 pub fn read_parquet(path: &Path) -> Result<Table, TableError> {
     let fail = |reason: String| TableError::Read {

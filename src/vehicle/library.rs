@@ -571,12 +571,8 @@ mod tests {
         .unwrap()
     }
 
-    #[test]
-    fn truck_static_loads_equal_axle_weights() {
-        // seed 004 Table 2, 6-axle truck
-        let w = [45e3, 75e3, 130e3, 100e3, 100e3, 100e3];
-        let t = truck(&w, &[2.0, 2.5, 7.0, 1.4, 1.4]);
-        assert_eq!(t.n_dof(), 5 + 4 * 6);
+    /// The static loads of each axle's wheels sum to its weight (to round-off of the solve).
+    fn assert_axle_loads(t: &VehicleModel, w: &[f64]) {
         for (a, &wa) in w.iter().enumerate() {
             let load: f64 = t
                 .contacts
@@ -584,8 +580,21 @@ mod tests {
                 .filter(|c| c.axle == a)
                 .map(|c| c.static_load)
                 .sum();
-            assert!((load - wa).abs() < 1e-6 * wa, "axle {a}: {load} vs {wa}");
+            assert!(
+                (load - wa).abs() < 1e-6 * wa,
+                "{} axles, axle {a}: {load} vs {wa}",
+                w.len()
+            );
         }
+    }
+
+    #[test]
+    fn truck_static_loads_equal_axle_weights() {
+        // seed 004 Table 2, 6-axle truck
+        let w = [45e3, 75e3, 130e3, 100e3, 100e3, 100e3];
+        let t = truck(&w, &[2.0, 2.5, 7.0, 1.4, 1.4]);
+        assert_eq!(t.n_dof(), 5 + 4 * 6);
+        assert_axle_loads(&t, &w);
         assert!((t.weight() - w.iter().sum::<f64>()).abs() < 1e-6);
     }
 
@@ -656,19 +665,7 @@ mod tests {
         for (w, s) in cases {
             let t = truck(&w, &s);
             assert_eq!(t.n_dof(), 5 + 4 * w.len());
-            for (a, &wa) in w.iter().enumerate() {
-                let load: f64 = t
-                    .contacts
-                    .iter()
-                    .filter(|c| c.axle == a)
-                    .map(|c| c.static_load)
-                    .sum();
-                assert!(
-                    (load - wa).abs() < 1e-6 * wa,
-                    "{} axles, axle {a}: {load} vs {wa}",
-                    w.len()
-                );
-            }
+            assert_axle_loads(&t, &w);
             // wheel hop (the highest mode) is that of the seed's wheel set, whatever the length
             let f = t.natural_frequencies();
             let (hi, hi_ref) = (f[f.len() - 1], reference[reference.len() - 1]);
