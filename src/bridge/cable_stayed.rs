@@ -766,43 +766,16 @@ impl CableStayedConfig {
 }
 
 impl CableStayed {
-    /// Nodal dead loads (full DOF vector): the weight of every beam and cable (half of each
-    /// element at each end) and the dead-load cable tensions as equal and opposite forces at the
-    /// two ends of each cable.
+    /// Nodal dead loads (full DOF vector): the weight of every beam and cable and the dead-load
+    /// cable tensions as equal and opposite forces at the two ends of each cable
+    /// (`FeModel::dead_loads`).
     pub fn dead_loads(&self) -> Vec<f64> {
-        let m = &self.model;
-        let mut f = vec![0.0; m.n_dof()];
-        for e in &m.elements {
-            let (nodes, mu, tension) = match e {
-                Element::Beam { nodes, section, .. } => (nodes, section.mass_per_length, 0.0),
-                Element::Truss {
-                    nodes,
-                    mass_per_length,
-                    tension,
-                    ..
-                } => (nodes, *mass_per_length, *tension),
-            };
-            let (p, q) = (m.nodes[nodes[0]], m.nodes[nodes[1]]);
-            let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
-            let l = norm(d);
-            for &nd in nodes {
-                f[6 * nd + 2] -= mu * GRAVITY * l / 2.0;
-            }
-            // tension pulls each end toward the other
-            for i in 0..3 {
-                f[6 * nodes[0] + i] += tension * d[i] / l;
-                f[6 * nodes[1] + i] -= tension * d[i] / l;
-            }
-        }
-        for pm in &m.masses {
-            f[6 * pm.node + 2] -= pm.mass * GRAVITY;
-        }
-        f
+        self.model.dead_loads()
     }
 
     /// Linear static solution of the dead loads (full DOF displacements).
     pub fn dead_load_displacements(&self) -> Result<Vec<f64>> {
-        self.model.assemble()?.static_solve(&self.dead_loads())
+        self.model.static_displacements(&self.model.dead_loads())
     }
 
     /// The dead-load levelness check.

@@ -418,6 +418,45 @@ impl FeModel {
         Ok(Assembled { n_free, k, m, t })
     }
 
+    /// Nodal dead loads (full DOF vector, N): the weight of every element (half at each end) and
+    /// point mass, and the tension of every axial member as equal and opposite forces pulling its
+    /// two ends together (its initial stress). At a node whose dead-load state is in equilibrium
+    /// the entries are zero; elsewhere they are the loads the structure carries elastically.
+    pub fn dead_loads(&self) -> Vec<f64> {
+        let mut f = vec![0.0; self.n_dof()];
+        for e in &self.elements {
+            let (nodes, mu, tension) = match e {
+                Element::Beam { nodes, section, .. } => (nodes, section.mass_per_length, 0.0),
+                Element::Truss {
+                    nodes,
+                    mass_per_length,
+                    tension,
+                    ..
+                } => (nodes, *mass_per_length, *tension),
+            };
+            let (p, q) = (self.nodes[nodes[0]], self.nodes[nodes[1]]);
+            let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+            let l = elements::norm(d);
+            for &nd in nodes {
+                f[6 * nd + 2] -= mu * GRAVITY * l / 2.0;
+            }
+            for i in 0..3 {
+                f[6 * nodes[0] + i] += tension * d[i] / l;
+                f[6 * nodes[1] + i] -= tension * d[i] / l;
+            }
+        }
+        for pm in &self.masses {
+            f[6 * pm.node + 2] -= pm.mass * GRAVITY;
+        }
+        f
+    }
+
+    /// Linear static displacements (full DOF vector) under the nodal loads `f` (full DOF
+    /// vector): assembles and solves K q = Tᵀ f ([`Assembled::static_solve`]).
+    pub fn static_displacements(&self, f: &[f64]) -> Result<Vec<f64>> {
+        self.assemble()?.static_solve(f)
+    }
+
     /// Total mass of elements and point masses (kg).
     pub fn total_mass(&self) -> f64 {
         let mut total: f64 = self.masses.iter().map(|m| m.mass).sum();
