@@ -297,10 +297,11 @@ fn failed_writes_stop_the_run_and_resume_cleanly() {
 #[test]
 fn a_second_run_on_a_live_directory_refuses_at_once() {
     let out = tmp("locked");
+    // ~3 s of work on one thread: time enough for the second run to meet the live lock
     let mut first = run_cmd(
         &repo(SCENARIO),
         &out,
-        &["--samples", "60", "--threads", "1"],
+        &["--samples", "150", "--threads", "1"],
     )
     .stdout(Stdio::null())
     .stderr(Stdio::null())
@@ -314,7 +315,7 @@ fn a_second_run_on_a_live_directory_refuses_at_once() {
     let (_, err) = fails(&mut run_cmd(
         &repo(SCENARIO),
         &out,
-        &["--samples", "60", "--resume"],
+        &["--samples", "150", "--resume"],
     ));
     assert!(
         t.elapsed() < Duration::from_secs(30),
@@ -329,7 +330,7 @@ fn a_second_run_on_a_live_directory_refuses_at_once() {
     let m = manifest(&out);
     assert_eq!(
         m["samples_ok"].as_u64().unwrap() + m["samples_empty"].as_u64().unwrap(),
-        60
+        150
     );
     assert!(
         !out.join("lock-0-of-1.json").exists(),
