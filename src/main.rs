@@ -58,6 +58,13 @@ enum Cmd {
 }
 
 fn main() -> ExitCode {
+    // A closed pipe (`wvb traffic summary … | head`) ends the program quietly, as it does any
+    // Unix tool, instead of a panic on the next print.
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of one signal before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let args = Args::parse();
     let result = match args.cmd {
         Cmd::Run(a) => cli::run::run(a),

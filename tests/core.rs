@@ -757,3 +757,21 @@ fn the_benchmark_problem_matches_its_references() {
         "modal static peak {st} vs FE {best}"
     );
 }
+
+#[test]
+fn a_closed_pipe_ends_the_output_without_a_panic() {
+    // the reader goes away before wvb prints its mode table (as `wvb modal … | head` does once
+    // it has its lines): the program ends quietly, as any Unix tool
+    let out = tmp("pipe");
+    let mut child = common::wvb()
+        .args(["modal", "scenarios/girder_trucks.toml", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+}

@@ -173,7 +173,7 @@ pub fn samples_table(
     factors: &[(String, Factor)],
 ) -> Table {
     let n = samples.len() * order.len();
-    let mut c = Rows::with_capacity(n);
+    let mut c = Rows::default();
     for s in samples {
         for &j in order {
             let r = &responses[j];
@@ -253,15 +253,6 @@ struct Rows {
     cpu_s: Vec<f64>,
     mean_iterations: Vec<f64>,
     max_body_acc: Vec<f64>,
-}
-
-impl Rows {
-    fn with_capacity(n: usize) -> Self {
-        let mut r = Rows::default();
-        r.sample_id.reserve(n);
-        r.span.reserve(n);
-        r
-    }
 }
 
 /// Per-sample status counts of a samples table (one count per sample: its worst row status).
