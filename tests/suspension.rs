@@ -5,10 +5,11 @@
 
 use std::path::{Path, PathBuf};
 
-use wvb::bridge::model::{Element, FeModel, G};
+use wvb::bridge::model::{Element, FeModel};
 use wvb::bridge::suspension::SuspensionConfig;
 use wvb::bridge::{ModalBasis, Quantity};
 use wvb::scenario::Scenario;
+use wvb::shared::GRAVITY as G;
 
 fn scenario() -> Scenario {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/great_belt_modal.toml");
@@ -32,7 +33,7 @@ fn first(b: &ModalBasis, direction: &str, symmetry: &str) -> (usize, f64) {
     b.modes
         .iter()
         .enumerate()
-        .find(|(_, m)| m.direction == direction && m.symmetry == symmetry)
+        .find(|(_, m)| m.direction.as_str() == direction && m.symmetry.as_str() == symmetry)
         .map(|(i, m)| (i, m.frequency_hz))
         .unwrap_or_else(|| panic!("no {symmetry} {direction} mode in {} modes", b.n_modes()))
 }

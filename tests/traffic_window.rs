@@ -1,4 +1,6 @@
 //! Window sampling: partition of the record day, continuous mode, determinism by (seed, index).
+
+mod common;
 use std::path::PathBuf;
 
 use rayon::prelude::*;
@@ -8,9 +10,7 @@ use wvb::traffic::{
 };
 
 fn data(p: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("traffic_data")
-        .join(p)
+    common::repo("traffic_data").join(p)
 }
 
 fn day() -> Vec<VehicleRecord> {
@@ -20,6 +20,7 @@ fn day() -> Vec<VehicleRecord> {
         &ReadOptions {
             n_lanes: Some(6),
             lenient: false,
+            lane_map: None,
         },
     )
     .unwrap()
@@ -176,7 +177,7 @@ fn generator_windows_are_deterministic_and_follow_the_profile() {
                 .len() as f64
         })
         .collect();
-    let (mean, sd) = wvb::traffic::dist::mean_sd(&counts);
+    let (mean, sd) = wvb::stats::summary::mean_std(&counts);
     let days = wvb::traffic::generate(&m, 24.0 * reps as f64, 2);
     let n9 = days
         .iter()

@@ -30,7 +30,8 @@ use serde::{Deserialize, Serialize};
 
 use super::elements::{norm, BeamSection};
 use super::modal::ResponsePoint;
-use super::model::{Element, FeModel, Link, G};
+use super::model::{Element, FeModel, Link};
+use crate::shared::GRAVITY;
 
 /// The `[bridge.cable_stayed]` section (every key optional; defaults: Sutong).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -673,9 +674,9 @@ impl CableStayedConfig {
         }
 
         // cables: main-span cables first (their forces fix the side-span ones)
-        let mu_g = self.deck_mass_per_length() * G;
+        let mu_g = self.deck_mass_per_length() * GRAVITY;
         let sigma = c.stress_ratio * c.fpu;
-        let w_per_area = c.density * c.sheath_factor * G; // N/m per m² of area
+        let w_per_area = c.density * c.sheath_factor * GRAVITY; // N/m per m² of area
         for (ti, &xt) in towers_x.iter().enumerate() {
             // direction from the tower into the main span and into the side span
             let (dir_main, dir_side) = if ti == 0 { (1.0, -1.0) } else { (-1.0, 1.0) };

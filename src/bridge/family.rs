@@ -42,7 +42,8 @@ use serde::{Deserialize, Serialize};
 
 use super::config::{girder, midspan_points, GirderConfig, SectionConfig};
 use super::modal::ResponsePoint;
-use super::model::{FeModel, G};
+use super::model::FeModel;
+use crate::shared::GRAVITY as G;
 
 /// C50 concrete (JTG 3362-2018 Table 3.1.5), Pa.
 pub const E_CONCRETE: f64 = 3.45e10;

@@ -4,6 +4,7 @@
 //! shards and writes calibration.parquet, or fails naming the missing points and shards (re-run
 //! those tasks with `--only`). Submission: `campaign::slurm::submit`.
 
+use crate::shared::fsio::write_atomic;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
@@ -139,8 +140,8 @@ impl SweepSlurmPlan {
             dir.join(format!("array{s}.sbatch")),
             dir.join(format!("merge{s}.sbatch")),
         );
-        std::fs::write(&a, self.array_script())?;
-        std::fs::write(&m, self.merge_script())?;
+        write_atomic(&a, self.array_script().as_bytes())?;
+        write_atomic(&m, self.merge_script().as_bytes())?;
         Ok((a, m))
     }
 }
