@@ -157,6 +157,7 @@ fn modal_extras_and_external_loads_plug_in() {
     let zero = ModalExtras {
         c: Some(DMat::zeros(n, n)),
         k: Some(DMat::zeros(n, n)),
+        ..Default::default()
     };
     let a = simulate(&b, &ModalExtras::default(), &ev, &road, &opts, &mut NoLoads).unwrap();
     let z = simulate(&b, &zero, &ev, &road, &opts, &mut NoLoads).unwrap();
@@ -175,7 +176,7 @@ fn modal_extras_and_external_loads_plug_in() {
         &b,
         &ModalExtras {
             c: Some(c),
-            k: None,
+            ..Default::default()
         },
         &ev,
         &road,
@@ -198,7 +199,7 @@ fn modal_extras_and_external_loads_plug_in() {
     );
     struct Extra(Vec<f64>);
     impl ExternalLoads for Extra {
-        fn modal(&mut self, _: f64, q: &mut [f64]) {
+        fn modal(&mut self, _: f64, _: &[f64], _: &[f64], q: &mut [f64]) {
             for (a, b) in q.iter_mut().zip(&self.0) {
                 *a += b;
             }

@@ -273,8 +273,7 @@ impl Scenario {
             tolerance: sv.tolerance,
             max_iterations: sv.max_iterations,
             coupling: sv.coupling,
-            record_histories: false,
-            peak_window: None,
+            ..Default::default()
         })
     }
 }

@@ -62,6 +62,7 @@ pub struct Kinematics {
     pub dphi: Vec<f64>,
     pub phil: Vec<f64>,
     pub n_vehicle_dofs: usize,
+    /// The run's time span (s): `SolverOptions::t_start`/`t_end`, or the vehicles' defaults.
     pub t_end: f64,
     pub t_start: f64,
 }
@@ -99,7 +100,9 @@ impl Kinematics {
             dofs += m.n_dof();
             instances.push(inst);
         }
-        let t_start = instances.iter().map(|i| i.t_on).fold(0.0, f64::min);
+        let t_start = opts
+            .t_start
+            .unwrap_or_else(|| instances.iter().map(|i| i.t_on).fold(0.0, f64::min));
         let t_last = instances.iter().map(|i| i.t_off).fold(t_start, f64::max);
         let nc = geom.len();
         Self {
@@ -110,7 +113,7 @@ impl Kinematics {
             dphi: vec![0.0; nc * n],
             phil: vec![0.0; nc * n],
             n_vehicle_dofs: dofs,
-            t_end: t_last + opts.free_vibration,
+            t_end: opts.t_end.unwrap_or(t_last + opts.free_vibration),
             t_start,
         }
     }
@@ -152,6 +155,17 @@ impl Kinematics {
         }
     }
 
+    /// The contacts' shape buffers as slices.
+    #[inline]
+    pub fn shapes(&self) -> ContactShapes<'_> {
+        ContactShapes {
+            n: self.n_modes,
+            phi: &self.phi,
+            dphi: &self.dphi,
+            psi: &self.phil,
+        }
+    }
+
     /// Quasi-static modal coordinates of the static axle loads: q_s = −Σ W φ / ω².
     pub fn static_modal(&self, basis: &ModalBasis, event: &Event, qs: &mut [f64]) {
         let n = self.n_modes;
@@ -168,6 +182,31 @@ impl Kinematics {
         for (q, w) in qs.iter_mut().zip(&basis.omega) {
             *q /= w * w;
         }
+    }
+}
+
+/// The shape buffers of every contact (N values per contact, contact-major): vertical surface
+/// shapes φ, their X-slopes φ' and lateral shapes ψ.
+#[derive(Debug, Clone, Copy)]
+pub struct ContactShapes<'k> {
+    pub n: usize,
+    pub phi: &'k [f64],
+    pub dphi: &'k [f64],
+    pub psi: &'k [f64],
+}
+
+impl<'k> ContactShapes<'k> {
+    #[inline]
+    pub fn phi(&self, ci: usize) -> &'k [f64] {
+        &self.phi[ci * self.n..(ci + 1) * self.n]
+    }
+    #[inline]
+    pub fn dphi(&self, ci: usize) -> &'k [f64] {
+        &self.dphi[ci * self.n..(ci + 1) * self.n]
+    }
+    #[inline]
+    pub fn psi(&self, ci: usize) -> &'k [f64] {
+        &self.psi[ci * self.n..(ci + 1) * self.n]
     }
 }
 

@@ -1,21 +1,29 @@
 //! The coupled vehicle–bridge time integration.
 //!
-//! Bridge: modal equations q̈ + (2ζω + C_extra) q̇ + (ω² + K_extra) q = Q_contact + Q_ext, with
-//! mass-normalised modes. Vehicles: M ü + C u̇ + K u = f_road + f_ext about static equilibrium.
-//! Contact: each tyre is a spring–dashpot to the deck surface z = Σφ_n(X, Y) q_n + r(X, Y) (r the
-//! roughness), with ż = φ·q̇ + Ẋ(φ'·q + r'). The contact force on the deck (downward) is
-//! P = W + k(z − u_w) + c(ż − u̇_w) for a spring contact, W + m z̈ for a moving mass and W for a
-//! moving force; it enters the modal loads as −P·φ_n. 3-D trucks add lateral tyre springs to the
-//! deck's lateral motion v = Σψ_n q_n (deck lateral velocity without the convective term).
-//! Both integrators use Newmark average acceleration with every equation satisfied at the end
-//! of the step: [`partitioned`] iterates the contact forces to a tolerance (Aitken relaxation);
-//! [`monolithic`] solves the fully coupled time-varying system and serves to verify it.
+//! Bridge: modal equations with mass-normalised modes and optional extra terms ([`ModalExtras`]):
+//! (I + m) q̈ + (diag(2ζω) + c) q̇ + (diag(ω²) + k) q = Q_ext + Q_contact + Σ_l y_l,
+//! ẏ_l = −λ_l y_l + E_l q̇. Vehicles: M ü + C u̇ + K u = f_road + f_ext about static equilibrium.
+//! Contact ([`contact`]): each tyre is a spring–dashpot to the deck surface z = Σφ_n(X, Y) q_n +
+//! r(X, Y) (r the roughness), with ż = φ·q̇ + Ẋ(φ'·q + r'); a moving mass adds m z̈, a moving force
+//! is its static load alone; 3-D trucks add lateral tyre springs to the deck's lateral motion
+//! v = Σψ_n q_n. The force P on the deck (downward) enters the modal loads as −P·φ_n.
+//!
+//! Layout: a [`State`] (bridge, vehicles, contact forces, lag states) is advanced by a
+//! [`Stepper`] — [`PartitionedStepper`] iterates the contact forces within each step (Aitken
+//! relaxation); [`MonolithicStepper`] solves the fully coupled time-varying system and serves to
+//! verify it. Both use Newmark average acceleration with every equation satisfied at the end of
+//! the step, the same contact law, the same modal equations ([`modes`]) and the same extras. The
+//! time loop ([`stepper::drive`]) is a short driver that feeds the [`record::Recorder`].
 
+pub mod contact;
 pub mod kinematics;
+pub mod modes;
 pub mod monolithic;
 pub mod newmark;
 pub mod partitioned;
 pub mod record;
+pub mod state;
+pub mod stepper;
 
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
@@ -27,7 +35,10 @@ use crate::response::{Histories, Peaks};
 use crate::vehicle::VehicleModel;
 
 pub use crate::traffic::Direction;
-pub use partitioned::Scratch;
+pub use monolithic::MonolithicStepper;
+pub use partitioned::PartitionedStepper;
+pub use state::State;
+pub use stepper::{StepOutcome, Stepper};
 
 /// A vehicle's run across the deck.
 #[derive(Debug, Clone, PartialEq)]
@@ -43,7 +54,8 @@ pub struct Placement {
     pub entry_time: f64,
 }
 
-/// One event: vehicle models (each factored once) and their placements.
+/// One event: vehicle models (each factored once) and their placements. An event without
+/// placements is a bridge-only run (see [`simulate_bridge_only`]).
 #[derive(Debug, Clone, Default)]
 pub struct Event {
     pub models: Vec<VehicleModel>,
@@ -59,12 +71,25 @@ pub enum Coupling {
     Monolithic,
 }
 
+/// Response baselines subtracted from the dynamic response before extra peaks are taken (the
+/// wind-on impact factors): R − series (e.g. the wind-only response on the same grid) into
+/// `SimResult::peaks_sub`, R − offset (e.g. the mean static wind response) into
+/// `SimResult::peaks_tot`. Peaks in the sense of the static extreme, as the raw ones.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Baselines {
+    /// Per response shape (basis order): one value per step inside the peak window, as
+    /// `SimResult::responses` of a run on the same grid returns them.
+    pub series: Option<Vec<Vec<f64>>>,
+    /// Per response shape: a constant.
+    pub offset: Option<Vec<f64>>,
+}
+
 /// Options of a simulation.
 #[derive(Debug, Clone)]
 pub struct SolverOptions {
     /// Time step (s).
     pub dt: f64,
-    /// Free vibration after the last vehicle leaves the deck (s).
+    /// Free vibration after the last vehicle leaves the deck (s), when `t_end` is not given.
     pub free_vibration: f64,
     /// Distance before the deck at which vehicles start, in equilibrium (m).
     pub approach: f64,
@@ -76,6 +101,20 @@ pub struct SolverOptions {
     pub record_histories: bool,
     /// Take peaks only within [t0, t1] (s); None: over the whole run.
     pub peak_window: Option<(f64, f64)>,
+    /// Start of the run (s); None: the earliest vehicle start, or 0 if that is later. It must not
+    /// be later than any vehicle's start (the start of its approach).
+    pub t_start: Option<f64>,
+    /// End of the run (s); None: the last vehicle's exit plus `free_vibration`. The grid is
+    /// t_start + i·dt, i = 1 … ⌈(t_end − t_start)/dt⌉, the same for every run with the same span.
+    pub t_end: Option<f64>,
+    /// Initial bridge state (q₀, q̇₀) at t_start; q̈₀ then follows from the equations at t_start
+    /// with the loads at t_start (consistent acceleration), and the lag states start at 0.
+    /// None: the bridge at rest (q₀ = q̇₀ = q̈₀ = 0) and no load evaluated at t_start.
+    pub initial: Option<(Vec<f64>, Vec<f64>)>,
+    /// Return the dynamic response series of every response shape over the peak window
+    /// (`SimResult::responses`), e.g. to serve as the baseline of another run.
+    pub record_responses: bool,
+    pub baselines: Baselines,
 }
 
 impl Default for SolverOptions {
@@ -89,21 +128,60 @@ impl Default for SolverOptions {
             coupling: Coupling::Partitioned,
             record_histories: false,
             peak_window: None,
+            t_start: None,
+            t_end: None,
+            initial: None,
+            record_responses: false,
+            baselines: Baselines::default(),
         }
     }
 }
 
-/// Extra modal damping and stiffness (e.g. aeroelastic terms), N×N on the modal coordinates.
+/// Extra modal terms (aeroelastic): (I + m) q̈ + (diag(2ζω) + c) q̇ + (diag(ω²) + k) q
+///   = Q_ext + Q_contact + Σ_l y_l,   ẏ_l = −decay_l · y_l + input_l · q̇
+///
+/// All matrices are N×N on the modal coordinates and may be non-symmetric. Implicit (default):
+/// Newmark (β = ¼, γ = ½) on q and the trapezoidal rule on y,
+/// y₁ = c1·y₀ + c2·E(q̇₁ + q̇₀), c1 = (1 − λΔt/2)/(1 + λΔt/2), c2 = (Δt/2)/(1 + λΔt/2), fold into
+/// one constant effective matrix factored once per run; the scheme is the trapezoidal rule on the
+/// first-order system, so it keeps the continuous stability boundary exactly.
 #[derive(Debug, Clone, Default)]
 pub struct ModalExtras {
+    /// Added mass (N×N).
+    pub m: Option<DMat>,
+    /// Added damping (N×N).
     pub c: Option<DMat>,
+    /// Added stiffness (N×N).
     pub k: Option<DMat>,
+    pub lags: Vec<ModalLag>,
+    /// false (default): all terms implicit in the Newmark effective matrix (trapezoidal rule
+    /// on y_l). true: seed 004's scheme — m, c, k and the lag forces evaluated from the state
+    /// at the start of the step and applied as a load, Q = −m q̈₀ − c q̇₀ − k q₀ + Σ y_l,₀ (for
+    /// comparison only); y is then advanced after the step by the same trapezoidal rule.
+    pub explicit: bool,
+}
+
+impl ModalExtras {
+    /// True when no extra term is present (the diagonal fast path).
+    pub fn is_empty(&self) -> bool {
+        self.m.is_none() && self.c.is_none() && self.k.is_none() && self.lags.is_empty()
+    }
+}
+
+/// One lag state vector y (N): ẏ = −decay · y + input · q̇, its force y on the modal equations.
+#[derive(Debug, Clone)]
+pub struct ModalLag {
+    /// Decay rate λ (1/s), > 0.
+    pub decay: f64,
+    /// E (N×N).
+    pub input: DMat,
 }
 
 /// External loads: modal forces on the bridge and forces on vehicle DOFs (wind, for instance).
 pub trait ExternalLoads {
-    /// Adds modal forces at time t to `q_force`.
-    fn modal(&mut self, t: f64, q_force: &mut [f64]);
+    /// Adds the modal forces of the step ending at t to `q_force`; (q, q̇) is the bridge state at
+    /// the start of that step (at t itself when called for the initial state).
+    fn modal(&mut self, t: f64, q: &[f64], qd: &[f64], q_force: &mut [f64]);
     /// Adds forces on vehicle `instance`'s DOFs at time t, its front axle at X.
     fn vehicle(&mut self, t: f64, instance: usize, x_front: f64, force: &mut [f64]);
 }
@@ -112,7 +190,7 @@ pub trait ExternalLoads {
 pub struct NoLoads;
 
 impl ExternalLoads for NoLoads {
-    fn modal(&mut self, _: f64, _: &mut [f64]) {}
+    fn modal(&mut self, _: f64, _: &[f64], _: &[f64], _: &mut [f64]) {}
     fn vehicle(&mut self, _: f64, _: usize, _: f64, _: &mut [f64]) {}
 }
 
@@ -149,6 +227,13 @@ pub struct SimResult {
     pub status: Status,
     /// Peaks per response shape of the basis, in its order.
     pub peaks: Vec<Peaks>,
+    /// Peaks of R − baseline series per response shape; empty without `Baselines::series`.
+    pub peaks_sub: Vec<Peaks>,
+    /// Peaks of R − offset per response shape; empty without `Baselines::offset`.
+    pub peaks_tot: Vec<Peaks>,
+    /// Dynamic response per response shape at each step inside the peak window; empty unless
+    /// `record_responses`.
+    pub responses: Vec<Vec<f64>>,
     /// Largest |ü| of each placement's body vertical DOF (m/s²); 0 for models without one.
     pub max_vehicle_acceleration: Vec<f64>,
     pub histories: Option<Histories>,
@@ -158,6 +243,14 @@ pub struct SimResult {
     pub max_iterations: usize,
     /// Smallest contact force seen (N): negative means a wheel would have lifted off.
     pub min_contact_force: f64,
+}
+
+/// Working memory kept between runs: a worker running many samples reuses the allocations of
+/// the state and of the partitioned iteration (each run takes them, resizes and zeroes them).
+#[derive(Debug, Default)]
+pub struct Scratch {
+    state: State,
+    work: partitioned::Work,
 }
 
 /// Runs one event with the chosen coupling.
@@ -180,6 +273,25 @@ pub fn simulate(
     )
 }
 
+/// The bridge alone under `loads` (a wind-only run): exactly [`simulate`] with an event without
+/// vehicles on a smooth road, so with the same `t_start`, `t_end`, `dt` and `initial` it runs on
+/// the grid of the coupled run and its responses subtract from it step by step.
+pub fn simulate_bridge_only(
+    basis: &ModalBasis,
+    extras: &ModalExtras,
+    opts: &SolverOptions,
+    loads: &mut dyn ExternalLoads,
+) -> Result<SimResult> {
+    simulate(
+        basis,
+        extras,
+        &Event::default(),
+        &RoadProfile::smooth(),
+        opts,
+        loads,
+    )
+}
+
 /// As [`simulate`], reusing the working vectors in `scratch` (one per worker thread).
 pub fn simulate_in(
     scratch: &mut Scratch,
@@ -190,21 +302,40 @@ pub fn simulate_in(
     opts: &SolverOptions,
     loads: &mut dyn ExternalLoads,
 ) -> Result<SimResult> {
-    check(basis, event, opts)?;
+    check(basis, extras, event, opts)?;
+    let state = std::mem::take(&mut scratch.state);
     match opts.coupling {
-        Coupling::Partitioned => partitioned::run(basis, extras, event, road, opts, loads, scratch),
-        Coupling::Monolithic => monolithic::run(basis, extras, event, road, opts, loads),
+        Coupling::Partitioned => {
+            let work = std::mem::take(&mut scratch.work);
+            let mut s = PartitionedStepper::with_work(basis, extras, event, road, opts, work)?;
+            let (r, state) = stepper::drive(&mut s, state, opts, loads);
+            scratch.state = state;
+            scratch.work = s.into_work();
+            r
+        }
+        Coupling::Monolithic => {
+            let mut s = MonolithicStepper::new(basis, extras, event, road, opts)?;
+            let (r, state) = stepper::drive(&mut s, state, opts, loads);
+            scratch.state = state;
+            r
+        }
     }
 }
 
-fn check(basis: &ModalBasis, event: &Event, opts: &SolverOptions) -> Result<()> {
+fn check(
+    basis: &ModalBasis,
+    extras: &ModalExtras,
+    event: &Event,
+    opts: &SolverOptions,
+) -> Result<()> {
     if !(opts.dt > 0.0 && opts.dt.is_finite()) {
         bail!("time step must be positive, got {}", opts.dt);
     }
     if opts.free_vibration < 0.0 || opts.approach < 0.0 {
         bail!("free_vibration and approach must be ≥ 0");
     }
-    if basis.n_modes() == 0 {
+    let n = basis.n_modes();
+    if n == 0 {
         bail!("the modal basis has no modes");
     }
     for (i, p) in event.placements.iter().enumerate() {
@@ -217,6 +348,82 @@ fn check(basis: &ModalBasis, event: &Event, opts: &SolverOptions) -> Result<()> 
         }
         if !(p.speed > 0.0 && p.speed.is_finite()) {
             bail!("vehicle {i}: speed must be positive (m/s), got {}", p.speed);
+        }
+        if let Some(t0) = opts.t_start {
+            let t_on = p.entry_time - opts.approach / p.speed;
+            if t_on < t0 {
+                bail!("vehicle {i} starts at t = {t_on} s, before the run's t_start = {t0} s: start the run earlier");
+            }
+        }
+    }
+    for (name, t) in [("t_start", opts.t_start), ("t_end", opts.t_end)] {
+        if t.is_some_and(|t| !t.is_finite()) {
+            bail!("solver option {name} must be finite");
+        }
+    }
+    if let (Some(a), Some(b)) = (opts.t_start, opts.t_end) {
+        if b <= a {
+            bail!("solver option t_end = {b} s must be later than t_start = {a} s");
+        }
+    }
+    let square = |name: &str, m: &DMat| -> Result<()> {
+        if m.n_rows != n || m.n_cols != n {
+            bail!(
+                "{name} is {}×{}, the basis has {n} modes (expected {n}×{n})",
+                m.n_rows,
+                m.n_cols
+            );
+        }
+        if !m.data.iter().all(|v| v.is_finite()) {
+            bail!("{name} has non-finite entries");
+        }
+        Ok(())
+    };
+    for (name, m) in [
+        ("ModalExtras.m", &extras.m),
+        ("ModalExtras.c", &extras.c),
+        ("ModalExtras.k", &extras.k),
+    ] {
+        if let Some(m) = m {
+            square(name, m)?;
+        }
+    }
+    for (l, lag) in extras.lags.iter().enumerate() {
+        if !(lag.decay > 0.0 && lag.decay.is_finite()) {
+            bail!(
+                "ModalExtras.lags[{l}].decay must be positive (1/s), got {}",
+                lag.decay
+            );
+        }
+        square(&format!("ModalExtras.lags[{l}].input"), &lag.input)?;
+    }
+    if let Some((q, qd)) = &opts.initial {
+        if q.len() != n || qd.len() != n {
+            bail!(
+                "initial state has {} displacements and {} velocities, the basis has {n} modes",
+                q.len(),
+                qd.len()
+            );
+        }
+        if !q.iter().chain(qd).all(|v| v.is_finite()) {
+            bail!("initial state has non-finite values");
+        }
+    }
+    let n_resp = basis.responses.len();
+    if let Some(s) = &opts.baselines.series {
+        if s.len() != n_resp {
+            bail!(
+                "baseline series given for {} responses, the basis has {n_resp}",
+                s.len()
+            );
+        }
+    }
+    if let Some(o) = &opts.baselines.offset {
+        if o.len() != n_resp {
+            bail!(
+                "baseline offsets given for {} responses, the basis has {n_resp}",
+                o.len()
+            );
         }
     }
     Ok(())

@@ -1,124 +1,159 @@
 //! Monolithic coupling: bridge modes and all vehicle DOFs in one time-varying system
-//! M(t) ẍ + C(t) ẋ + K(t) x = F(t), assembled from the contact geometry at the end of each step
-//! and solved directly (dense LU). It solves the same discrete equations as the partitioned
-//! scheme without iteration, and exists to verify it.
+//! M(t) ẍ + C(t) ẋ + K(t) x = F(t), x = (q, u), assembled each step from the contact geometry
+//! at the end of the step and the contact law's linear coefficients, and solved directly (dense
+//! LU). The modal block carries the same extras as the partitioned step (added mass, damping,
+//! stiffness, implicit lag states or the explicit load). It solves the same discrete equations as
+//! the partitioned scheme without iteration, and exists to verify it.
 
 use anyhow::Result;
 
-use super::kinematics::{dot, Kinematics};
-use super::newmark::Newmark;
-use super::partitioned::bridge_matrices;
-use super::record::Recorder;
-use super::{Event, ExternalLoads, ModalExtras, SimResult, SolverOptions, Status};
+use super::contact::DeckMotion;
+use super::state::State;
+use super::stepper::{Problem, StepOutcome, Stepper};
+use super::{Event, ExternalLoads, ModalExtras, SolverOptions};
 use crate::bridge::ModalBasis;
 use crate::field::RoadProfile;
 use crate::linalg::{DMat, Lu};
 
-pub fn run(
-    basis: &ModalBasis,
-    extras: &ModalExtras,
-    event: &Event,
-    road: &RoadProfile,
-    opts: &SolverOptions,
-    loads: &mut dyn ExternalLoads,
-) -> Result<SimResult> {
-    let nm = basis.n_modes();
-    let nb = Newmark::average_acceleration(opts.dt);
-    let mut kin = Kinematics::new(basis, event, opts);
-    let nd = kin.n_vehicle_dofs;
-    let nt = nm + nd;
-    let (cb, kb) = bridge_matrices(basis, extras);
-    let (mut x, mut xd, mut xdd) = (vec![0.0; nt], vec![0.0; nt], vec![0.0; nt]);
-    let (mut mt, mut ct, mut kt) = (
-        DMat::zeros(nt, nt),
-        DMat::zeros(nt, nt),
-        DMat::zeros(nt, nt),
-    );
-    let mut f = vec![0.0; nt];
-    let (mut hm, mut hc, mut work) = (vec![0.0; nt], vec![0.0; nt], vec![0.0; nt]);
-    let mut lu = Lu::new(&DMat::identity(nt))?;
-    let mut keff = DMat::zeros(nt, nt);
-    let nc = kin.geom.len();
-    let mut p = vec![0.0; nc];
-    let mut rec = Recorder::new(basis, &kin, event, opts.record_histories, opts.peak_window);
-    let n_steps = ((kin.t_end - kin.t_start) / opts.dt).ceil() as usize;
-    let mut status = Status::Ok;
+/// The monolithic integrator (allocates its system matrices once per run).
+pub struct MonolithicStepper<'a> {
+    pb: Problem<'a>,
+    mt: DMat,
+    ct: DMat,
+    kt: DMat,
+    keff: DMat,
+    lu: Lu,
+    f: Vec<f64>,
+    hm: Vec<f64>,
+    hc: Vec<f64>,
+    work: Vec<f64>,
+    qd0: Vec<f64>,
+    tmp: Vec<f64>,
+}
 
-    for step in 1..=n_steps {
-        let t1 = kin.t_start + step as f64 * opts.dt;
-        kin.update(basis, event, road, t1);
+impl<'a> MonolithicStepper<'a> {
+    pub fn new(
+        basis: &'a ModalBasis,
+        extras: &'a ModalExtras,
+        event: &'a Event,
+        road: &'a RoadProfile,
+        opts: &SolverOptions,
+    ) -> Result<Self> {
+        let pb = Problem::new(basis, extras, event, road, opts);
+        let nm = basis.n_modes();
+        let nt = nm + pb.kin.n_vehicle_dofs;
+        Ok(Self {
+            pb,
+            mt: DMat::zeros(nt, nt),
+            ct: DMat::zeros(nt, nt),
+            kt: DMat::zeros(nt, nt),
+            keff: DMat::zeros(nt, nt),
+            lu: Lu::new(&DMat::identity(nt))?,
+            f: vec![0.0; nt],
+            hm: vec![0.0; nt],
+            hc: vec![0.0; nt],
+            work: vec![0.0; nt],
+            qd0: vec![0.0; nm],
+            tmp: vec![0.0; nm],
+        })
+    }
+}
+
+impl<'a> Stepper<'a> for MonolithicStepper<'a> {
+    fn problem(&self) -> &Problem<'a> {
+        &self.pb
+    }
+
+    fn problem_mut(&mut self) -> &mut Problem<'a> {
+        &mut self.pb
+    }
+
+    fn step(&mut self, s: &mut State, t1: f64, loads: &mut dyn ExternalLoads) -> StepOutcome {
+        self.pb.update(t1);
+        let Problem {
+            event,
+            kin,
+            tyres,
+            modal,
+            ..
+        } = &self.pb;
+        let (mt, ct, kt, f) = (&mut self.mt, &mut self.ct, &mut self.kt, &mut self.f);
+        let nm = modal.n;
+        let nt = f.len();
+        let nb = modal.nb;
+        let bm = &modal.implicit;
         // constant parts: bridge and vehicle matrices
-        for a in [&mut mt, &mut ct, &mut kt] {
+        for a in [&mut *mt, &mut *ct, &mut *kt] {
             a.data.iter_mut().for_each(|v| *v = 0.0);
         }
         f.iter_mut().for_each(|v| *v = 0.0);
         for i in 0..nm {
-            mt[(i, i)] = 1.0;
             for j in 0..nm {
-                ct[(i, j)] = cb[(i, j)];
-                kt[(i, j)] = kb[(i, j)];
+                mt[(i, j)] = bm.mass[(i, j)];
+                ct[(i, j)] = bm.damping[(i, j)];
+                kt[(i, j)] = bm.stiffness[(i, j)];
             }
         }
-        loads.modal(t1, &mut f[..nm]);
+        loads.modal(t1, &s.q, &s.qd, &mut f[..nm]);
+        modal.add_explicit_load((&s.q, &s.qd, &s.qdd), &s.y, &mut self.tmp, &mut f[..nm]);
         for (ii, inst) in kin.instances.iter().enumerate() {
             let m = &event.models[inst.model];
-            let s = nm + inst.first_dof;
+            let o = nm + inst.first_dof;
             for i in 0..m.n_dof() {
                 for j in 0..m.n_dof() {
-                    mt[(s + i, s + j)] = m.m[(i, j)];
-                    ct[(s + i, s + j)] = m.c[(i, j)];
-                    kt[(s + i, s + j)] = m.k[(i, j)];
+                    mt[(o + i, o + j)] = m.m[(i, j)];
+                    ct[(o + i, o + j)] = m.c[(i, j)];
+                    kt[(o + i, o + j)] = m.k[(i, j)];
                 }
             }
             if inst.active(t1) && m.n_dof() > 0 {
-                loads.vehicle(t1, ii, inst.x_front(t1), &mut f[s..s + m.n_dof()]);
+                loads.vehicle(t1, ii, inst.x_front(t1), &mut f[o..o + m.n_dof()]);
             }
         }
-        // contact coupling
+        // contact coupling: the law's linear form
         for (ci, g) in kin.geom.iter().enumerate() {
             if !g.active {
                 continue;
             }
-            let inst = &kin.instances[g.instance];
-            let c = &event.models[inst.model].contacts[g.contact];
-            let s = nm + inst.first_dof;
+            let law = tyres[ci].linear();
+            let o = nm + tyres[ci].first_dof;
             let phi = &kin.phi[ci * nm..(ci + 1) * nm];
             let dphi = &kin.dphi[ci * nm..(ci + 1) * nm];
             let psi = &kin.phil[ci * nm..(ci + 1) * nm];
             let road_k = |sp: crate::vehicle::ContactSpring| sp.k * g.r + sp.c * g.vx * g.r_x;
             if !g.on_deck {
-                if let Some(sp) = c.vertical {
-                    f[s + sp.dof] += road_k(sp);
+                if let Some(sp) = law.vertical {
+                    f[o + sp.dof] += road_k(sp);
                 }
                 continue;
             }
             // bridge rows: P = W + k(φq + r − u_w) + c(φq̇ + vx φ'q + vx r' − u̇_w) + m φq̈, load −Pφ
             for i in 0..nm {
-                f[i] -= phi[i] * c.static_load;
+                f[i] -= phi[i] * law.static_load;
                 for j in 0..nm {
-                    mt[(i, j)] += c.mass * phi[i] * phi[j];
+                    mt[(i, j)] += law.mass * phi[i] * phi[j];
                 }
             }
-            if let Some(sp) = c.vertical {
-                let w = s + sp.dof;
+            if let Some(sp) = law.vertical {
+                let wd = o + sp.dof;
                 for i in 0..nm {
                     f[i] -= phi[i] * road_k(sp);
                     for j in 0..nm {
                         ct[(i, j)] += sp.c * phi[i] * phi[j];
                         kt[(i, j)] += sp.k * phi[i] * phi[j] + sp.c * g.vx * phi[i] * dphi[j];
                     }
-                    kt[(i, w)] -= sp.k * phi[i];
-                    ct[(i, w)] -= sp.c * phi[i];
+                    kt[(i, wd)] -= sp.k * phi[i];
+                    ct[(i, wd)] -= sp.c * phi[i];
                     // vehicle row: − k z − c ż moved to the left
-                    kt[(w, i)] -= sp.k * phi[i] + sp.c * g.vx * dphi[i];
-                    ct[(w, i)] -= sp.c * phi[i];
+                    kt[(wd, i)] -= sp.k * phi[i] + sp.c * g.vx * dphi[i];
+                    ct[(wd, i)] -= sp.c * phi[i];
                 }
-                f[w] += road_k(sp);
+                f[wd] += road_k(sp);
             }
-            if let Some(sp) = c.lateral_spring {
+            if let Some(sp) = law.lateral {
                 // H = dir(k(u_y − dir v) + c(u̇_y − dir v̇)), load +Hψ; vehicle input dir(k v + c v̇)
-                let yd = s + sp.dof;
-                let d = inst.dir;
+                let yd = o + sp.dof;
+                let d = law.dir;
                 for i in 0..nm {
                     for j in 0..nm {
                         kt[(i, j)] += sp.k * psi[i] * psi[j];
@@ -131,63 +166,57 @@ pub fn run(
                 }
             }
         }
-        // Newmark step of the whole system
+        // Newmark step of the whole system (the lag states folded into the modal block)
+        let (hm, hc) = (&mut self.hm, &mut self.hc);
         for i in 0..nt {
-            (hm[i], hc[i]) = nb.history(x[i], xd[i], xdd[i]);
-        }
-        mt.mul_vec_add(&hm, &mut f);
-        ct.mul_vec_add(&hc, &mut f);
-        keff.data.copy_from_slice(&kt.data);
-        keff.add_scaled(nb.a0, &mt);
-        keff.add_scaled(nb.a1, &ct);
-        lu.refactor(&keff)?;
-        lu.solve_in_place(&mut f, &mut work);
-        for i in 0..nt {
-            let (v, a) = nb.update(x[i], xd[i], xdd[i], f[i]);
-            x[i] = f[i];
-            xd[i] = v;
-            xdd[i] = a;
-        }
-        if !x.iter().all(|v| v.is_finite()) {
-            status = Status::Diverged { t: t1 };
-            break;
-        }
-        // contact forces for the record
-        for (ci, g) in kin.geom.iter().enumerate() {
-            if !g.active {
-                continue;
-            }
-            let inst = &kin.instances[g.instance];
-            let c = &event.models[inst.model].contacts[g.contact];
-            let s = nm + inst.first_dof;
-            let (phi, dphi) = (
-                &kin.phi[ci * nm..(ci + 1) * nm],
-                &kin.dphi[ci * nm..(ci + 1) * nm],
-            );
-            let (z, zd, zdd) = if g.on_deck {
-                (
-                    dot(phi, &x[..nm]) + g.r,
-                    dot(phi, &xd[..nm]) + g.vx * (dot(dphi, &x[..nm]) + g.r_x),
-                    dot(phi, &xdd[..nm]),
-                )
+            let (x, xd, xdd) = if i < nm {
+                (s.q[i], s.qd[i], s.qdd[i])
             } else {
-                (g.r, g.vx * g.r_x, 0.0)
+                (s.u[i - nm], s.ud[i - nm], s.udd[i - nm])
             };
-            p[ci] = c.static_load + c.mass * zdd;
-            if let Some(sp) = c.vertical {
-                p[ci] += sp.k * (z - x[s + sp.dof]) + sp.c * (zd - xd[s + sp.dof]);
+            (hm[i], hc[i]) = nb.history(x, xd, xdd);
+        }
+        mt.mul_vec_add(hm, f);
+        ct.mul_vec_add(hc, f);
+        modal.add_lag_history(&s.y, &s.qd, &hc[..nm], &mut self.tmp, &mut f[..nm]);
+        self.keff.data.copy_from_slice(&kt.data);
+        self.keff.add_scaled(nb.a0, mt);
+        self.keff.add_scaled(nb.a1, ct);
+        modal.add_lag_effective(&mut self.keff);
+        if self.lu.refactor(&self.keff).is_err() {
+            return StepOutcome::Diverged;
+        }
+        self.lu.solve_in_place(f, &mut self.work);
+        if !f.iter().all(|v| v.is_finite()) {
+            return StepOutcome::Diverged;
+        }
+        // commit
+        self.qd0.copy_from_slice(&s.qd);
+        for i in 0..nt {
+            let (x, xd, xdd) = if i < nm {
+                (&mut s.q[i], &mut s.qd[i], &mut s.qdd[i])
+            } else {
+                (&mut s.u[i - nm], &mut s.ud[i - nm], &mut s.udd[i - nm])
+            };
+            let (v, a) = nb.update(*x, *xd, *xdd, f[i]);
+            *x = f[i];
+            *xd = v;
+            *xdd = a;
+        }
+        modal.advance_lags(&mut s.y, &self.qd0, &s.qd, &mut self.tmp);
+        // contact forces for the record, from the law
+        let nc = kin.geom.len();
+        let shapes = kin.shapes();
+        for (ci, g) in kin.geom.iter().enumerate() {
+            s.active[ci] = g.active;
+            if g.active {
+                let tyre = &tyres[ci];
+                let lateral = tyre.lateral.is_some();
+                let d = DeckMotion::under(g, &shapes, ci, lateral, (&s.q, &s.qd, &s.qdd));
+                (s.p[ci], s.p[nc + ci]) = tyre.forces(&d, &s.u, &s.ud);
             }
         }
-        rec.record(
-            basis,
-            &kin,
-            event,
-            t1,
-            (&x[..nm], &xd[..nm]),
-            &xdd[nm..],
-            &p,
-            1,
-        );
+        s.t = t1;
+        StepOutcome::Converged { iterations: 1 }
     }
-    Ok(rec.finish(status))
 }

@@ -1,0 +1,164 @@
+//! The tyre–deck contact law, the one place where contact forces are written: the partitioned
+//! iteration evaluates it, the monolithic assembly takes its linear coefficients, and both hand
+//! the resulting forces to the recorder.
+//!
+//! Deck motion under a contact at X(t), Y (on the deck; off it only the road r):
+//!   z = φ·q + r,   ż = φ·q̇ + Ẋ(φ'·q + r'),   z̈ = φ·q̈ (the convective terms of z̈ neglected),
+//!   v = ψ·q,       v̇ = ψ·q̇ (lateral deck motion, without the convective term),
+//! with φ, φ', ψ the vertical surface shapes, their X-slopes and the lateral shapes at the contact.
+//! Forces on the deck, with the wheel's vertical DOF u_w and lateral DOF u_y (vehicle axes, d = ±1
+//! the direction of travel along X):
+//!   P = W + m z̈ + k_z (z − u_w) + c_z (ż − u̇_w)                 (downward, N)
+//!   H = d [k_y (u_y − d v) + c_y (u̇_y − d v̇)]                   (along +Y, N)
+//! A moving force has only W, a moving mass W + m z̈; a spring contact has no m. The tyre's spring
+//! and dashpot are part of the vehicle's own K and C, so the deck enters the vehicle equations as
+//! the input k_z z + c_z ż on the wheel and d(k_y v + c_y v̇) on the lateral DOF.
+//!
+//! Extension points (a later issue): a unilateral tyre clamps P at 0 when the wheel lifts off —
+//! `forces` then returns the clamped P, `load_vehicle` adds the difference (P_clamped − P_linear)
+//! to the wheel so the vehicle sees the same force, and `linear` returns zero k_z, c_z for a lifted
+//! tyre (the monolithic solve becomes an active-set iteration); slip-angle lateral forces replace
+//! the lateral spring by a law in the wheel's lateral velocity relative to the deck, here and
+//! nowhere else.
+
+use super::kinematics::{dot, ContactGeom, ContactShapes, Kinematics};
+use crate::vehicle::{Contact, ContactSpring};
+
+/// Deck motion under one contact (m, m/s, m/s²).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DeckMotion {
+    pub z: f64,
+    pub zd: f64,
+    pub zdd: f64,
+    pub v: f64,
+    pub vd: f64,
+}
+
+impl DeckMotion {
+    /// The motion under active contact `ci` (geometry `g`) for the modal state (q, q̇, q̈); the
+    /// lateral motion only when the tyre has a lateral spring.
+    #[inline(always)]
+    pub fn under(
+        g: &ContactGeom,
+        shapes: &ContactShapes,
+        ci: usize,
+        lateral: bool,
+        (q, qd, qdd): (&[f64], &[f64], &[f64]),
+    ) -> Self {
+        if !g.on_deck {
+            return Self {
+                z: g.r,
+                zd: g.vx * g.r_x,
+                ..Self::default()
+            };
+        }
+        let (phi, dphi) = (shapes.phi(ci), shapes.dphi(ci));
+        let (v, vd) = if lateral {
+            let psi = shapes.psi(ci);
+            (dot(psi, q), dot(psi, qd))
+        } else {
+            (0.0, 0.0)
+        };
+        Self {
+            z: dot(phi, q) + g.r,
+            zd: dot(phi, qd) + g.vx * (dot(dphi, q) + g.r_x),
+            zdd: dot(phi, qdd),
+            v,
+            vd,
+        }
+    }
+}
+
+/// One tyre of a placed vehicle: its contact data, the placement's direction and where the
+/// vehicle's DOFs start in the global vehicle DOF vector.
+#[derive(Debug, Clone, Copy)]
+pub struct Tyre {
+    pub static_load: f64,
+    pub mass: f64,
+    pub vertical: Option<ContactSpring>,
+    pub lateral: Option<ContactSpring>,
+    /// Direction of travel along X (±1).
+    pub dir: f64,
+    /// First DOF of the vehicle in the global vehicle DOF vector.
+    pub first_dof: usize,
+}
+
+/// The law's linear form P = W + m z̈ + k_z(z − u_w) + c_z(ż − u̇_w), H = d[k_y(u_y − d v) +
+/// c_y(u̇_y − d v̇)]: springs as (local DOF, k, c).
+#[derive(Debug, Clone, Copy)]
+pub struct LinearTyre {
+    pub static_load: f64,
+    pub mass: f64,
+    pub vertical: Option<ContactSpring>,
+    pub lateral: Option<ContactSpring>,
+    pub dir: f64,
+}
+
+impl Tyre {
+    pub fn new(c: &Contact, dir: f64, first_dof: usize) -> Self {
+        Self {
+            static_load: c.static_load,
+            mass: c.mass,
+            vertical: c.vertical,
+            lateral: c.lateral_spring,
+            dir,
+            first_dof,
+        }
+    }
+
+    /// The tyres of every contact of the kinematics, in its flat contact order.
+    pub fn all(kin: &Kinematics, event: &super::Event) -> Vec<Self> {
+        kin.geom
+            .iter()
+            .map(|g| {
+                let inst = &kin.instances[g.instance];
+                let c = &event.models[inst.model].contacts[g.contact];
+                Self::new(c, inst.dir, inst.first_dof)
+            })
+            .collect()
+    }
+
+    /// Vertical (downward) and lateral (+Y) forces on the deck (N) for deck motion `d` and the
+    /// global vehicle displacements and velocities (u, u̇).
+    #[inline(always)]
+    pub fn forces(&self, d: &DeckMotion, u: &[f64], ud: &[f64]) -> (f64, f64) {
+        let s = self.first_dof;
+        let mut pv = self.static_load + self.mass * d.zdd;
+        if let Some(sp) = self.vertical {
+            pv += sp.k * (d.z - u[s + sp.dof]) + sp.c * (d.zd - ud[s + sp.dof]);
+        }
+        let pl = match self.lateral {
+            Some(sp) => {
+                self.dir
+                    * (sp.k * (u[s + sp.dof] - self.dir * d.v)
+                        + sp.c * (ud[s + sp.dof] - self.dir * d.vd))
+            }
+            None => 0.0,
+        };
+        (pv, pl)
+    }
+
+    /// Adds the deck-motion input to the vehicle's right-hand side `rhs` (the vehicle's local
+    /// DOF numbering).
+    #[inline(always)]
+    pub fn load_vehicle(&self, d: &DeckMotion, rhs: &mut [f64]) {
+        if let Some(sp) = self.vertical {
+            rhs[sp.dof] += sp.k * d.z + sp.c * d.zd;
+        }
+        if let Some(sp) = self.lateral {
+            rhs[sp.dof] += self.dir * (sp.k * d.v + sp.c * d.vd);
+        }
+    }
+
+    /// The coefficients of the law's linear form (for the monolithic assembly).
+    #[inline]
+    pub fn linear(&self) -> LinearTyre {
+        LinearTyre {
+            static_load: self.static_load,
+            mass: self.mass,
+            vertical: self.vertical,
+            lateral: self.lateral,
+            dir: self.dir,
+        }
+    }
+}

@@ -1,0 +1,214 @@
+//! The stepper interface, what both integrators share (the problem, its contact geometry, tyres
+//! and modal equations), the consistent initial state and the time-loop driver.
+
+use anyhow::{bail, Result};
+
+use super::contact::{DeckMotion, Tyre};
+use super::kinematics::Kinematics;
+use super::modes::Modal;
+use super::newmark::Newmark;
+use super::record::Recorder;
+use super::state::{Sizes, State};
+use super::{Event, ExternalLoads, ModalExtras, SimResult, SolverOptions, Status};
+use crate::bridge::ModalBasis;
+use crate::field::RoadProfile;
+use crate::linalg::Lu;
+
+/// How one step ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepOutcome {
+    /// The state was advanced; coupling iterations used.
+    Converged { iterations: usize },
+    /// The coupling iteration stopped at `max_iterations` with this residual (relative to the
+    /// largest static contact load); the state was not advanced.
+    NotConverged { residual: f64 },
+    /// The new state was not finite; the state was not advanced.
+    Diverged,
+}
+
+/// The problem both integrators solve: basis, event and road, the per-step contact geometry,
+/// the tyres and the discretised modal equations.
+pub struct Problem<'a> {
+    pub basis: &'a ModalBasis,
+    pub event: &'a Event,
+    pub road: &'a RoadProfile,
+    pub kin: Kinematics,
+    pub tyres: Vec<Tyre>,
+    pub modal: Modal<'a>,
+}
+
+impl<'a> Problem<'a> {
+    pub fn new(
+        basis: &'a ModalBasis,
+        extras: &'a ModalExtras,
+        event: &'a Event,
+        road: &'a RoadProfile,
+        opts: &SolverOptions,
+    ) -> Self {
+        let kin = Kinematics::new(basis, event, opts);
+        let tyres = Tyre::all(&kin, event);
+        Self {
+            basis,
+            event,
+            road,
+            kin,
+            tyres,
+            modal: Modal::new(basis, extras, Newmark::average_acceleration(opts.dt)),
+        }
+    }
+
+    pub fn sizes(&self) -> Sizes {
+        Sizes {
+            modes: self.basis.n_modes(),
+            vehicle_dofs: self.kin.n_vehicle_dofs,
+            contacts: self.kin.geom.len(),
+            lags: self.modal.n_lags(),
+        }
+    }
+
+    /// Contact geometry at time t.
+    pub fn update(&mut self, t: f64) {
+        self.kin.update(self.basis, self.event, self.road, t);
+    }
+
+    /// Sets q̈ of `state` from the modal equations at its time with the loads at that time
+    /// (consistent initial acceleration): (I + m + Σ m_c φφᵀ) q̈ = Q_ext + Q_contact + Σ y − C q̇ − K q,
+    /// the contact forces from the contact law with the vehicles as they are in `state` (at rest
+    /// in equilibrium at the start of a run) and the moving-mass inertia on the left.
+    pub fn start(&mut self, state: &mut State, loads: &mut dyn ExternalLoads) -> Result<()> {
+        let t0 = state.t;
+        self.update(t0);
+        let n = self.modal.n;
+        let mut rhs = vec![0.0; n];
+        loads.modal(t0, &state.q, &state.qd, &mut rhs);
+        let mats = self.modal.physical(self.basis);
+        let mut tmp = vec![0.0; n];
+        for (mat, x) in [(&mats.damping, &state.qd), (&mats.stiffness, &state.q)] {
+            mat.mul_vec(x, &mut tmp);
+            for i in 0..n {
+                rhs[i] -= tmp[i];
+            }
+        }
+        for l in 0..self.modal.n_lags() {
+            for i in 0..n {
+                rhs[i] += state.y[l * n + i];
+            }
+        }
+        let mut mass = mats.mass;
+        let zero = vec![0.0; n];
+        let kin = &self.kin;
+        let shapes = kin.shapes();
+        for (ci, g) in kin.geom.iter().enumerate() {
+            if !(g.active && g.on_deck) {
+                continue;
+            }
+            let tyre = &self.tyres[ci];
+            let lateral = tyre.lateral.is_some();
+            let d = DeckMotion::under(g, &shapes, ci, lateral, (&state.q, &state.qd, &zero));
+            let (pv, pl) = tyre.forces(&d, &state.u, &state.ud);
+            let phi = &kin.phi[ci * n..(ci + 1) * n];
+            let psi = &kin.phil[ci * n..(ci + 1) * n];
+            for i in 0..n {
+                rhs[i] -= pv * phi[i];
+                if pl != 0.0 {
+                    rhs[i] += pl * psi[i];
+                }
+                for j in 0..n {
+                    mass[(i, j)] += tyre.mass * phi[i] * phi[j];
+                }
+            }
+        }
+        let mut work = vec![0.0; n];
+        Lu::new(&mass)?.solve_in_place(&mut rhs, &mut work);
+        if !rhs.iter().all(|v| v.is_finite()) {
+            bail!("the initial acceleration is not finite");
+        }
+        state.qdd.copy_from_slice(&rhs);
+        Ok(())
+    }
+}
+
+/// A coupled integrator: parameters and scratch fixed for a run, advancing a [`State`] one
+/// step at a time. A step is a function of the state at its start (and of the loads), so a
+/// caller can drive it, repeat it or inspect the state between steps.
+pub trait Stepper<'a> {
+    fn problem(&self) -> &Problem<'a>;
+    fn problem_mut(&mut self) -> &mut Problem<'a>;
+
+    /// Advances `state` from `state.t` to `t1` = `state.t` + Δt (the step the stepper was built
+    /// for); on anything but `Converged` the state is left as it was.
+    fn step(&mut self, state: &mut State, t1: f64, loads: &mut dyn ExternalLoads) -> StepOutcome;
+
+    /// A zero state at the start of the run, built on the allocations of `reuse`.
+    fn zero_state(&self, reuse: State) -> State {
+        let pb = self.problem();
+        reuse.reset(pb.kin.t_start, pb.sizes())
+    }
+}
+
+/// The run's time grid: t_i = t_start + i·Δt, i = 1 … n_steps.
+#[derive(Debug, Clone, Copy)]
+pub struct Grid {
+    pub t_start: f64,
+    pub dt: f64,
+    pub n_steps: usize,
+}
+
+impl Grid {
+    pub fn of(kin: &Kinematics, dt: f64) -> Self {
+        Self {
+            t_start: kin.t_start,
+            dt,
+            n_steps: ((kin.t_end - kin.t_start) / dt).ceil() as usize,
+        }
+    }
+
+    #[inline]
+    pub fn time(&self, step: usize) -> f64 {
+        self.t_start + step as f64 * self.dt
+    }
+}
+
+/// The time loop: the initial state (from `opts.initial`), then steps and records until the end
+/// of the grid or a failed step. Returns the result and the state (whose allocations the caller
+/// may keep).
+pub fn drive<'a, S: Stepper<'a>>(
+    stepper: &mut S,
+    reuse: State,
+    opts: &SolverOptions,
+    loads: &mut dyn ExternalLoads,
+) -> (Result<SimResult>, State) {
+    let mut state = stepper.zero_state(reuse);
+    if let Some((q0, qd0)) = &opts.initial {
+        state.q.copy_from_slice(q0);
+        state.qd.copy_from_slice(qd0);
+        if let Err(e) = stepper.problem_mut().start(&mut state, loads) {
+            return (Err(e), state);
+        }
+    }
+    let pb = stepper.problem();
+    let grid = Grid::of(&pb.kin, opts.dt);
+    let mut rec = match Recorder::new(pb.basis, &pb.kin, pb.event, opts, &grid) {
+        Ok(r) => r,
+        Err(e) => return (Err(e), state),
+    };
+    let mut status = Status::Ok;
+    for step in 1..=grid.n_steps {
+        let t1 = grid.time(step);
+        match stepper.step(&mut state, t1, loads) {
+            StepOutcome::Converged { iterations } => {
+                let pb = stepper.problem();
+                rec.record(pb.basis, &pb.kin, pb.event, &state, iterations);
+            }
+            StepOutcome::NotConverged { residual } => {
+                status = Status::NotConverged { t: t1, residual };
+                break;
+            }
+            StepOutcome::Diverged => {
+                status = Status::Diverged { t: t1 };
+                break;
+            }
+        }
+    }
+    (Ok(rec.finish(status)), state)
+}
