@@ -7,7 +7,8 @@ use crate::bridge::config::{girder, GirderConfig};
 use crate::bridge::eigen::{self, EigenMethod, EigenRequest};
 use crate::bridge::model::G;
 use crate::bridge::{Damping, ModalBasis};
-use crate::solver::{Direction, Event, Placement, SolverOptions};
+use crate::linalg::DMat;
+use crate::solver::{Direction, Event, ModalExtras, ModalLag, Placement, SolverOptions};
 use crate::validate::bench_section;
 use crate::vehicle::library::{ModelKind, VehicleSpec};
 
@@ -74,4 +75,35 @@ pub fn coupled_case() -> Result<(ModalBasis, Event, SolverOptions)> {
         ..Default::default()
     };
     Ok((basis, event, opts))
+}
+
+/// Extras of aeroelastic size for a basis (the wind case's solver cost): full non-symmetric N×N
+/// added mass (≈ 1 % of the modal mass), damping (≈ 0.2 % critical of mode 1) and stiffness
+/// (≈ 1 % of ω₁²) and two lag states (decays 0.5 and 2 /s), with deterministic entries.
+pub fn coupled_extras(basis: &ModalBasis) -> ModalExtras {
+    let n = basis.n_modes();
+    let w1 = basis.omega[0];
+    let pattern = |scale: f64, seed: f64| {
+        let mut m = DMat::zeros(n, n);
+        for i in 0..n {
+            for j in 0..n {
+                m[(i, j)] = scale * (seed + 7.0 * i as f64 + 3.0 * j as f64).sin() / n as f64;
+            }
+        }
+        m
+    };
+    ModalExtras {
+        m: Some(pattern(0.01, 0.1)),
+        c: Some(pattern(0.004 * w1, 0.2)),
+        k: Some(pattern(0.01 * w1 * w1, 0.3)),
+        lags: [0.5, 2.0]
+            .iter()
+            .enumerate()
+            .map(|(l, &decay)| ModalLag {
+                decay,
+                input: pattern(0.01 * w1 * decay, 0.4 + l as f64),
+            })
+            .collect(),
+        explicit: false,
+    }
 }

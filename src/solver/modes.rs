@@ -48,6 +48,8 @@ pub struct Modal<'a> {
     pub diagonal: bool,
     extras: &'a ModalExtras,
     lags: Vec<Lag>,
+    /// G = Σ_l c2_l E_l: the lag states' dependence on q̇₁ within a step.
+    lag_gain: DMat,
 }
 
 /// Trapezoidal coefficients of one lag and c2·E.
@@ -80,7 +82,11 @@ impl<'a> Modal<'a> {
                     c2e,
                 }
             })
-            .collect();
+            .collect::<Vec<Lag>>();
+        let mut lag_gain = DMat::zeros(n, n);
+        for lag in &lags {
+            lag_gain.add_scaled(1.0, &lag.c2e);
+        }
         Self {
             n,
             nb,
@@ -89,7 +95,13 @@ impl<'a> Modal<'a> {
             diagonal: !implicit_extras,
             extras,
             lags,
+            lag_gain,
         }
+    }
+
+    /// True when the implicit mass matrix is not the identity.
+    pub fn has_added_mass(&self) -> bool {
+        !self.diagonal && self.extras.m.is_some()
     }
 
     pub fn n_lags(&self) -> usize {
@@ -113,22 +125,20 @@ impl<'a> Modal<'a> {
         keff
     }
 
-    /// Adds −a₁Σ c2_l E_l to the leading N×N block of `keff` (implicit lags only).
+    /// Adds −a₁G = −a₁Σ c2_l E_l to the leading N×N block of `keff` (implicit lags only).
     pub fn add_lag_effective(&self, keff: &mut DMat) {
-        if self.extras.explicit {
+        if self.extras.explicit || self.lags.is_empty() {
             return;
         }
-        for lag in &self.lags {
-            for i in 0..self.n {
-                for j in 0..self.n {
-                    keff[(i, j)] -= self.nb.a1 * lag.c2e[(i, j)];
-                }
+        for i in 0..self.n {
+            for j in 0..self.n {
+                keff[(i, j)] -= self.nb.a1 * self.lag_gain[(i, j)];
             }
         }
     }
 
-    /// Adds the lag history Σ_l [c1_l y_l + c2_l E_l (q̇₀ − h_c)] to `rhs` (implicit lags only);
-    /// `tmp` (N) is scratch.
+    /// Adds the lag history Σ_l c1_l y_l + G (q̇₀ − h_c) to `rhs` (implicit lags only); `tmp`
+    /// (N) is scratch.
     pub fn add_lag_history(
         &self,
         y: &[f64],
@@ -149,8 +159,8 @@ impl<'a> Modal<'a> {
             for i in 0..n {
                 rhs[i] += lag.c1 * yl[i];
             }
-            lag.c2e.mul_vec_add(&tmp[..n], &mut rhs[..n]);
         }
+        self.lag_gain.mul_vec_add(&tmp[..n], &mut rhs[..n]);
     }
 
     /// Adds the explicit extra load −m q̈₀ − c q̇₀ − k q₀ + Σ y_l,₀ to `out` (explicit extras

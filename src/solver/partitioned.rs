@@ -59,7 +59,11 @@ impl BridgeSolve {
         }
         if self.full.is_some() {
             let m = &modal.implicit;
-            m.mass.mul_vec(&self.mpart, &mut self.hist);
+            if modal.has_added_mass() {
+                m.mass.mul_vec(&self.mpart, &mut self.hist);
+            } else {
+                self.hist.copy_from_slice(&self.mpart);
+            }
             m.damping.mul_vec_add(&self.cpart, &mut self.hist);
             modal.add_lag_history(&s.y, &s.qd, &self.cpart, &mut self.work, &mut self.hist);
         }
@@ -108,6 +112,9 @@ pub struct Work {
     pn: Vec<f64>,
     res: Vec<f64>,
     res_old: Vec<f64>,
+    /// The next state's p_prev and active flags, written by the predictor.
+    p_prev: Vec<f64>,
+    active: Vec<bool>,
     deck: Vec<DeckMotion>,
 }
 
@@ -132,6 +139,8 @@ struct Slices<'w> {
     pn: &'w mut [f64],
     res: &'w mut [f64],
     res_old: &'w mut [f64],
+    p_prev: &'w mut [f64],
+    active: &'w mut [bool],
     deck: &'w mut [DeckMotion],
 }
 
@@ -156,6 +165,8 @@ impl Work {
             pn: &mut self.pn,
             res: &mut self.res,
             res_old: &mut self.res_old,
+            p_prev: &mut self.p_prev,
+            active: &mut self.active,
             deck: &mut self.deck,
         }
     }
@@ -237,9 +248,12 @@ impl<'a> PartitionedStepper<'a> {
             (&mut w.pn, 2 * nc),
             (&mut w.res, 2 * nc),
             (&mut w.res_old, 2 * nc),
+            (&mut w.p_prev, 2 * nc),
         ] {
             zero(v, n);
         }
+        w.active.clear();
+        w.active.resize(nc, false);
         w.deck.clear();
         w.deck.resize(nc, DeckMotion::default());
         Ok(Self {
@@ -303,6 +317,8 @@ impl<'a> Stepper<'a> for PartitionedStepper<'a> {
             pn,
             res,
             res_old,
+            p_prev,
+            active,
             deck,
         } = self.w.slices();
         let (q, qd, qdd) = (&s.q[..], &s.qd[..], &s.qdd[..]);
@@ -328,16 +344,21 @@ impl<'a> Stepper<'a> for PartitionedStepper<'a> {
             loads.vehicle(t1, ii, inst.x_front(t1), &mut fext[o..o + n]);
         }
         // predictor: linear extrapolation of converged forces; static load for new contacts
+        // (whose "previous" force is then the static load too); the next state's p_prev
         for (ci, g) in geom.iter().enumerate() {
+            active[ci] = g.active;
             if !g.active {
                 continue;
             }
             if !s.active[ci] {
                 p[ci] = tyres[ci].static_load;
                 p[nc + ci] = 0.0;
+                p_prev[ci] = p[ci];
+                p_prev[nc + ci] = 0.0;
             } else {
                 for k in [ci, nc + ci] {
                     p[k] = 2.0 * s.p[k] - s.p_prev[k];
+                    p_prev[k] = s.p[k];
                 }
             }
         }
@@ -461,20 +482,10 @@ impl<'a> Stepper<'a> for PartitionedStepper<'a> {
                 s.udd[o..o + n].copy_from_slice(&udd1[o..o + n]);
             }
         }
-        for (ci, g) in geom.iter().enumerate() {
-            if g.active {
-                if s.active[ci] {
-                    s.p_prev[ci] = s.p[ci];
-                    s.p_prev[nc + ci] = s.p[nc + ci];
-                } else {
-                    s.p_prev[ci] = tyres[ci].static_load;
-                    s.p_prev[nc + ci] = 0.0;
-                }
-            }
-            s.active[ci] = g.active;
-        }
-        s.p.copy_from_slice(pn);
         let w = &mut self.w;
+        std::mem::swap(&mut s.p, &mut w.pn);
+        std::mem::swap(&mut s.p_prev, &mut w.p_prev);
+        std::mem::swap(&mut s.active, &mut w.active);
         std::mem::swap(&mut s.q, &mut w.q1);
         std::mem::swap(&mut s.qd, &mut w.qd1);
         std::mem::swap(&mut s.qdd, &mut w.qdd1);

@@ -16,10 +16,12 @@ pub struct State {
     pub ud: Vec<f64>,
     pub udd: Vec<f64>,
     /// Contact forces on the deck (N), flat contact list: the vertical force P (downward) of
-    /// every contact, then the lateral force H (+Y) of every contact.
+    /// every contact, then the lateral force H (+Y) of every contact. Meaningful for the
+    /// contacts in the simulation (`active`); a contact entering it starts from its static load.
     pub p: Vec<f64>,
-    /// The contact forces of the step before, and whether each contact was in the simulation at
-    /// `t`: the partitioned iteration's predictor extrapolates from them.
+    /// The contact forces of the step before (the static load for a contact that entered in the
+    /// last step) and whether each contact was in the simulation at `t`: the partitioned
+    /// iteration's predictor extrapolates from them.
     pub p_prev: Vec<f64>,
     pub active: Vec<bool>,
     /// Lag states y_l (N per lag, lag after lag).
