@@ -26,6 +26,45 @@ use wvb::vehicle::library::{ModelKind, VehicleSpec};
 // ---------------------------------------------------------------------------------------------
 // helpers
 
+/// Counts the allocations made by the current thread while it is armed (to check that steps
+/// allocate nothing; other test threads are not counted).
+struct CountingAlloc;
+
+thread_local! {
+    static ARMED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    static COUNT: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+unsafe impl std::alloc::GlobalAlloc for CountingAlloc {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        if ARMED.with(|a| a.get()) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, size: usize) -> *mut u8 {
+        if ARMED.with(|a| a.get()) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        unsafe { std::alloc::System.realloc(ptr, layout, size) }
+    }
+}
+
+#[global_allocator]
+static ALLOC: CountingAlloc = CountingAlloc;
+
+/// Allocations made by `f` on this thread.
+fn allocations(f: impl FnOnce()) -> usize {
+    COUNT.with(|c| c.set(0));
+    ARMED.with(|a| a.set(true));
+    f();
+    ARMED.with(|a| a.set(false));
+    COUNT.with(|c| c.get())
+}
+
 /// A small deterministic generator (SplitMix64) for reproducible "random" matrices in [−1, 1).
 struct Rng(u64);
 impl Rng {
@@ -692,6 +731,49 @@ fn partitioned_and_monolithic_agree_with_extras_and_vehicles() {
     // wheel load, so responses and accelerations agree to that order relative: 1e-9
     assert!(worst < 1e-9, "{worst:.3e}");
     assert!(acc < 1e-9, "{acc:.3e}");
+}
+
+#[test]
+fn steps_allocate_nothing() {
+    let omega = [2.0 * PI * 2.2, 2.0 * PI * 8.1, 2.0 * PI * 1.6, 2.0 * PI * 3.4];
+    let basis = sine_basis(4, 40.0, &omega, &[0.02; 4], true);
+    let ev = traffic_event();
+    let road = wvb::validate::synthetic_road(-20.0, 60.0, &[-2.65, -0.85, 0.85, 2.65]);
+    let opts = SolverOptions {
+        dt: 2e-3,
+        approach: 5.0,
+        ..Default::default()
+    };
+    let mut rng = Rng(29);
+    for ex in [
+        ModalExtras::default(),
+        extras(&mut rng, &omega, &[1.0, 3.0], false),
+        extras(&mut rng, &omega, &[1.0, 3.0], true),
+    ] {
+        let mut part = PartitionedStepper::new(&basis, &ex, &ev, &road, &opts).unwrap();
+        let mut mono = MonolithicStepper::new(&basis, &ex, &ev, &road, &opts).unwrap();
+        let (mut sp, mut sm) = (
+            part.zero_state(State::default()),
+            mono.zero_state(State::default()),
+        );
+        let n = allocations(|| {
+            for i in 1..=1000 {
+                let t = -0.25 + i as f64 * opts.dt;
+                assert!(matches!(
+                    part.step(&mut sp, t, &mut NoLoads),
+                    StepOutcome::Converged { .. }
+                ));
+                assert!(matches!(
+                    mono.step(&mut sm, t, &mut NoLoads),
+                    StepOutcome::Converged { .. }
+                ));
+            }
+        });
+        assert_eq!(n, 0, "allocations in 2 × 1000 steps");
+        assert!(sp.active.iter().any(|&a| a), "vehicles were on the deck");
+    }
+    // the counter does count
+    assert!(allocations(|| drop(std::hint::black_box(vec![0.0f64; 8]))) > 0);
 }
 
 // ---------------------------------------------------------------------------------------------
