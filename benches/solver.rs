@@ -17,7 +17,10 @@ fn coupled(c: &mut Criterion) {
     ] {
         let r = simulate(&basis, &ex, &event, &road, &opts, &mut NoLoads).expect("simulation");
         assert_eq!(r.status, Status::Ok, "{name}");
-        println!("{name}: {:.2} coupling iterations per step", r.mean_iterations);
+        println!(
+            "{name}: {:.2} coupling iterations per step",
+            r.mean_iterations
+        );
         c.bench_function(name, |b| {
             b.iter(|| {
                 simulate(&basis, &ex, &event, &road, &opts, &mut NoLoads).expect("simulation")

@@ -735,7 +735,12 @@ fn partitioned_and_monolithic_agree_with_extras_and_vehicles() {
 
 #[test]
 fn steps_allocate_nothing() {
-    let omega = [2.0 * PI * 2.2, 2.0 * PI * 8.1, 2.0 * PI * 1.6, 2.0 * PI * 3.4];
+    let omega = [
+        2.0 * PI * 2.2,
+        2.0 * PI * 8.1,
+        2.0 * PI * 1.6,
+        2.0 * PI * 3.4,
+    ];
     let basis = sine_basis(4, 40.0, &omega, &[0.02; 4], true);
     let ev = traffic_event();
     let road = wvb::validate::synthetic_road(-20.0, 60.0, &[-2.65, -0.85, 0.85, 2.65]);
