@@ -14,12 +14,14 @@
 //! and dashpot are part of the vehicle's own K and C, so the deck enters the vehicle equations as
 //! the input k_z z + c_z ż on the wheel and d(k_y v + c_y v̇) on the lateral DOF.
 //!
+//! The monolithic assembly reads the law's linear coefficients from [`Tyre`] (W, m, k_z, c_z,
+//! k_y, c_y, d).
+//!
 //! Extension points (a later issue): a unilateral tyre clamps P at 0 when the wheel lifts off —
 //! `forces` then returns the clamped P, `load_vehicle` adds the difference (P_clamped − P_linear)
-//! to the wheel so the vehicle sees the same force, and `linear` returns zero k_z, c_z for a lifted
-//! tyre (the monolithic solve becomes an active-set iteration); slip-angle lateral forces replace
-//! the lateral spring by a law in the wheel's lateral velocity relative to the deck, here and
-//! nowhere else.
+//! to the wheel so the vehicle sees the same force, and the monolithic assembly takes zero k_z,
+//! c_z for a lifted tyre (an active-set iteration); slip-angle lateral forces replace the lateral
+//! spring by a law in the wheel's lateral velocity relative to the deck, here and nowhere else.
 
 use super::kinematics::{dot, ContactGeom, ContactShapes, Kinematics};
 use crate::vehicle::{Contact, ContactSpring};
@@ -69,7 +71,8 @@ impl DeckMotion {
     }
 }
 
-/// One tyre of a placed vehicle: its contact data, the placement's direction and where the
+/// One tyre of a placed vehicle: the coefficients of its law (static load W, moving mass m,
+/// vertical and lateral springs as (local DOF, k, c)), the placement's direction and where the
 /// vehicle's DOFs start in the global vehicle DOF vector.
 #[derive(Debug, Clone, Copy)]
 pub struct Tyre {
@@ -81,17 +84,6 @@ pub struct Tyre {
     pub dir: f64,
     /// First DOF of the vehicle in the global vehicle DOF vector.
     pub first_dof: usize,
-}
-
-/// The law's linear form P = W + m z̈ + k_z(z − u_w) + c_z(ż − u̇_w), H = d[k_y(u_y − d v) +
-/// c_y(u̇_y − d v̇)]: springs as (local DOF, k, c).
-#[derive(Debug, Clone, Copy)]
-pub struct LinearTyre {
-    pub static_load: f64,
-    pub mass: f64,
-    pub vertical: Option<ContactSpring>,
-    pub lateral: Option<ContactSpring>,
-    pub dir: f64,
 }
 
 impl Tyre {
@@ -147,18 +139,6 @@ impl Tyre {
         }
         if let Some(sp) = self.lateral {
             rhs[sp.dof] += self.dir * (sp.k * d.v + sp.c * d.vd);
-        }
-    }
-
-    /// The coefficients of the law's linear form (for the monolithic assembly).
-    #[inline]
-    pub fn linear(&self) -> LinearTyre {
-        LinearTyre {
-            static_load: self.static_load,
-            mass: self.mass,
-            vertical: self.vertical,
-            lateral: self.lateral,
-            dir: self.dir,
         }
     }
 }

@@ -115,8 +115,8 @@ impl<'a> Stepper<'a> for MonolithicStepper<'a> {
             if !g.active {
                 continue;
             }
-            let law = tyres[ci].linear();
-            let o = nm + tyres[ci].first_dof;
+            let law = &tyres[ci];
+            let o = nm + law.first_dof;
             let phi = &kin.phi[ci * nm..(ci + 1) * nm];
             let dphi = &kin.dphi[ci * nm..(ci + 1) * nm];
             let psi = &kin.phil[ci * nm..(ci + 1) * nm];
