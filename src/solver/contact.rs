@@ -39,7 +39,7 @@ pub struct DeckMotion {
 impl DeckMotion {
     /// The motion under active contact `ci` (geometry `g`) for the modal state (q, q̇, q̈); the
     /// lateral motion only when the tyre has a lateral spring.
-    #[inline(always)]
+    #[inline]
     pub fn under(
         g: &ContactGeom,
         shapes: &ContactShapes,
@@ -112,7 +112,7 @@ impl Tyre {
 
     /// Vertical (downward) and lateral (+Y) forces on the deck (N) for deck motion `d` and the
     /// global vehicle displacements and velocities (u, u̇).
-    #[inline(always)]
+    #[inline]
     pub fn forces(&self, d: &DeckMotion, u: &[f64], ud: &[f64]) -> (f64, f64) {
         let s = self.first_dof;
         let mut pv = self.static_load + self.mass * d.zdd;
@@ -132,7 +132,7 @@ impl Tyre {
 
     /// Adds the deck-motion input to the vehicle's right-hand side `rhs` (the vehicle's local
     /// DOF numbering).
-    #[inline(always)]
+    #[inline]
     pub fn load_vehicle(&self, d: &DeckMotion, rhs: &mut [f64]) {
         if let Some(sp) = self.vertical {
             rhs[sp.dof] += sp.k * d.z + sp.c * d.zd;

@@ -41,15 +41,13 @@ pub struct Modal<'a> {
     pub nb: Newmark,
     /// 2ζω per mode.
     pub damp: Vec<f64>,
-    /// The matrices of the Newmark effective matrix: diagonal (I, 2ζω, ω²) unless extras enter
-    /// implicitly.
-    pub implicit: Matrices,
-    /// True when the effective matrix is diagonal (no extra term enters it).
-    pub diagonal: bool,
+    /// The matrices of the Newmark effective matrix when extras enter it implicitly; None: it
+    /// is diagonal (I, 2ζω, ω²).
+    pub implicit: Option<Matrices>,
     extras: &'a ModalExtras,
     lags: Vec<Lag>,
-    /// G = Σ_l c2_l E_l: the lag states' dependence on q̇₁ within a step.
-    lag_gain: DMat,
+    /// G = Σ_l c2_l E_l: the lag states' dependence on q̇₁ within a step (with lags).
+    lag_gain: Option<DMat>,
 }
 
 /// Trapezoidal coefficients of one lag and c2·E.
@@ -65,11 +63,11 @@ impl<'a> Modal<'a> {
         let damp: Vec<f64> = (0..n)
             .map(|i| 2.0 * basis.zeta[i] * basis.omega[i])
             .collect();
-        let implicit_extras = !extras.explicit && !extras.is_empty();
-        let mut implicit = diagonal_matrices(basis, &damp);
-        if implicit_extras {
-            add_extras(&mut implicit, extras);
-        }
+        let implicit = (!extras.explicit && !extras.is_empty()).then(|| {
+            let mut m = diagonal_matrices(basis, &damp);
+            add_extras(&mut m, extras);
+            m
+        });
         let lags = extras
             .lags
             .iter()
@@ -83,16 +81,18 @@ impl<'a> Modal<'a> {
                 }
             })
             .collect::<Vec<Lag>>();
-        let mut lag_gain = DMat::zeros(n, n);
-        for lag in &lags {
-            lag_gain.add_scaled(1.0, &lag.c2e);
-        }
+        let lag_gain = (!lags.is_empty()).then(|| {
+            let mut g = DMat::zeros(n, n);
+            for lag in &lags {
+                g.add_scaled(1.0, &lag.c2e);
+            }
+            g
+        });
         Self {
             n,
             nb,
             damp,
             implicit,
-            diagonal: !implicit_extras,
             extras,
             lags,
             lag_gain,
@@ -101,7 +101,16 @@ impl<'a> Modal<'a> {
 
     /// True when the implicit mass matrix is not the identity.
     pub fn has_added_mass(&self) -> bool {
-        !self.diagonal && self.extras.m.is_some()
+        self.implicit.is_some() && self.extras.m.is_some()
+    }
+
+    /// The matrices of the effective matrix, diagonal ones included (for the monolithic
+    /// assembly).
+    pub fn matrices(&self, basis: &ModalBasis) -> Matrices {
+        match &self.implicit {
+            Some(m) => m.clone(),
+            None => diagonal_matrices(basis, &self.damp),
+        }
     }
 
     pub fn n_lags(&self) -> usize {
@@ -115,24 +124,25 @@ impl<'a> Modal<'a> {
         m
     }
 
-    /// The effective matrix K + a₀M + a₁C − a₁Σ c2_l E_l of the implicit step (N×N).
-    pub fn effective(&self) -> DMat {
-        let m = &self.implicit;
+    /// The effective matrix K + a₀M + a₁C − a₁Σ c2_l E_l of the implicit step (N×N); None when
+    /// it is diagonal.
+    pub fn effective(&self) -> Option<DMat> {
+        let m = self.implicit.as_ref()?;
         let mut keff = m.stiffness.clone();
         keff.add_scaled(self.nb.a1, &m.damping);
         keff.add_scaled(self.nb.a0, &m.mass);
         self.add_lag_effective(&mut keff);
-        keff
+        Some(keff)
     }
 
     /// Adds −a₁G = −a₁Σ c2_l E_l to the leading N×N block of `keff` (implicit lags only).
     pub fn add_lag_effective(&self, keff: &mut DMat) {
-        if self.extras.explicit || self.lags.is_empty() {
+        let Some(g) = self.lag_gain.as_ref().filter(|_| !self.extras.explicit) else {
             return;
-        }
+        };
         for i in 0..self.n {
             for j in 0..self.n {
-                keff[(i, j)] -= self.nb.a1 * self.lag_gain[(i, j)];
+                keff[(i, j)] -= self.nb.a1 * g[(i, j)];
             }
         }
     }
@@ -147,9 +157,9 @@ impl<'a> Modal<'a> {
         tmp: &mut [f64],
         rhs: &mut [f64],
     ) {
-        if self.extras.explicit || self.lags.is_empty() {
+        let Some(g) = self.lag_gain.as_ref().filter(|_| !self.extras.explicit) else {
             return;
-        }
+        };
         let n = self.n;
         for i in 0..n {
             tmp[i] = qd0[i] - cpart[i];
@@ -160,7 +170,7 @@ impl<'a> Modal<'a> {
                 rhs[i] += lag.c1 * yl[i];
             }
         }
-        self.lag_gain.mul_vec_add(&tmp[..n], &mut rhs[..n]);
+        g.mul_vec_add(&tmp[..n], &mut rhs[..n]);
     }
 
     /// Adds the explicit extra load −m q̈₀ − c q̇₀ − k q₀ + Σ y_l,₀ to `out` (explicit extras

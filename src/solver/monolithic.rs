@@ -8,6 +8,7 @@
 use anyhow::Result;
 
 use super::contact::DeckMotion;
+use super::modes::Matrices;
 use super::state::State;
 use super::stepper::{Problem, StepOutcome, Stepper};
 use super::{Event, ExternalLoads, ModalExtras, SolverOptions};
@@ -18,6 +19,8 @@ use crate::linalg::{DMat, Lu};
 /// The monolithic integrator (allocates its system matrices once per run).
 pub struct MonolithicStepper<'a> {
     pb: Problem<'a>,
+    /// The modal blocks: mass, damping, stiffness of the effective matrix.
+    bm: Matrices,
     mt: DMat,
     ct: DMat,
     kt: DMat,
@@ -43,6 +46,7 @@ impl<'a> MonolithicStepper<'a> {
         let nm = basis.n_modes();
         let nt = nm + pb.kin.n_vehicle_dofs;
         Ok(Self {
+            bm: pb.modal.matrices(basis),
             pb,
             mt: DMat::zeros(nt, nt),
             ct: DMat::zeros(nt, nt),
@@ -81,7 +85,7 @@ impl<'a> Stepper<'a> for MonolithicStepper<'a> {
         let nm = modal.n;
         let nt = f.len();
         let nb = modal.nb;
-        let bm = &modal.implicit;
+        let bm = &self.bm;
         // constant parts: bridge and vehicle matrices
         for a in [&mut *mt, &mut *ct, &mut *kt] {
             a.data.iter_mut().for_each(|v| *v = 0.0);

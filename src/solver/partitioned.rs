@@ -37,11 +37,7 @@ impl BridgeSolve {
         let inv_k = (0..n)
             .map(|i| 1.0 / (basis.omega[i].powi(2) + nb.a0 + nb.a1 * modal.damp[i]))
             .collect();
-        let full = if modal.diagonal {
-            None
-        } else {
-            Some(Lu::new(&modal.effective())?)
-        };
+        let full = modal.effective().map(|k| Lu::new(&k)).transpose()?;
         Ok(Self {
             inv_k,
             full,
@@ -57,8 +53,7 @@ impl BridgeSolve {
         for i in 0..modal.n {
             (self.mpart[i], self.cpart[i]) = modal.nb.history(s.q[i], s.qd[i], s.qdd[i]);
         }
-        if self.full.is_some() {
-            let m = &modal.implicit;
+        if let (Some(_), Some(m)) = (&self.full, &modal.implicit) {
             if modal.has_added_mass() {
                 m.mass.mul_vec(&self.mpart, &mut self.hist);
             } else {
