@@ -170,7 +170,7 @@ impl<'a> Modal<'a> {
                 rhs[i] += lag.c1 * yl[i];
             }
         }
-        g.mul_vec_add(&tmp[..n], &mut rhs[..n]);
+        mul_add(g, &tmp[..n], &mut rhs[..n]);
     }
 
     /// Adds the explicit extra load −m q̈₀ − c q̇₀ − k q₀ + Σ y_l,₀ to `out` (explicit extras
@@ -190,7 +190,8 @@ impl<'a> Modal<'a> {
         let e = self.extras;
         for (mat, x) in [(&e.m, qdd), (&e.c, qd), (&e.k, q)] {
             if let Some(mat) = mat {
-                mat.mul_vec(x, &mut tmp[..n]);
+                tmp[..n].iter_mut().for_each(|v| *v = 0.0);
+                mul_add(mat, x, &mut tmp[..n]);
                 for i in 0..n {
                     out[i] -= tmp[i];
                 }
@@ -219,8 +220,32 @@ impl<'a> Modal<'a> {
             for v in yl.iter_mut() {
                 *v *= lag.c1;
             }
-            lag.c2e.mul_vec_add(&tmp[..n], yl);
+            mul_add(&lag.c2e, &tmp[..n], yl);
         }
+    }
+}
+
+/// y += A x with four partial sums per row, so the N² products of the extras path vectorise.
+/// (`DMat::mul_vec_add` sums in order; the windless vehicle path keeps that order for
+/// bit-identical results, the extras path has no such history.)
+#[inline]
+pub fn mul_add(a: &DMat, x: &[f64], y: &mut [f64]) {
+    let n = a.n_cols;
+    let x = &x[..n];
+    for (yi, row) in y.iter_mut().zip(a.data.chunks_exact(n)) {
+        let mut s = [0.0f64; 4];
+        let (head, tail) = row.split_at(n - n % 4);
+        let (xh, xt) = x.split_at(n - n % 4);
+        for (r, v) in head.chunks_exact(4).zip(xh.chunks_exact(4)) {
+            for k in 0..4 {
+                s[k] += r[k] * v[k];
+            }
+        }
+        let mut t = (s[0] + s[1]) + (s[2] + s[3]);
+        for (r, v) in tail.iter().zip(xt) {
+            t += r * v;
+        }
+        *yi += t;
     }
 }
 

@@ -8,25 +8,28 @@
 use anyhow::Result;
 
 use super::contact::{DeckMotion, Tyre};
-use super::modes::Modal;
+use super::modes::{mul_add, Modal};
 use super::state::{zero, State};
 use super::stepper::{Problem, StepOutcome, Stepper};
 use super::{Event, ExternalLoads, ModalExtras, SolverOptions};
 use crate::bridge::ModalBasis;
 use crate::field::RoadProfile;
-use crate::linalg::Lu;
+use crate::linalg::{DMat, Lu};
 
 /// Newmark step of the modal equations: the diagonal fast path, or the full (non-symmetric)
-/// effective matrix factored once per run when extras enter it.
+/// effective matrix, inverted once per run when extras enter it (q₁ = K_eff⁻¹(f + history): one
+/// vectorised N×N product per coupling iteration).
 struct BridgeSolve {
     /// 1 / (ω² + a₀ + a₁·2ζω) per mode (diagonal path).
     inv_k: Vec<f64>,
-    full: Option<Lu>,
-    /// History terms h_m, h_c of the step, and (full path) the constant right-hand side
-    /// M h_m + C h_c + lag history.
+    /// K_eff⁻¹ (full path).
+    inverse: Option<DMat>,
+    /// History terms h_m, h_c of the step; (full path) the constant right-hand side
+    /// M h_m + C h_c + lag history, and K_eff⁻¹ times it.
     mpart: Vec<f64>,
     cpart: Vec<f64>,
     hist: Vec<f64>,
+    base: Vec<f64>,
     work: Vec<f64>,
 }
 
@@ -37,13 +40,31 @@ impl BridgeSolve {
         let inv_k = (0..n)
             .map(|i| 1.0 / (basis.omega[i].powi(2) + nb.a0 + nb.a1 * modal.damp[i]))
             .collect();
-        let full = modal.effective().map(|k| Lu::new(&k)).transpose()?;
+        let inverse = match modal.effective() {
+            Some(k) => {
+                let lu =
+                    Lu::new(&k).map_err(|e| anyhow::anyhow!("the modal effective matrix: {e}"))?;
+                let mut inv = DMat::zeros(n, n);
+                let (mut col, mut work) = (vec![0.0; n], vec![0.0; n]);
+                for j in 0..n {
+                    col.iter_mut().for_each(|v| *v = 0.0);
+                    col[j] = 1.0;
+                    lu.solve_in_place(&mut col, &mut work);
+                    for i in 0..n {
+                        inv[(i, j)] = col[i];
+                    }
+                }
+                Some(inv)
+            }
+            None => None,
+        };
         Ok(Self {
             inv_k,
-            full,
+            inverse,
             mpart: vec![0.0; n],
             cpart: vec![0.0; n],
             hist: vec![0.0; n],
+            base: vec![0.0; n],
             work: vec![0.0; n],
         })
     }
@@ -53,21 +74,34 @@ impl BridgeSolve {
         for i in 0..modal.n {
             (self.mpart[i], self.cpart[i]) = modal.nb.history(s.q[i], s.qd[i], s.qdd[i]);
         }
-        if let (Some(_), Some(m)) = (&self.full, &modal.implicit) {
-            if modal.has_added_mass() {
-                m.mass.mul_vec(&self.mpart, &mut self.hist);
-            } else {
-                self.hist.copy_from_slice(&self.mpart);
-            }
-            m.damping.mul_vec_add(&self.cpart, &mut self.hist);
-            modal.add_lag_history(&s.y, &s.qd, &self.cpart, &mut self.work, &mut self.hist);
+        if self.inverse.is_some() {
+            self.full_history(modal, s);
         }
+    }
+
+    /// The full path's constant right-hand side M h_m + C h_c + lag history and K_eff⁻¹ times
+    /// it (out of line, like `solve_full`).
+    #[inline(never)]
+    fn full_history(&mut self, modal: &Modal, s: &State) {
+        let (Some(inv), Some(m)) = (&self.inverse, &modal.implicit) else {
+            return;
+        };
+        if modal.has_added_mass() {
+            self.hist.iter_mut().for_each(|v| *v = 0.0);
+            mul_add(&m.mass, &self.mpart, &mut self.hist);
+        } else {
+            self.hist.copy_from_slice(&self.mpart);
+        }
+        mul_add(&m.damping, &self.cpart, &mut self.hist);
+        modal.add_lag_history(&s.y, &s.qd, &self.cpart, &mut self.work, &mut self.hist);
+        self.base.iter_mut().for_each(|v| *v = 0.0);
+        mul_add(inv, &self.hist, &mut self.base);
     }
 
     /// Solves for the end-of-step displacement under modal loads `f`.
     #[inline]
     fn solve(&mut self, modal: &Modal, f: &[f64], q1: &mut [f64]) {
-        match &self.full {
+        match &self.inverse {
             None => {
                 let (mpart, cpart, inv_k) = (&self.mpart[..], &self.cpart[..], &self.inv_k[..]);
                 let damp = &modal.damp[..];
@@ -75,14 +109,16 @@ impl BridgeSolve {
                     q1[i] = (f[i] + mpart[i] + damp[i] * cpart[i]) * inv_k[i];
                 }
             }
-            Some(lu) => {
-                for i in 0..q1.len() {
-                    q1[i] = f[i] + self.hist[i];
-                }
-                lu.solve_in_place(q1, &mut self.work);
-            }
+            Some(inv) => solve_full(inv, &self.base, f, q1),
         }
     }
+}
+
+/// q₁ = K_eff⁻¹ f + K_eff⁻¹·history, out of line so that the diagonal path's loop stays compact.
+#[inline(never)]
+fn solve_full(inv: &DMat, base: &[f64], f: &[f64], q1: &mut [f64]) {
+    q1.copy_from_slice(base);
+    mul_add(inv, f, q1);
 }
 
 /// Working vectors of the partitioned step (kept in `solver::Scratch` between runs).
