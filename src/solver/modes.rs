@@ -178,14 +178,25 @@ impl<'a> Modal<'a> {
     #[inline]
     pub fn add_explicit_load(
         &self,
+        state: (&[f64], &[f64], &[f64]),
+        y: &[f64],
+        tmp: &mut [f64],
+        out: &mut [f64],
+    ) {
+        if self.extras.explicit {
+            self.explicit_load(state, y, tmp, out);
+        }
+    }
+
+    /// The body of `add_explicit_load`, out of line so that the windless step stays compact.
+    #[inline(never)]
+    fn explicit_load(
+        &self,
         (q, qd, qdd): (&[f64], &[f64], &[f64]),
         y: &[f64],
         tmp: &mut [f64],
         out: &mut [f64],
     ) {
-        if !self.extras.explicit {
-            return;
-        }
         let n = self.n;
         let e = self.extras;
         for (mat, x) in [(&e.m, qdd), (&e.c, qd), (&e.k, q)] {
@@ -208,9 +219,14 @@ impl<'a> Modal<'a> {
     /// is scratch.
     #[inline]
     pub fn advance_lags(&self, y: &mut [f64], qd0: &[f64], qd1: &[f64], tmp: &mut [f64]) {
-        if self.lags.is_empty() {
-            return;
+        if !self.lags.is_empty() {
+            self.advance(y, qd0, qd1, tmp);
         }
+    }
+
+    /// The body of `advance_lags`, out of line so that the windless step stays compact.
+    #[inline(never)]
+    fn advance(&self, y: &mut [f64], qd0: &[f64], qd1: &[f64], tmp: &mut [f64]) {
         let n = self.n;
         for i in 0..n {
             tmp[i] = qd0[i] + qd1[i];
