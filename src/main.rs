@@ -63,6 +63,13 @@ enum Cmd {
 }
 
 fn main() -> ExitCode {
+    // A closed pipe (`wvb traffic summary … | head`) ends the program quietly, as it does any
+    // Unix tool, instead of a panic on the next print.
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of one signal before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let args = Args::parse();
     let result = match args.cmd {
         Cmd::Run(a) => cli::run::run(a),
@@ -92,7 +99,12 @@ fn main() -> ExitCode {
             for cause in e.chain().skip(1) {
                 eprintln!("  caused by: {cause}");
             }
-            ExitCode::from(2)
+            // 3: a campaign that finished with too many failed samples; 2: any other error
+            if e.downcast_ref::<wvb::campaign::TooManyFailed>().is_some() {
+                ExitCode::from(3)
+            } else {
+                ExitCode::from(2)
+            }
         }
     }
 }

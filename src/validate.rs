@@ -1,5 +1,5 @@
 //! The built-in benchmark suite run by `wvb validate` and the test suite: closed forms and
-//! published values from `physics.md`, an independent formulation (monolithic vs partitioned
+//! published values of `docs/validation.md`, an independent formulation (monolithic vs partitioned
 //! coupling, a transcendental solution of continuous beams) and convergence checks.
 //! Each case states its tolerance and why.
 
@@ -9,10 +9,11 @@ use anyhow::Result;
 
 use crate::bridge::config::{girder, midspan_points, GirderConfig, SectionConfig};
 use crate::bridge::eigen::{self, EigenMethod, EigenRequest};
-use crate::bridge::model::{Element, FeModel, Link, PointMass, G};
+use crate::bridge::model::{Element, FeModel, Link, PointMass};
 use crate::bridge::{Damping, ModalBasis, Quantity, ResponsePoint};
 use crate::field::RoadProfile;
-use crate::linalg::{determinant, DMat, Lu};
+use crate::linalg::{determinant, DMat};
+use crate::shared::GRAVITY as G;
 use crate::solver::{
     simulate, Coupling, Direction, Event, ModalExtras, NoLoads, Placement, SimResult, SolverOptions,
 };
@@ -327,7 +328,7 @@ pub fn cable_structures() -> Result<Vec<Check>> {
     });
     let mut f = vec![0.0; 6 * m.nodes.len()];
     f[6 * 2 + 2] = -p;
-    let u = static_solve(&m.assemble()?, &f)?;
+    let u = m.assemble()?.static_solve(&f)?;
     let exact = p / (48.0 * ei / l.powi(3) + ea / lc);
     out.push(Check::rel(
         "cable_propped_beam",
@@ -416,7 +417,7 @@ pub fn cable_structures() -> Result<Vec<Check>> {
     let s = sec.to_section();
     let mut f = vec![0.0; 6 * m.nodes.len()];
     f[6 * arm + 2] = -p;
-    let u = static_solve(&asm, &f)?;
+    let u = asm.static_solve(&f)?;
     let exact =
         p * l.powi(3) / (48.0 * s.e * s.iy) + e_arm * p * e_arm / (2.0 * s.g * s.j / (l / 2.0));
     out.push(Check::rel(
@@ -429,24 +430,7 @@ pub fn cable_structures() -> Result<Vec<Check>> {
     Ok(out)
 }
 
-/// Static displacements (full DOFs) under full-DOF nodal loads: K q = Tᵀ f, u = T q.
-fn static_solve(asm: &crate::bridge::model::Assembled, f_full: &[f64]) -> Result<Vec<f64>> {
-    let mut k = DMat::zeros(asm.n_free, asm.n_free);
-    for &(i, j, v) in &asm.k {
-        k[(i, j)] += v;
-    }
-    let mut f = vec![0.0; asm.n_free];
-    for (i, row) in asm.t.iter().enumerate() {
-        for &(j, c) in row {
-            f[j] += c * f_full[i];
-        }
-    }
-    let mut w = vec![0.0; asm.n_free];
-    Lu::new(&k)?.solve_in_place(&mut f, &mut w);
-    Ok(asm.expand(&f))
-}
-
-/// Moving-force dynamic amplification at mid-span of a simple beam (physics.md §1.1, full
+/// Moving-force dynamic amplification at mid-span of a simple beam (docs/validation.md §1.1, full
 /// series): 20 modes and Δt = T₁/400 reproduce the series within 0.5 % (issue tolerance).
 pub fn moving_force() -> Result<Vec<Check>> {
     let s = yang_yau_section();
@@ -476,7 +460,7 @@ pub fn moving_force() -> Result<Vec<Check>> {
             5e-3,
         ));
     }
-    // α = 1/3: no residual vibration after exit (physics.md §1.1)
+    // α = 1/3: no residual vibration after exit (docs/validation.md §1.1)
     let v = 2.0 * f1 * l / 3.0;
     let opts = SolverOptions {
         dt: 1.0 / f1 / 400.0,
@@ -510,7 +494,7 @@ pub fn moving_force() -> Result<Vec<Check>> {
     Ok(out)
 }
 
-/// The Yang & Yau sprung mass (physics.md §1.2): static 2.2062 mm (±0.2 %), peak 2.4075 mm (±1 %),
+/// The Yang & Yau sprung mass (docs/validation.md §1.2): static 2.2062 mm (±0.2 %), peak 2.4075 mm (±1 %),
 /// vehicle peak acceleration 0.148 m/s² (±3 %); plus Δt convergence and energy conservation.
 pub fn yang_yau() -> Result<Vec<Check>> {
     let b = planar_girder(&[25.0], yang_yau_section(), 40, 10, Damping::default())?;

@@ -1,8 +1,9 @@
 //! Core solver: validation suite, eigen-solver agreement, modal import, scenario errors and the
 //! `wvb` binary's single-event interface.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use wvb::bridge::config::{girder, GirderConfig};
 use wvb::bridge::eigen::{self, EigenMethod, EigenRequest};
@@ -157,6 +158,7 @@ fn modal_extras_and_external_loads_plug_in() {
     let zero = ModalExtras {
         c: Some(DMat::zeros(n, n)),
         k: Some(DMat::zeros(n, n)),
+        ..Default::default()
     };
     let a = simulate(&b, &ModalExtras::default(), &ev, &road, &opts, &mut NoLoads).unwrap();
     let z = simulate(&b, &zero, &ev, &road, &opts, &mut NoLoads).unwrap();
@@ -175,7 +177,7 @@ fn modal_extras_and_external_loads_plug_in() {
         &b,
         &ModalExtras {
             c: Some(c),
-            k: None,
+            ..Default::default()
         },
         &ev,
         &road,
@@ -198,7 +200,7 @@ fn modal_extras_and_external_loads_plug_in() {
     );
     struct Extra(Vec<f64>);
     impl ExternalLoads for Extra {
-        fn modal(&mut self, _: f64, q: &mut [f64]) {
+        fn modal(&mut self, _: f64, _: &[f64], _: &[f64], q: &mut [f64]) {
             for (a, b) in q.iter_mut().zip(&self.0) {
                 *a += b;
             }
@@ -290,10 +292,29 @@ fn convergence_with_number_of_modes() {
     assert!((peaks[1] - peaks[0]).abs() < 1e-3 * peaks[0], "{peaks:?}");
 }
 
+/// A scratch directory that exists.
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wvb-core-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::tmp_dir(name)
+}
+
+/// Writes a two-station-per-2-m CSV modal basis of `n_modes` sine modes on a 20 m deck
+/// (`modes.csv`, `deck.csv`) and the given `responses.csv`.
+fn write_csv_basis(dir: &Path, n_modes: usize, responses: &str) {
+    let mut modes = String::from("mode,frequency_hz,damping_ratio\n");
+    let mut deck = String::from("mode,x,vertical\n");
+    for n in 1..=n_modes {
+        modes += &format!("{n},{},0.01\n", 2.0 * (n * n) as f64);
+        for k in 0..=10 {
+            let x = k as f64 * 2.0;
+            deck += &format!(
+                "{n},{x},{}\n",
+                0.005 * (n as f64 * std::f64::consts::PI * x / 20.0).sin()
+            );
+        }
+    }
+    std::fs::write(dir.join("modes.csv"), modes).unwrap();
+    std::fs::write(dir.join("deck.csv"), deck).unwrap();
+    std::fs::write(dir.join("responses.csv"), responses).unwrap();
 }
 
 #[test]
@@ -382,27 +403,11 @@ fn modal_import_rejects_bad_files() {
 #[test]
 fn modal_import_from_csv_directory() {
     let dir = tmp("csv");
-    std::fs::write(
-        dir.join("modes.csv"),
-        "mode,frequency_hz,damping_ratio\n1,2.0,0.01\n2,8.0,0.01\n",
-    )
-    .unwrap();
-    let mut deck = String::from("mode,x,vertical\n");
-    for n in 1..=2 {
-        for k in 0..=10 {
-            let x = k as f64 * 2.0;
-            deck += &format!(
-                "{n},{x},{}\n",
-                0.005 * (n as f64 * std::f64::consts::PI * x / 20.0).sin()
-            );
-        }
-    }
-    std::fs::write(dir.join("deck.csv"), deck).unwrap();
-    std::fs::write(
-        dir.join("responses.csv"),
+    write_csv_basis(
+        &dir,
+        2,
         "point,span,x,quantity,mode,value\nA,1,10,moment,1,1e5\nA,1,10,moment,2,0\n",
-    )
-    .unwrap();
+    );
     let b = wvb::bridge::import::load(&dir, &Damping::default()).unwrap();
     assert_eq!(b.n_modes(), 2);
     let d = b.response("A", Quantity::Displacement).unwrap();
@@ -417,14 +422,10 @@ fn modal_import_from_csv_directory() {
     );
 }
 
-fn wvb_cmd() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wvb"))
-}
-
 /// Runs `wvb simulate SCENARIO` into a fresh directory; returns it and the parsed summary list.
 fn simulate_summary(scenario: &str, name: &str) -> (PathBuf, Vec<serde_json::Value>) {
     let out = tmp(name);
-    let st = wvb_cmd()
+    let st = common::wvb()
         .args(["simulate", scenario, "--out"])
         .arg(&out)
         .output()
@@ -446,9 +447,18 @@ fn simulate_writes_histories_and_summary() {
         .iter()
         .find(|o| o["point"] == "midspan" && o["quantity"] == "displacement")
         .unwrap();
-    for k in ["static_peak", "dynamic_peak", "impact_factor"] {
+    for k in [
+        "static_peak",
+        "dynamic_peak",
+        "impact_factor",
+        "t_dynamic_peak_s",
+    ] {
         assert!(disp[k].is_f64(), "{k}");
     }
+    assert_eq!(disp["unit"], "m");
+    // the peak while the mass crosses the 25 m span at 100 km/h (0.9 s)
+    let tp = disp["t_dynamic_peak_s"].as_f64().unwrap();
+    assert!(tp > 0.3 && tp < 0.9, "{tp}");
     assert!((disp["static_peak"].as_f64().unwrap() - 2.2062e-3).abs() < 2e-3 * 2.2062e-3);
     assert!((disp["dynamic_peak"].as_f64().unwrap() - 2.4075e-3).abs() < 1e-2 * 2.4075e-3);
     let veh = list
@@ -466,6 +476,14 @@ fn simulate_writes_histories_and_summary() {
     ] {
         assert!(h.column(c).is_some(), "missing column {c}");
     }
+    for k in [
+        "wvb_version",
+        "wvb_created",
+        "wvb_scenario_hash",
+        "wvb_roughness_seed",
+    ] {
+        assert!(h.metadata.contains_key(k), "histories.parquet lacks {k}");
+    }
     // Fryba's scenario: DAF 1.7317 at α = 0.617
     let (_, s) = simulate_summary("scenarios/fryba_alpha_0617.toml", "fryba");
     let d = s.iter().find(|o| o["quantity"] == "displacement").unwrap();
@@ -476,7 +494,7 @@ fn simulate_writes_histories_and_summary() {
 #[test]
 fn modal_command_writes_the_mode_table() {
     let out = tmp("modal");
-    let st = wvb_cmd()
+    let st = common::wvb()
         .args(["modal", "scenarios/girder_trucks.toml", "--out"])
         .arg(&out)
         .output()
@@ -488,16 +506,14 @@ fn modal_command_writes_the_mode_table() {
     );
     let t = wvb::output::table::read_parquet(&out.join("modes.parquet")).unwrap();
     assert_eq!(t.n_rows(), 20);
-    let Some(wvb::output::table::Column::Str(dirs)) = t.column("direction") else {
-        panic!("direction column")
-    };
+    let dirs = t.strs("direction").unwrap();
     assert_eq!(dirs[0], "vertical");
     assert!(dirs.iter().any(|d| d == "lateral") && dirs.iter().any(|d| d == "torsion"));
 }
 
 #[test]
 fn validate_command_passes() {
-    let st = wvb_cmd().arg("validate").output().unwrap();
+    let st = common::wvb().arg("validate").output().unwrap();
     let text = String::from_utf8_lossy(&st.stdout);
     assert!(st.status.success(), "{text}");
     assert!(text.contains(" 0 failed"));
@@ -510,7 +526,7 @@ fn simulate_variant(name: &str, from: &str, to: &str) -> (bool, String) {
     let dir = tmp(name);
     let f = dir.join(format!("{name}.toml"));
     std::fs::write(&f, text.replacen(from, to, 1)).unwrap();
-    let st = wvb_cmd()
+    let st = common::wvb()
         .arg("simulate")
         .arg(&f)
         .arg("--out")
@@ -535,7 +551,7 @@ fn bad_scenarios_give_clear_errors() {
             "negative_mass",
             "mass = 5750.0",
             "mass = -5750.0",
-            "`mass` must be",
+            "vehicles[0].model.mass must be a non-negative number",
         ),
         (
             "zero_span",
@@ -543,7 +559,31 @@ fn bad_scenarios_give_clear_errors() {
             "spans = [0.0]",
             "spans[0] must be a positive length",
         ),
-        ("dt_too_large", "dt = 0.0005", "dt = 0.2", "too large"),
+        (
+            "dt_too_large",
+            "dt = 0.0005",
+            "dt = 0.2",
+            "the limiting mode is bridge mode 2 at",
+        ),
+        (
+            "late_entry",
+            "speed = 27.777777777777778",
+            "speed = 27.7\nentry_time = 1e7",
+            "time steps of 0.0005 s (limit 2e7)",
+        ),
+        (
+            "no_lanes",
+            "[bridge.girder]",
+            "[bridge]\nlanes = []\n\n[bridge.girder]",
+            "bridge.lanes = [] defines no lane",
+        ),
+        ("nan_point", "x = 12.5", "x = nan", "`midspan` has x = NaN"),
+        (
+            "support_point",
+            "x = 12.5",
+            "x = 0.0",
+            "its displacement is zero under any load",
+        ),
         ("missing_point", "x = 12.5", "x = 40.0", "off the deck"),
         (
             "bad_lane",
@@ -555,6 +595,7 @@ fn bad_scenarios_give_clear_errors() {
     for (name, from, to, expect) in cases {
         let (ok, err) = simulate_variant(name, from, to);
         assert!(!ok, "{name}: accepted");
+        assert!(!err.contains("probe"), "{name}: internal name in {err}");
         assert!(
             err.contains(expect),
             "{name}: error does not say `{expect}`:\n{err}"
@@ -564,4 +605,174 @@ fn bad_scenarios_give_clear_errors() {
             "{name}: error does not name the file:\n{err}"
         );
     }
+}
+
+#[test]
+fn time_step_errors_name_the_limiting_mode_and_the_largest_step() {
+    let (ok, err) = simulate_variant("dt_message", "dt = 0.0005", "dt = 0.2");
+    assert!(!ok);
+    // one message: the limiting mode, its frequency and the admissible step, and the fixes
+    assert!(
+        err.contains("the limiting mode is bridge mode")
+            && err.contains("Hz")
+            && err.contains("the largest admissible time step is")
+            && err.contains("n_modes"),
+        "{err}"
+    );
+}
+
+#[test]
+fn implausible_inputs_are_warned_about() {
+    // a 5000 t vehicle at 400 m/s in a lane 90 m off the axis of a 25 m deck: legal, but each
+    // named with its key and the range
+    let text = std::fs::read_to_string("scenarios/yang_yau.toml")
+        .unwrap()
+        .replace("mass = 5750.0", "mass = 5.0e6")
+        .replace("k = 1595e3", "k = 1.3e12")
+        .replace("speed = 27.777777777777778", "speed = 400.0\nlane = 1")
+        .replace(
+            "[bridge.girder]",
+            "[bridge]\nlanes = [90.0]\n\n[bridge.girder]",
+        )
+        .replace("dt = 0.0005", "dt = 0.0005\nresolve_hz = 30.0");
+    let dir = tmp("plausible");
+    let f = dir.join("plausible.toml");
+    std::fs::write(&f, text).unwrap();
+    let st = common::wvb()
+        .arg("simulate")
+        .arg(&f)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&st.stderr).to_string();
+    assert!(!err.contains("panicked"), "{err}");
+    for needle in [
+        "warning: bridge.lanes[0] = 90 m lies beyond ±30 m",
+        "warning: vehicles[0].speed = 400 m/s is above 50 m/s",
+        "warning: vehicles[0].model weighs 5000 t, above the 600 t",
+    ] {
+        assert!(err.contains(needle), "`{needle}` missing in:\n{err}");
+    }
+}
+
+#[test]
+fn a_scenario_with_a_byte_order_mark_loads_and_bad_utf8_names_the_line() {
+    let dir = tmp("utf8");
+    let text = std::fs::read_to_string("scenarios/yang_yau.toml").unwrap();
+    let f = dir.join("bom.toml");
+    std::fs::write(&f, format!("\u{feff}{text}")).unwrap();
+    assert!(Scenario::load(&f).is_ok());
+    let mut bytes = text.into_bytes();
+    let at = bytes.iter().position(|&b| b == b'\n').unwrap() + 5;
+    bytes[at] = 0xE9; // a Latin-1 "é" on line 2
+    let g = dir.join("latin1.toml");
+    std::fs::write(&g, bytes).unwrap();
+    let e = format!("{:#}", Scenario::load(&g).unwrap_err());
+    assert!(e.contains("latin1.toml:2:5:") && e.contains("UTF-8"), "{e}");
+}
+
+#[test]
+fn modal_import_csv_reads_quoted_fields() {
+    let dir = tmp("csv_quoted");
+    // a point name with a comma, quoted as other programs write it
+    write_csv_basis(
+        &dir,
+        1,
+        "point,span,x,quantity,mode,value\n\"A, mid-span\",\"1\",10,moment,1,1e5\n",
+    );
+    let b = wvb::bridge::import::load(&dir, &Damping::default()).unwrap();
+    assert!(b.response("A, mid-span", Quantity::Moment).is_some());
+}
+
+/// The coupled benchmark problem of `wvb bench` (benchmarks::coupled_case) against references:
+/// the monolithic formulation of the same problem (independent coupling), and the peak static
+/// mid-span deflection against the FE static solution of the axle loads at the same positions.
+/// Tolerances: the coupling iteration stops at 1e-9 of the largest wheel load, so the two
+/// couplings agree to ~1e-9; the 20 modes (about 7 per span) leave out the quasi-static remainder
+/// of the higher modes of a point load, which falls like 1/j⁴: Σ_{j≥9} j⁻⁴ / Σ j⁻⁴ ≈ 3e-4, hence
+/// 1e-3.
+#[test]
+fn the_benchmark_problem_matches_its_references() {
+    let (basis, event, opts) = wvb::benchmarks::coupled_case().unwrap();
+    let run = |coupling| {
+        let o = wvb::solver::SolverOptions {
+            coupling,
+            ..opts.clone()
+        };
+        simulate(
+            &basis,
+            &ModalExtras::default(),
+            &event,
+            &RoadProfile::smooth(),
+            &o,
+            &mut NoLoads,
+        )
+        .unwrap()
+    };
+    let p = run(wvb::solver::Coupling::Partitioned);
+    let m = run(wvb::solver::Coupling::Monolithic);
+    assert_eq!(p.status, wvb::solver::Status::Ok);
+    let j = basis
+        .responses
+        .iter()
+        .position(|r| r.point == "mid2" && r.quantity == Quantity::Displacement)
+        .unwrap();
+    let (dp, dm) = (p.peaks[j].dynamic_peak(), m.peaks[j].dynamic_peak());
+    // the coupling iteration stops at 1e-9 of the largest wheel load
+    assert!((dp - dm).abs() < 1e-7 * dm.abs(), "{dp} vs {dm}");
+    // the static peak: the largest static mid-span deflection of span 2 (X = 50 m) over the run,
+    // from the full FE model: its influence line (by Maxwell's reciprocity, the deflected shape
+    // under a unit load at X = 50 m) summed over the axles, at the instants when every axle is
+    // on a node (every 0.025 s: 0.5 m at 20 m/s, all vehicles entering on whole seconds)
+    let cfg = GirderConfig {
+        spans: vec![30.0, 40.0, 30.0],
+        elements_per_span: None,
+        element_length: Some(0.5),
+        section: wvb::validate::bench_section(),
+        planar: true,
+    };
+    let model = girder(&cfg).unwrap();
+    let mut f = vec![0.0; model.n_dof()];
+    f[6 * 100 + 2] = -1.0; // node 100 at X = 50 m
+    let u = model.assemble().unwrap().static_solve(&f).unwrap();
+    let influence = |x: f64| -u[6 * (x / 0.5).round() as usize + 2];
+    let mut best: f64 = 0.0;
+    for step in 0..=2400 {
+        let t = 0.025 * step as f64;
+        let mut w = 0.0;
+        for pl in &event.placements {
+            for c in &event.models[pl.model].contacts {
+                let x = pl.speed * (t - pl.entry_time) - c.offset;
+                if (0.0..=100.0).contains(&x) {
+                    w += c.static_load * influence(x);
+                }
+            }
+        }
+        best = best.max(w);
+    }
+    let st = p.peaks[j].static_peak();
+    // measured 1.9e-4 (docs/validation.md)
+    assert!(
+        (st - best).abs() < 1e-3 * best,
+        "modal static peak {st} vs FE {best}"
+    );
+}
+
+#[test]
+fn a_closed_pipe_ends_the_output_without_a_panic() {
+    // the reader goes away before wvb prints its mode table (as `wvb modal … | head` does once
+    // it has its lines): the program ends quietly, as any Unix tool
+    let out = tmp("pipe");
+    let mut child = common::wvb()
+        .args(["modal", "scenarios/girder_trucks.toml", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("panicked"), "{err}");
 }

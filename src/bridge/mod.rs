@@ -13,4 +13,4 @@ pub mod model;
 pub mod suspension;
 
 pub use config::BridgeConfig;
-pub use modal::{Damping, ModalBasis, Quantity, ResponsePoint};
+pub use modal::{Damping, ModalBasis, ModeDirection, Quantity, ResponsePoint, Symmetry};

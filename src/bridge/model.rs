@@ -4,15 +4,10 @@
 //! express a slave DOF through the master node's DOFs (u_s = u_m + θ_m × r for translations,
 //! θ_s = θ_m for rotations). The full DOF vector is u = T q with q the reduced (free) DOFs.
 
-use anyhow::{anyhow, bail, Result};
-use faer::prelude::*;
-use faer::sparse::{SparseColMat, Triplet};
-use faer::Side;
+use anyhow::{bail, Result};
 
 use super::elements::{self, BeamSection};
-
-/// Gravitational acceleration (m/s²).
-pub const G: f64 = 9.81;
+use crate::shared::GRAVITY;
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum Element {
@@ -86,6 +81,34 @@ pub struct Assembled {
 }
 
 impl Assembled {
+    /// Linear static displacements (full DOFs) under full-DOF nodal loads `f`: K q = Tᵀ f by a
+    /// sparse Cholesky factorisation, u = T q. The one static solve of the crate.
+    pub fn static_solve(&self, f: &[f64]) -> Result<Vec<f64>> {
+        use faer::prelude::*;
+        use faer::sparse::{SparseColMat, Triplet};
+        let n = self.n_free;
+        let mut rhs = vec![0.0; n];
+        for (i, row) in self.t.iter().enumerate() {
+            for &(j, cij) in row {
+                rhs[j] += cij * f[i];
+            }
+        }
+        let trip: Vec<Triplet<usize, usize, f64>> = self
+            .k
+            .iter()
+            .map(|&(i, j, v)| Triplet::new(i, j, v))
+            .collect();
+        let k = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip)
+            .map_err(|e| anyhow::anyhow!("cannot build the sparse stiffness: {e:?}"))?;
+        let llt = k.sp_cholesky(faer::Side::Lower).map_err(|_| {
+            anyhow::anyhow!("the stiffness is not positive definite: the structure is a mechanism (add supports or links)")
+        })?;
+        let mut col = faer::Col::<f64>::from_fn(n, |i| rhs[i]);
+        llt.solve_in_place(col.as_mat_mut());
+        let q: Vec<f64> = (0..n).map(|i| col[i]).collect();
+        Ok(self.expand(&q))
+    }
+
     /// Full DOF vector u = T q.
     pub fn expand(&self, q: &[f64]) -> Vec<f64> {
         self.t
@@ -367,7 +390,7 @@ impl FeModel {
                     let (p1, p2) = (self.nodes[nodes[0]], self.nodes[nodes[1]]);
                     let lh = ((p2[0] - p1[0]).powi(2) + (p2[1] - p1[1]).powi(2)).sqrt();
                     let e_eff = if *ernst && *tension > 0.0 {
-                        elements::ernst_modulus(*e, *a, mass_per_length * G, lh, *tension)
+                        elements::ernst_modulus(*e, *a, mass_per_length * GRAVITY, lh, *tension)
                     } else {
                         *e
                     };
@@ -415,7 +438,7 @@ impl FeModel {
             let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
             let l = elements::norm(d);
             for &nd in nodes {
-                f[6 * nd + 2] -= mu * G * l / 2.0;
+                f[6 * nd + 2] -= mu * GRAVITY * l / 2.0;
             }
             for i in 0..3 {
                 f[6 * nodes[0] + i] += tension * d[i] / l;
@@ -423,36 +446,15 @@ impl FeModel {
             }
         }
         for pm in &self.masses {
-            f[6 * pm.node + 2] -= pm.mass * G;
+            f[6 * pm.node + 2] -= pm.mass * GRAVITY;
         }
         f
     }
 
-    /// Linear static displacements (full DOF vector) under the nodal loads `f` (full DOF vector),
-    /// by sparse Cholesky of the reduced stiffness.
+    /// Linear static displacements (full DOF vector) under the nodal loads `f` (full DOF
+    /// vector): assembles and solves K q = Tᵀ f ([`Assembled::static_solve`]).
     pub fn static_displacements(&self, f: &[f64]) -> Result<Vec<f64>> {
-        let asm = self.assemble()?;
-        let n = asm.n_free;
-        let mut rhs = vec![0.0; n];
-        for (i, row) in asm.t.iter().enumerate() {
-            for &(j, cij) in row {
-                rhs[j] += cij * f[i];
-            }
-        }
-        let trip: Vec<Triplet<usize, usize, f64>> = asm
-            .k
-            .iter()
-            .map(|&(i, j, v)| Triplet::new(i, j, v))
-            .collect();
-        let k = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip)
-            .map_err(|e| anyhow!("cannot build the sparse stiffness: {e:?}"))?;
-        let llt = k
-            .sp_cholesky(Side::Lower)
-            .map_err(|_| anyhow!("the static stiffness is not positive definite"))?;
-        let mut col = faer::Col::<f64>::from_fn(n, |i| rhs[i]);
-        llt.solve_in_place(col.as_mat_mut());
-        let q: Vec<f64> = (0..n).map(|i| col[i]).collect();
-        Ok(asm.expand(&q))
+        self.assemble()?.static_solve(f)
     }
 
     /// Total mass of elements and point masses (kg).

@@ -13,6 +13,7 @@ use super::table;
 use crate::campaign::aggregate::Manifest;
 use crate::campaign::store::Shard;
 use crate::campaign::{self, Campaign, Overrides};
+use crate::shared::fsio::write_atomic;
 
 /// The sweep's record of itself.
 pub const SWEEP_FILE: &str = "sweep.json";
@@ -165,14 +166,6 @@ impl SweepRecord {
     }
 }
 
-/// Writes under a temporary name unique to this process, then renames (concurrent Slurm tasks
-/// may write the same record).
-fn write_atomic(path: &Path, text: &str) -> Result<()> {
-    let tmp = path.with_extension(format!("json.tmp{}", std::process::id()));
-    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename to {}", path.display()))
-}
-
 /// Writes sweep.json, or checks that the directory holds this sweep.
 pub fn claim(sweep: &Sweep) -> Result<()> {
     std::fs::create_dir_all(&sweep.out)
@@ -205,8 +198,9 @@ pub fn claim(sweep: &Sweep) -> Result<()> {
     }
     write_atomic(
         &sweep.out.join(SWEEP_FILE),
-        &serde_json::to_string_pretty(&rec)?,
-    )
+        serde_json::to_string_pretty(&rec)?.as_bytes(),
+    )?;
+    Ok(())
 }
 
 /// The campaign of point `k` (validated, modal basis built).
