@@ -10,7 +10,9 @@ mod common;
 
 use std::sync::OnceLock;
 
-use common::spectral::{band_interval, bands, bin_power, dft, seed_offset, simpson_log};
+use common::spectral::{
+    band_interval, bands, bin_power, dft, max_lagged_slope_correlation, seed_offset, simpson_log,
+};
 use wvb::field::roughness::{self, RoadSpectrumKind, RoughnessConfig, RoughnessPlan};
 use wvb::field::RoadProfile;
 
@@ -333,44 +335,6 @@ fn generic_length_with_smoothing_has_the_filtered_variance() {
     assert!((r_s - 1.0).abs() < 0.02, "smoothed σ ratio {r_s:.4}");
     assert!((r_raw - 1.0).abs() < 0.02, "raw σ ratio {r_raw:.4}");
     assert!(ms < ms_raw);
-}
-
-/// Normalised correlation of the slope (first difference) of a profile with itself shifted by
-/// each lag, over the overlap: ≈ N(0, 1/overlap) for a non-repeating profile (the slope of a
-/// w = 2 profile is close to white), ≈ 1 at the period of a repeating one.
-fn max_lagged_slope_correlation(z: &[f64], min_lag: usize, min_overlap: usize) -> (f64, usize) {
-    let d: Vec<f64> = z.windows(2).map(|w| w[1] - w[0]).collect();
-    let n = d.len();
-    let m = (2 * n).next_power_of_two();
-    let mut buf: Vec<rustfft::num_complex::Complex64> = d
-        .iter()
-        .map(|&v| rustfft::num_complex::Complex64::new(v, 0.0))
-        .chain(std::iter::repeat(rustfft::num_complex::Complex64::new(
-            0.0, 0.0,
-        )))
-        .take(m)
-        .collect();
-    let mut planner = rustfft::FftPlanner::<f64>::new();
-    planner.plan_fft_forward(m).process(&mut buf);
-    for c in buf.iter_mut() {
-        *c = rustfft::num_complex::Complex64::new(c.norm_sqr(), 0.0);
-    }
-    planner.plan_fft_inverse(m).process(&mut buf);
-    // Prefix sums of d² for the overlap normalisation.
-    let mut pre = vec![0.0; n + 1];
-    for i in 0..n {
-        pre[i + 1] = pre[i] + d[i] * d[i];
-    }
-    let mut best = (0.0f64, 0);
-    for lag in min_lag..=n - min_overlap {
-        let num = buf[lag].re / m as f64;
-        let den = (pre[n - lag] * (pre[n] - pre[lag])).sqrt();
-        let r = num / den;
-        if r.abs() > best.0.abs() {
-            best = (r, lag);
-        }
-    }
-    best
 }
 
 /// No periodicity over the deck length (seed 004's profile repeated along its 2088 m deck).

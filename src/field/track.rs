@@ -22,19 +22,16 @@
 //!
 //! The synthesis is that of the road roughness (`field::synth`): one period of `N·dx` at least
 //! as long as the generated length (nothing repeats along the bridge), bin powers equal to the
-//! exact cell integrals, Gaussian (or random-phase) coefficients from ChaCha8 on its own stream.
+//! exact cell integrals, Gaussian (or random-phase) coefficients from `shared::seed::rng(seed)`; a
+//! campaign gives a sample's track its own seed `derive(S, TRACK, i)` (`shared::seed::TRACK`).
 
 use anyhow::{bail, Result};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use rustfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
-use super::synth::{draw, Amplitudes, Grid, Synth};
+use crate::shared::error::{positive, toml_key, KeyError, Names};
 
-/// ChaCha stream of the track generator (distinct from roughness and wind, so one sample seed
-/// drives all three without correlating them).
-pub const TRACK_STREAM: u64 = 0x5452_4143;
+use super::synth::{draw, Amplitudes, Grid, Synth};
 
 /// Low-wavenumber resolution: at least this many bins below `n_min` (as for roughness).
 const BINS_BELOW_NMIN: f64 = 16.0;
@@ -236,63 +233,89 @@ impl Default for TrackConfig {
 }
 
 impl TrackConfig {
-    /// Checks every key; the message names the key and the fix.
-    pub fn validate(&self) -> Result<(), String> {
-        let positive = |key: &str, v: f64, what: &str| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(format!("`{key}` = {v} must be a positive number ({what})"))
-            }
-        };
-        positive("dx", self.dx, "sample spacing along the track, m")?;
-        positive("n_min", self.n_min, "lower band edge, cycle/m")?;
-        positive("n_max", self.n_max, "upper band edge, cycle/m")?;
+    /// Checks every key with scenario key names; the message names the key and the fix.
+    pub fn validate(&self) -> Result<(), KeyError> {
+        self.validate_named(&toml_key)
+    }
+
+    /// Checks every key; messages name keys with `name` (scenario keys or command-line flags).
+    pub fn validate_named(&self, name: Names) -> Result<(), KeyError> {
+        positive(name, "dx", self.dx, "sample spacing along the track, m")?;
+        positive(name, "n_min", self.n_min, "lower band edge, cycle/m")?;
+        positive(name, "n_max", self.n_max, "upper band edge, cycle/m")?;
         if self.n_max <= self.n_min {
-            return Err(format!(
-                "the band is empty: `n_min` = {} cycle/m must be below `n_max` = {} cycle/m",
-                self.n_min, self.n_max
+            return Err(KeyError::new(
+                "n_min",
+                format!(
+                    "the band is empty: {} = {} cycle/m must be below {} = {} cycle/m",
+                    name("n_min"),
+                    self.n_min,
+                    name("n_max"),
+                    self.n_max
+                ),
             ));
         }
         let nyq = 0.5 / self.dx;
         if self.n_max > nyq * (1.0 + 1e-9) {
-            return Err(format!(
-                "`n_max` = {} cycle/m is above the Nyquist wavenumber 1/(2·`dx`) = {nyq} cycle/m; \
-                 lower `n_max` or set `dx` ≤ {} m",
-                self.n_max,
-                0.5 / self.n_max
+            return Err(KeyError::new(
+                "n_max",
+                format!(
+                    "{} = {} cycle/m is above the Nyquist wavenumber 1/(2·{}) = {nyq} cycle/m; \
+                     lower {} or set {} ≤ {} m",
+                    name("n_max"),
+                    self.n_max,
+                    name("dx"),
+                    name("n_max"),
+                    name("dx"),
+                    0.5 / self.n_max
+                ),
             ));
         }
         if BINS_BELOW_NMIN / (self.n_min * self.dx) > 1e8 {
-            return Err(format!(
-                "`n_min` = {} cycle/m is too low for `dx` = {} m (the period would need {:.1e} \
-                 samples); raise `n_min`",
-                self.n_min,
-                self.dx,
-                BINS_BELOW_NMIN / (self.n_min * self.dx)
+            return Err(KeyError::new(
+                "n_min",
+                format!(
+                    "{} = {} cycle/m is too low for {} = {} m (the period would need {:.1e} \
+                     samples); raise {}",
+                    name("n_min"),
+                    self.n_min,
+                    name("dx"),
+                    self.dx,
+                    BINS_BELOW_NMIN / (self.n_min * self.dx),
+                    name("n_min")
+                ),
             ));
         }
         if !(self.approach_m.is_finite() && self.approach_m >= 0.0) {
-            return Err(format!(
-                "`approach_m` = {} must be ≥ 0 (run-in length before the start, m)",
-                self.approach_m
+            return Err(KeyError::new(
+                "approach_m",
+                format!(
+                    "{} = {} must be ≥ 0 (run-in length before the start, m)",
+                    name("approach_m"),
+                    self.approach_m
+                ),
             ));
         }
         if self.spectrum == TrackSpectrumKind::Fra {
             if !(1..=6).contains(&self.class) {
-                return Err(format!(
-                    "`class` = {} is not an FRA track class; use 1 (worst) to 6 (best)",
-                    self.class
+                return Err(KeyError::new(
+                    "class",
+                    format!(
+                        "{} = {} is not an FRA track class; use 1 (worst) to 6 (best)",
+                        name("class"),
+                        self.class
+                    ),
                 ));
             }
-            positive("fra_k", self.fra_k, "FRA factor k, usually 0.25")?;
+            positive(name, "fra_k", self.fra_k, "FRA factor k, usually 0.25")?;
         }
         Ok(())
     }
 
     /// The component spectra (validate first).
     pub fn spectra(&self) -> Result<TrackSpectra> {
-        self.validate().map_err(anyhow::Error::msg)?;
+        self.validate()
+            .map_err(|e| anyhow::anyhow!("invalid [track]: {e}"))?;
         Ok(match self.spectrum {
             TrackSpectrumKind::Fra => TrackSpectra::fra(self.class, self.fra_k)
                 .ok_or_else(|| anyhow::anyhow!("FRA class {}", self.class))?,
@@ -507,8 +530,7 @@ impl TrackPlan {
 
     /// The four components (profile, cross-level, alignment, gauge) of one realisation, m.
     pub fn components(&self, seed: u64) -> [Vec<f64>; 4] {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        rng.set_stream(TRACK_STREAM);
+        let mut rng = crate::shared::seed::rng(seed);
         let nb = self.grid.n_bins();
         let zero = Complex64::new(0.0, 0.0);
         let mut coef = [vec![zero; nb], vec![zero; nb], vec![zero; nb], vec![zero; nb]];

@@ -8,6 +8,7 @@
 //! enters the vehicle equations as the force k·z_deck + c·ż_deck.
 
 pub mod library;
+pub mod rail;
 
 use crate::linalg::DMat;
 

@@ -129,3 +129,41 @@ pub fn seed_offset() -> u64 {
         .and_then(|s| s.parse().ok())
         .unwrap_or(0)
 }
+
+/// Normalised correlation of the slope (first difference) of a profile with itself shifted by
+/// each lag, over the overlap: ≈ N(0, 1/overlap) for a non-repeating profile (the slope of a
+/// w = 2 profile is close to white), ≈ 1 at the period of a repeating one.
+pub fn max_lagged_slope_correlation(z: &[f64], min_lag: usize, min_overlap: usize) -> (f64, usize) {
+    let d: Vec<f64> = z.windows(2).map(|w| w[1] - w[0]).collect();
+    let n = d.len();
+    let m = (2 * n).next_power_of_two();
+    let mut buf: Vec<rustfft::num_complex::Complex64> = d
+        .iter()
+        .map(|&v| rustfft::num_complex::Complex64::new(v, 0.0))
+        .chain(std::iter::repeat(rustfft::num_complex::Complex64::new(
+            0.0, 0.0,
+        )))
+        .take(m)
+        .collect();
+    let mut planner = rustfft::FftPlanner::<f64>::new();
+    planner.plan_fft_forward(m).process(&mut buf);
+    for c in buf.iter_mut() {
+        *c = rustfft::num_complex::Complex64::new(c.norm_sqr(), 0.0);
+    }
+    planner.plan_fft_inverse(m).process(&mut buf);
+    // Prefix sums of d² for the overlap normalisation.
+    let mut pre = vec![0.0; n + 1];
+    for i in 0..n {
+        pre[i + 1] = pre[i] + d[i] * d[i];
+    }
+    let mut best = (0.0f64, 0);
+    for lag in min_lag..=n - min_overlap {
+        let num = buf[lag].re / m as f64;
+        let den = (pre[n - lag] * (pre[n] - pre[lag])).sqrt();
+        let r = num / den;
+        if r.abs() > best.0.abs() {
+            best = (r, lag);
+        }
+    }
+    best
+}

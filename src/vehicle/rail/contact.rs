@@ -1,16 +1,27 @@
 //! Wheel–rail contact: conical wheels on rails, the Hertz contact ellipse, Kalker's linear creep
-//! coefficients and the flange spring.
+//! coefficients, the flange spring, and the linear wheelset law with its rail inputs
+//! ([`RailInput`], [`WheelsetContact`]).
 //!
-//! Geometry (straight cone, `docs/rail.md` §Contact): a wheelset displaced `Δy` to the left of
-//! the track centreline rolls on radii `r₀ ± λΔy` (left/right) and rolls by `λΔy/b`; its normal
-//! forces, tilted by the contact angle ≈ λ, give the lateral gravitational stiffness `W λ/b`
-//! (W the axle load). The wheelset centre height does not change to first order.
+//! Geometry (straight cone on knife-edge rails, `docs/rail.md` §Contact): a wheelset displaced
+//! `Δy = y_w − y_a` to the left of the rails' centreline `y_a` rolls on radii `r₀ ± λΔy`
+//! (left/right) and its axle rolls by `λΔy/b` on top of the track cant `c/(2b)` (c the
+//! cross-level); its normal forces turn with the axle, so their lateral resultant is
+//! `−W (λΔy + c/2)/b` (W the axle load): the gravitational stiffness `Wλ/b`. The wheelset centre
+//! height does not change to first order.
 //!
-//! Creep (Kalker's linear theory, spin neglected): `F_x = −f₁₁ ξ_x`, `F_y = −f₂₂ ξ_y` per wheel,
-//! `f₁₁ = G a b C₁₁`, `f₂₂ = G a b C₂₂`, with a (rolling direction) and b (lateral) the semi-axes
-//! of the Hertz ellipse under the static wheel load and C₁₁, C₂₂ from Kalker's table (ν = 0.25).
+//! Creep (Kalker's linear theory; spin neglected, see `docs/rail.md`): per wheel `F_x = −f₁₁ ξ_x`,
+//! `F_y = −f₂₂ ξ_y`, `f₁₁ = G a b C₁₁`, `f₂₂ = G a b C₂₂`, with a (rolling direction) and b
+//! (lateral) the semi-axes of the Hertz ellipse under the static wheel load and C₁₁, C₂₂ from
+//! Kalker's table (ν = 0.25). The creepages at speed V are `ξ_x = ∓(λΔy/r₀ + b ψ̇/V)` (left/right)
+//! and `ξ_y = (ẏ_w − v_s)/V − ψ` (v_s the lateral velocity of the rail material, i.e. of the
+//! deck), so on one wheelset
+//!
+//! `F_y = −2f₂₂ (ẏ_w − v_s)/V + 2f₂₂ ψ − W (λΔy + c/2)/b + flange`,
+//! `M_z = −2f₁₁ b (λΔy/r₀ + b ψ̇/V)`.
 
 use serde::{Deserialize, Serialize};
+
+use crate::shared::error::{positive, KeyError, Names};
 
 /// Kalker's creep coefficients C₁₁ and C₂₂ for Poisson's ratio 0.25 (Kalker 1967, as reproduced
 /// in Garg & Dukkipati 1984, Table 5.1), at x = a/b for a/b ≤ 1 (x = 0.1 … 1.0) and x = 2 − b/a
@@ -157,42 +168,52 @@ pub struct Creep {
 }
 
 impl WheelRail {
-    /// Checks every key; the message names it (prefix `what` locates the table).
-    pub fn validate(&self, what: &str) -> Result<(), String> {
-        let positive = |key: &str, v: f64, hint: &str| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(format!("{what}`{key}` = {v} must be positive ({hint})"))
-            }
-        };
-        positive("wheel_radius", self.wheel_radius, "m, e.g. 0.42")?;
-        positive("conicity", self.conicity, "–, 0.05 for a 1:20 cone")?;
-        positive("contact_half_distance", self.contact_half_distance, "m, 0.7465 at standard gauge")?;
-        positive("flange_stiffness", self.flange_stiffness, "N/m")?;
-        positive("rail_head_radius", self.rail_head_radius, "m, 0.3 for 60 kg/m rails")?;
-        positive("young_modulus", self.young_modulus, "Pa")?;
+    /// Checks every key; messages name keys with `name` (e.g. prefixed by the table).
+    pub fn validate_named(&self, name: Names) -> Result<(), KeyError> {
+        positive(name, "wheel_radius", self.wheel_radius, "m, e.g. 0.42")?;
+        positive(name, "conicity", self.conicity, "–, 0.05 for a 1:20 cone")?;
+        positive(
+            name,
+            "contact_half_distance",
+            self.contact_half_distance,
+            "m, 0.7465 at standard gauge",
+        )?;
+        positive(name, "flange_stiffness", self.flange_stiffness, "N/m")?;
+        positive(name, "rail_head_radius", self.rail_head_radius, "m, 0.3 for 60 kg/m rails")?;
+        positive(name, "young_modulus", self.young_modulus, "Pa")?;
         if !(self.flange_clearance.is_finite() && self.flange_clearance >= 0.0) {
-            return Err(format!(
-                "{what}`flange_clearance` = {} must be ≥ 0 (m, ≈ 0.009 at standard gauge)",
-                self.flange_clearance
+            return Err(KeyError::new(
+                "flange_clearance",
+                format!(
+                    "{} = {} must be ≥ 0 (m, ≈ 0.009 at standard gauge)",
+                    name("flange_clearance"),
+                    self.flange_clearance
+                ),
             ));
         }
         if !(self.poisson_ratio > 0.0 && self.poisson_ratio < 0.5) {
-            return Err(format!(
-                "{what}`poisson_ratio` = {} must be in (0, 0.5) (0.28 for steel)",
-                self.poisson_ratio
+            return Err(KeyError::new(
+                "poisson_ratio",
+                format!(
+                    "{} = {} must be in (0, 0.5) (0.28 for steel)",
+                    name("poisson_ratio"),
+                    self.poisson_ratio
+                ),
             ));
         }
         if self.conicity >= 1.0 {
-            return Err(format!(
-                "{what}`conicity` = {} is not a small cone angle (use 0.02–0.5)",
-                self.conicity
+            return Err(KeyError::new(
+                "conicity",
+                format!(
+                    "{} = {} is not a small cone angle (use 0.02–0.5)",
+                    name("conicity"),
+                    self.conicity
+                ),
             ));
         }
         if let Some(f) = self.creep_coefficients {
-            positive("creep_coefficients[0]", f[0], "f11, N")?;
-            positive("creep_coefficients[1]", f[1], "f22, N")?;
+            positive(name, "creep_coefficients", f[0], "f11 (first entry), N")?;
+            positive(name, "creep_coefficients", f[1], "f22 (second entry), N")?;
         }
         Ok(())
     }
@@ -202,10 +223,10 @@ impl WheelRail {
         self.young_modulus / (2.0 * (1.0 + self.poisson_ratio))
     }
 
-    /// Creep coefficients under the wheel load `load` (N): Hertz ellipse of the wheel (radius r₀
-    /// along the rolling direction, straight across) on the rail (straight along, crown radius
-    /// across), Kalker's C₁₁, C₂₂ at its a/b; or the explicit `creep_coefficients`.
-    pub fn creep(&self, load: f64) -> Result<Creep, String> {
+    /// Creep coefficients under the wheel load `load` (N, > 0): Hertz ellipse of the wheel
+    /// (radius r₀ along the rolling direction, straight across) on the rail (straight along,
+    /// crown radius across), Kalker's C₁₁, C₂₂ at its a/b; or the explicit `creep_coefficients`.
+    pub fn creep(&self, load: f64) -> Result<Creep, KeyError> {
         if let Some([f11, f22]) = self.creep_coefficients {
             return Ok(Creep {
                 f11,
@@ -215,9 +236,9 @@ impl WheelRail {
             });
         }
         if !(load.is_finite() && load > 0.0) {
-            return Err(format!(
-                "wheel load {load} N is not positive: the car's static loads do not hold it on \
-                 the rails"
+            return Err(KeyError::new(
+                "wheel_radius",
+                format!("the static wheel load {load} N must be positive to form a contact"),
             ));
         }
         let nu = self.poisson_ratio;
@@ -229,10 +250,13 @@ impl WheelRail {
             e_star,
         );
         let (c11, c22) = kalker_c11_c22(a / b).ok_or_else(|| {
-            format!(
-                "contact ellipse a/b = {:.3} is outside Kalker's table (0.1–10); check \
-                 `wheel_radius` and `rail_head_radius` or give `creep_coefficients`",
-                a / b
+            KeyError::new(
+                "rail_head_radius",
+                format!(
+                    "contact ellipse a/b = {:.3} is outside Kalker's table (0.1–10); check \
+                     `wheel_radius` and `rail_head_radius` or give `creep_coefficients`",
+                    a / b
+                ),
             )
         })?;
         let gab = self.shear_modulus() * a * b;
@@ -261,6 +285,109 @@ impl WheelRail {
             -k * (y_rel[0] - d).max(0.0),
             k * (-y_rel[1] - d).max(0.0),
         ]
+    }
+}
+
+/// What the track gives one wheelset: the two rail heads under it (index 0 left, 1 right), as
+/// the sum of the track irregularity and the motion of the support (deck) at the wheelset.
+///
+/// Rates are total time derivatives seen by the moving wheelset (`V ∂/∂x + ∂/∂t`); the
+/// lateral creepage uses only the velocity of the rail material, `support_lateral_velocity`
+/// (the deck's ∂y/∂t: irregularity is geometry, it does not move the rail under the wheel).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RailInput {
+    /// Lateral position of each rail head (m, positive to the left).
+    pub y: [f64; 2],
+    /// Vertical position of each rail head (m, up).
+    pub z: [f64; 2],
+    /// d/dt of `z` (m/s).
+    pub z_rate: [f64; 2],
+    /// d²/dt² of `z` (m/s²): enters the wheel loads through the wheelset's inertia.
+    pub z_acc: [f64; 2],
+    /// Lateral velocity of the rail material under the wheelset (m/s), 0 on a rigid track.
+    pub support_lateral_velocity: f64,
+}
+
+impl RailInput {
+    /// Alignment: the lateral position of the rails' centreline (m).
+    #[inline]
+    pub fn alignment(&self) -> f64 {
+        0.5 * (self.y[0] + self.y[1])
+    }
+
+    /// Cross-level: left rail minus right rail height (m).
+    #[inline]
+    pub fn cross_level(&self) -> f64 {
+        self.z[0] - self.z[1]
+    }
+}
+
+/// The linear wheel–rail law of one wheelset under its static axle load (module documentation):
+/// the forces on its lateral `y` and yaw `ψ` DOFs, split into what its own motion makes
+/// ([`matrices`](Self::matrices), part of the vehicle's K and C) and what the rails impose
+/// ([`input_forces`](Self::input_forces)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WheelsetContact {
+    /// Creep coefficients per wheel (N).
+    pub f11: f64,
+    pub f22: f64,
+    /// Static axle load W (N).
+    pub axle_load: f64,
+    pub r0: f64,
+    pub conicity: f64,
+    /// Contact-point half distance b (m).
+    pub b: f64,
+}
+
+impl WheelsetContact {
+    /// The law of `wheel_rail` under the static axle load `axle_load` (N).
+    pub fn new(wheel_rail: &WheelRail, axle_load: f64) -> Result<Self, KeyError> {
+        let c = wheel_rail.creep(0.5 * axle_load)?;
+        Ok(Self {
+            f11: c.f11,
+            f22: c.f22,
+            axle_load,
+            r0: wheel_rail.wheel_radius,
+            conicity: wheel_rail.conicity,
+            b: wheel_rail.contact_half_distance,
+        })
+    }
+
+    /// Stiffness and damping (rows: force on y, moment on ψ; columns: y, ψ) of the contact at
+    /// speed `v` (m/s, > 0): the forces are `−K [y, ψ] − C [ẏ, ψ̇]`. K is not symmetric (creep
+    /// forces are not conservative): that is what makes hunting possible.
+    pub fn matrices(&self, v: f64) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {
+        let (f11, f22, b) = (self.f11, self.f22, self.b);
+        let k = [
+            [self.axle_load * self.conicity / b, -2.0 * f22],
+            [2.0 * f11 * b * self.conicity / self.r0, 0.0],
+        ];
+        let c = [[2.0 * f22 / v, 0.0], [0.0, 2.0 * f11 * b * b / v]];
+        (k, c)
+    }
+
+    /// The forces the rails impose on (y, ψ) at speed `v`: alignment through the gravitational
+    /// stiffness and the rolling-radius difference, cant through gravity, and the support's
+    /// lateral velocity through the lateral creepage.
+    #[inline]
+    pub fn input_forces(&self, v: f64, rail: &RailInput) -> [f64; 2] {
+        let ya = rail.alignment();
+        let w = self.axle_load;
+        [
+            w * (self.conicity * ya - 0.5 * rail.cross_level()) / self.b
+                + 2.0 * self.f22 * rail.support_lateral_velocity / v,
+            2.0 * self.f11 * self.b * self.conicity * ya / self.r0,
+        ]
+    }
+
+    /// Lateral force of each rail on its wheel (N, +y) without the flange: half of
+    /// the creep and gravitational force each (the two wheels' creepages are equal).
+    #[inline]
+    pub fn lateral_force_per_wheel(&self, v: f64, y: f64, yd: f64, psi: f64, rail: &RailInput) -> f64 {
+        let dy = y - rail.alignment();
+        let creep = -2.0 * self.f22 * ((yd - rail.support_lateral_velocity) / v - psi);
+        let gravity = -self.axle_load * (self.conicity * dy + 0.5 * rail.cross_level()) / self.b;
+        0.5 * (creep + gravity)
     }
 }
 
