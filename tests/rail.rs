@@ -41,8 +41,11 @@ fn free_wheelset(v: f64) -> (FreeWheelset, WheelsetContact) {
 }
 
 /// Eigenvalues of the first-order form of `M q̈ + C q̇ + K q = 0` (diagonal M).
-fn state_eigenvalues(m: &[f64], k: &dyn Fn(usize, usize) -> f64, c: &dyn Fn(usize, usize) -> f64)
-    -> Vec<faer::c64> {
+fn state_eigenvalues(
+    m: &[f64],
+    k: &dyn Fn(usize, usize) -> f64,
+    c: &dyn Fn(usize, usize) -> f64,
+) -> Vec<faer::c64> {
     let n = m.len();
     let a = Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| {
         if i < n {
@@ -135,7 +138,9 @@ fn wheelset_hunting_wavelength_is_klingels() {
     }
     assert_eq!(crossings.len(), 7, "three wavelengths simulated");
     let lambda_sim = (crossings[6] - crossings[0]) / 3.0;
-    eprintln!("rail: simulated wavelength at 2 m/s {lambda_sim:.5} m, eigenvalues {lambda_eig:.5} m");
+    eprintln!(
+        "rail: simulated wavelength at 2 m/s {lambda_sim:.5} m, eigenvalues {lambda_eig:.5} m"
+    );
     assert!((lambda_sim / lambda_eig - 1.0).abs() < 1e-4);
     assert!((lambda_sim / klingel - 1.0).abs() < 1e-4);
 }
@@ -233,7 +238,9 @@ fn critical_speed_matches_an_independent_lateral_eigenanalysis() {
         let mut p = RailCarParams::metro();
         p.wheel_rail.conicity = lambda;
         let car = RailCar::new(&p).unwrap();
-        let v_lib = car.critical_speed(1.0, 200.0, 80, 1e-4).expect("hunting below 200 m/s");
+        let v_lib = car
+            .critical_speed(1.0, 200.0, 80, 1e-4)
+            .expect("hunting below 200 m/s");
         // independent bisection on the hand-written model
         let (mut lo, mut hi) = (1.0, 200.0);
         assert!(lateral_growth(&p, &car.contact, lo) < 0.0);
@@ -333,10 +340,20 @@ fn stiff_car_is_a_rigid_mass() {
         let dynamic = total - GRAVITY * p.total_mass();
         corrections.push(dynamic / rigid - 1.0);
         // bounce frequency: lowest nonzero frequency of (K_s, M) restricted to the vertical DOFs
-        let vert: Vec<usize> = [0, 5, 10].iter().flat_map(|&b| [b + 1, b + 2, b + 4]).collect();
+        let vert: Vec<usize> = [0, 5, 10]
+            .iter()
+            .flat_map(|&b| [b + 1, b + 2, b + 4])
+            .collect();
         let n = vert.len();
-        let kv = Mat::<f64>::from_fn(n, n, |i, j| car.k_s[(vert[i], vert[j])] / car.m[(vert[i], vert[i])]);
-        let mut ev: Vec<f64> = kv.eigenvalues().unwrap().iter().map(|z| z.re.sqrt() / TAU).collect();
+        let kv = Mat::<f64>::from_fn(n, n, |i, j| {
+            car.k_s[(vert[i], vert[j])] / car.m[(vert[i], vert[i])]
+        });
+        let mut ev: Vec<f64> = kv
+            .eigenvalues()
+            .unwrap()
+            .iter()
+            .map(|z| z.re.sqrt() / TAU)
+            .collect();
         ev.sort_by(|x, y| x.partial_cmp(y).unwrap());
         freqs.push(ev);
     }
@@ -381,7 +398,11 @@ fn uniform_rail_shift_moves_the_car_rigidly() {
         } else {
             0.0
         };
-        assert!((q[i] - expect).abs() < 1e-12, "{name}: {} vs {expect}", q[i]);
+        assert!(
+            (q[i] - expect).abs() < 1e-12,
+            "{name}: {} vs {expect}",
+            q[i]
+        );
     }
     let share = 0.5 * p.axle_load();
     for w in car.wheel_forces(v, &q, &[0.0; N_DOF], &rails) {
@@ -432,11 +453,12 @@ fn german_low(component: usize, omega: f64) -> f64 {
 /// higher octaves hold 2×, 4×… more bins. (Seed offsets via WVB_FIELD_SEED.)
 #[test]
 fn track_psd_per_octave_matches_fra_and_german_spectra() {
-    let families: [(TrackSpectrumKind, fn(usize, f64) -> f64); 2] = [
-        (TrackSpectrumKind::Fra, fra6),
-        (TrackSpectrumKind::GermanLow, german_low),
+    type Psd = fn(usize, f64) -> f64;
+    let families: [(TrackSpectrumKind, Psd, u64); 2] = [
+        (TrackSpectrumKind::Fra, fra6, 10_000),
+        (TrackSpectrumKind::GermanLow, german_low, 20_000),
     ];
-    for (kind, target_fn) in families {
+    for (kind, target_fn, seed0) in families {
         let mut cfg = TrackConfig {
             spectrum: kind,
             approach_m: 0.0,
@@ -451,7 +473,7 @@ fn track_psd_per_octave_matches_fra_and_german_spectra() {
         let nb = g.k_hi - g.k_lo + 1;
         let mut power = vec![vec![0.0; nb]; 4];
         for s in 0..r {
-            let comps = plan.components(10_000 + s as u64 + seed_offset());
+            let comps = plan.components(seed0 + s as u64 + seed_offset());
             for (c, x) in comps.iter().enumerate() {
                 let xk = dft(x);
                 for (acc, &z) in power[c].iter_mut().zip(&xk[g.k_lo..=g.k_hi]) {
@@ -462,9 +484,9 @@ fn track_psd_per_octave_matches_fra_and_german_spectra() {
         let mut worst: f64 = 0.0;
         for (first, last) in bands(g.k_lo, g.k_hi, g.df, cfg.n_min, 2.0) {
             let (a, b) = band_interval(first, last, g.k_lo, g.k_hi, g.df, cfg.n_min, cfg.n_max);
-            for c in 0..4 {
+            for (c, pc) in power.iter().enumerate() {
                 let target = simpson_log(|nn| TAU * target_fn(c, TAU * nn), a, b, 400);
-                let est: f64 = power[c][first - g.k_lo..=last - g.k_lo].iter().sum::<f64>() / r as f64;
+                let est: f64 = pc[first - g.k_lo..=last - g.k_lo].iter().sum::<f64>() / r as f64;
                 let ratio = est / target;
                 worst = worst.max((ratio - 1.0).abs());
                 assert!(
@@ -473,7 +495,10 @@ fn track_psd_per_octave_matches_fra_and_german_spectra() {
                 );
             }
         }
-        eprintln!("rail: track {kind:?}: worst octave-band PSD error {:.2} %", worst * 100.0);
+        eprintln!(
+            "rail: track {kind:?}: worst octave-band PSD error {:.2} %",
+            worst * 100.0
+        );
     }
 }
 
@@ -530,8 +555,15 @@ fn track_does_not_repeat_along_a_long_bridge() {
     let diff = |z: &[f64]| -> Vec<f64> { z.windows(2).map(|w| w[1] - w[0]).collect() };
     for (i, z) in comps.iter().enumerate() {
         let (r, lag) = max_lagged_slope_correlation(&diff(z), 40, 2000);
-        eprintln!("rail: track component {i}: max |curvature correlation| {:.3}", r.abs());
-        assert!(r.abs() < 0.15, "component {i}: {r:.3} at lag {} m", lag as f64 * cfg.dx);
+        eprintln!(
+            "rail: track component {i}: max |curvature correlation| {:.3}",
+            r.abs()
+        );
+        assert!(
+            r.abs() < 0.15,
+            "component {i}: {r:.3} at lag {} m",
+            lag as f64 * cfg.dx
+        );
     }
     let repeated: Vec<f64> = (0..comps[0].len()).map(|i| comps[0][i % 2000]).collect();
     let (r, lag) = max_lagged_slope_correlation(&diff(&repeated), 40, 2000);
@@ -547,11 +579,41 @@ fn track_bad_parameters_name_their_key() {
         let err = TrackPlan::new(&cfg, 0.0, 100.0).unwrap_err().to_string();
         assert!(err.contains("[track]"), "{err}");
     };
-    bad(TrackConfig { class: 7, ..Default::default() }, "class");
-    bad(TrackConfig { dx: 1.0, ..Default::default() }, "n_max");
-    bad(TrackConfig { dx: -1.0, ..Default::default() }, "dx");
-    bad(TrackConfig { n_min: 1.0, ..Default::default() }, "n_min");
-    bad(TrackConfig { approach_m: f64::NAN, ..Default::default() }, "approach_m");
+    bad(
+        TrackConfig {
+            class: 7,
+            ..Default::default()
+        },
+        "class",
+    );
+    bad(
+        TrackConfig {
+            dx: 1.0,
+            ..Default::default()
+        },
+        "n_max",
+    );
+    bad(
+        TrackConfig {
+            dx: -1.0,
+            ..Default::default()
+        },
+        "dx",
+    );
+    bad(
+        TrackConfig {
+            n_min: 1.0,
+            ..Default::default()
+        },
+        "n_min",
+    );
+    bad(
+        TrackConfig {
+            approach_m: f64::NAN,
+            ..Default::default()
+        },
+        "approach_m",
+    );
     let toml_cfg: TrackConfig = toml::from_str("spectrum = \"german-high\"\ndx = 0.2").unwrap();
     assert_eq!(toml_cfg.spectrum, TrackSpectrumKind::GermanHigh);
     assert!(toml::from_str::<TrackConfig>("clas = 6").is_err());
@@ -575,14 +637,19 @@ fn sperling_index_on_sines() {
     ];
     for (dir, a, f, hand) in cases {
         let w = sperling_sine(dir, a, f);
-        assert!((w - hand).abs() < 1e-4, "{dir:?} {a} m/s² {f} Hz: {w} vs {hand}");
+        assert!(
+            (w - hand).abs() < 1e-4,
+            "{dir:?} {a} m/s² {f} Hz: {w} vs {hand}"
+        );
         // the cm/s² form
         let cm = 0.896 * ((100.0 * a).powi(3) * safety::sperling_weight(dir, f) / f).powf(0.1);
         assert!((cm / w - 1.0).abs() < 1e-3);
         // a record of whole periods puts the sine on one spectral line
         let dt = 1.0 / 200.0;
         let n = 4000; // 20 s
-        let x: Vec<f64> = (0..n).map(|i| a * (TAU * f * i as f64 * dt + 0.3).sin()).collect();
+        let x: Vec<f64> = (0..n)
+            .map(|i| a * (TAU * f * i as f64 * dt + 0.3).sin())
+            .collect();
         let wr = sperling_index(dir, &x, dt);
         assert!((wr / w - 1.0).abs() < 1e-9, "record {wr} vs {w}");
     }
@@ -600,7 +667,10 @@ fn sperling_index_on_sines() {
     // outside 0.5–40 Hz the weighting is zero; it is continuous at the corners to 3 %
     assert_eq!(safety::sperling_weight(RideDirection::Vertical, 0.3), 0.0);
     assert_eq!(safety::sperling_weight(RideDirection::Lateral, 45.0), 0.0);
-    for (dir, f) in [(RideDirection::Vertical, 5.9), (RideDirection::Lateral, 5.4)] {
+    for (dir, f) in [
+        (RideDirection::Vertical, 5.9),
+        (RideDirection::Lateral, 5.4),
+    ] {
         let (lo, hi) = (
             safety::sperling_weight(dir, f - 1e-9),
             safety::sperling_weight(dir, f + 1e-9),
@@ -638,5 +708,139 @@ fn safety_indices_on_hand_cases() {
     assert!(SafetyIndices::new(&[lift, still, still, still], 60e3).derailment[0][0].is_infinite());
     // Prud'homme: P0 = 120 kN → 0.85 (10 + 40) = 42.5 kN
     assert!((limits::wheelset_lateral(0.85, 120e3) - 42.5e3).abs() < 1e-9);
-    assert!(limits::DERAILMENT_GB5599 > limits::DERAILMENT_EN14363);
+}
+
+// ---------------------------------------------------------------------------------------------
+// A run over a generated track: Newton's law for the whole car, and the indices
+// ---------------------------------------------------------------------------------------------
+
+/// The car at 90 km/h (seed 002's speed) over 250 m of FRA class 6 track, integrated here by
+/// RK4 (Δt = 0.5 ms: the stiffest eigenvalue of the car at this speed has |λ|Δt ≈ 0.6 (printed),
+/// inside RK4's stability region |λΔt| < 2.78).
+///
+/// Checked at every step: the wheel forces returned by `wheel_forces` satisfy Newton's law for
+/// the whole car, ΣP − W_car = Σ m z̈ and ΣH = Σ m ÿ over all seven bodies (the suspension
+/// forces are internal), to round-off (1e-9 of the weight). The indices of the run are printed
+/// for docs/rail.md; the assertion on them is only that a class-6 track at 90 km/h is far from
+/// every safety limit (Q/P < 0.8, ΔP/P̄ < 0.6, D < 0.8) with a body acceleration below 1 m/s².
+#[test]
+fn run_over_fra6_track_obeys_newton_and_stays_safe() {
+    let p = RailCarParams::metro();
+    let car = RailCar::new(&p).unwrap();
+    let v = 25.0;
+    let (k, c) = car.matrices(v);
+    let cfg = TrackConfig::default();
+    let length = 250.0;
+    let prof = track::generate(&cfg, 0.0, length + 20.0, 2026 + seed_offset()).unwrap();
+    let dt = 5e-4;
+    // stiffest eigenvalue of the car
+    let n = N_DOF;
+    let minv: Vec<f64> = (0..n).map(|i| 1.0 / car.m[(i, i)]).collect();
+    let ev = state_eigenvalues(
+        &(0..n).map(|i| car.m[(i, i)]).collect::<Vec<_>>(),
+        &|i, j| k[(i, j)],
+        &|i, j| c[(i, j)],
+    );
+    let stiffest = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    assert!(
+        stiffest * dt < 2.0,
+        "RK4 step too long: |λ|Δt = {}",
+        stiffest * dt
+    );
+    let rails_at = |t: f64| -> [RailInput; 4] {
+        std::array::from_fn(|w| {
+            let x = 10.0 + v * t + car::wheelset_x(&p, w);
+            let g = prof.eval(x);
+            RailInput {
+                y: g.y,
+                z: g.z,
+                z_rate: g.z_x.map(|s| v * s),
+                z_acc: g.z_xx.map(|s| v * v * s),
+                support_lateral_velocity: 0.0,
+            }
+        })
+    };
+    let accel = |t: f64, q: &[f64], qd: &[f64], out: &mut [f64]| {
+        let mut f = vec![0.0; n];
+        car.add_rail_forces(v, q, &rails_at(t), &mut f);
+        for i in 0..n {
+            let mut s = f[i];
+            for j in 0..n {
+                s -= k[(i, j)] * q[j] + c[(i, j)] * qd[j];
+            }
+            out[i] = s * minv[i];
+        }
+    };
+    let mut q = vec![0.0; n];
+    let mut qd = vec![0.0; n];
+    let steps = (length / v / dt) as usize;
+    let w_car = GRAVITY * p.total_mass();
+    let mut worst_newton: f64 = 0.0;
+    let (mut qp, mut dp, mut hh, mut dd): (f64, f64, f64, f64) = (0.0, f64::MIN, 0.0, 0.0);
+    let (mut acc_z, mut acc_y) = (Vec::new(), Vec::new());
+    let mut a = vec![0.0; n];
+    let static_wheel = 0.5 * p.axle_load();
+    for step in 0..steps {
+        let t = step as f64 * dt;
+        accel(t, &q, &qd, &mut a);
+        // Newton for the whole car at this instant
+        let rails = rails_at(t);
+        let wf = car.wheel_forces(v, &q, &qd, &rails);
+        let sum_p: f64 = wf.iter().map(|w| w.vertical[0] + w.vertical[1]).sum();
+        let sum_h: f64 = wf.iter().map(|w| w.lateral[0] + w.lateral[1]).sum();
+        let mut mz = p.body.mass * a[car::BODY + car::Z];
+        let mut my = p.body.mass * a[car::BODY + car::Y];
+        for b in car::BOGIE {
+            mz += p.bogie.mass * a[b + car::Z];
+            my += p.bogie.mass * a[b + car::Y];
+        }
+        for (wi, &ws) in car::WHEELSET.iter().enumerate() {
+            mz += p.wheelset.mass * 0.5 * (rails[wi].z_acc[0] + rails[wi].z_acc[1]);
+            my += p.wheelset.mass * a[ws];
+        }
+        worst_newton = worst_newton
+            .max((sum_p - w_car - mz).abs() / w_car)
+            .max((sum_h - my).abs() / w_car);
+        if t > 2.0 {
+            // after the run-in from rest
+            let s = SafetyIndices::new(&wf, static_wheel);
+            let [m1, m2, m3, m4] = s.maxima();
+            (qp, dp, hh, dd) = (qp.max(m1), dp.max(m2), hh.max(m3), dd.max(m4));
+            acc_z.push(a[car::BODY + car::Z]);
+            acc_y.push(a[car::BODY + car::Y]);
+        }
+        // RK4 on (q, q̇)
+        let k1 = (qd.clone(), a.clone());
+        let stage = |h: f64, kk: &(Vec<f64>, Vec<f64>)| -> (Vec<f64>, Vec<f64>) {
+            let qs: Vec<f64> = (0..n).map(|i| q[i] + h * kk.0[i]).collect();
+            let vs: Vec<f64> = (0..n).map(|i| qd[i] + h * kk.1[i]).collect();
+            let mut acc = vec![0.0; n];
+            accel(t + h, &qs, &vs, &mut acc);
+            (vs, acc)
+        };
+        let k2 = stage(0.5 * dt, &k1);
+        let k3 = stage(0.5 * dt, &k2);
+        let k4 = stage(dt, &k3);
+        for i in 0..n {
+            q[i] += dt / 6.0 * (k1.0[i] + 2.0 * k2.0[i] + 2.0 * k3.0[i] + k4.0[i]);
+            qd[i] += dt / 6.0 * (k1.1[i] + 2.0 * k2.1[i] + 2.0 * k3.1[i] + k4.1[i]);
+        }
+    }
+    let peak = |x: &[f64]| x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let wz = sperling_index(RideDirection::Vertical, &acc_z, dt);
+    let wy = sperling_index(RideDirection::Lateral, &acc_y, dt);
+    eprintln!(
+        "rail: FRA 6 at 90 km/h, 250 m: |λ|max Δt = {:.2}; Newton residual {worst_newton:.1e} of \
+         the weight; max Q/P {qp:.3}, ΔP/P̄ {dp:.3}, |H| {:.2} kN, D {dd:.3}; body acc peak \
+         vertical {:.3} / lateral {:.3} m/s²; Sperling W_z {wz:.2}, W_y {wy:.2}",
+        stiffest * dt,
+        hh / 1e3,
+        peak(&acc_z),
+        peak(&acc_y)
+    );
+    assert!(worst_newton < 1e-9, "{worst_newton}");
+    assert!(qp < limits::DERAILMENT_EN14363 && dp < limits::LOAD_REDUCTION_TB10621);
+    assert!(dd < limits::OVERTURNING_GB5599);
+    assert!(peak(&acc_z) < 1.0 && peak(&acc_y) < 1.0);
+    assert!(hh < limits::wheelset_lateral(0.85, p.axle_load()));
 }

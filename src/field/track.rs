@@ -191,7 +191,12 @@ impl TrackSpectra {
 
     /// The components in the generator's order: profile, cross-level, alignment, gauge.
     pub fn components(&self) -> [&RationalSpectrum; 4] {
-        [&self.profile, &self.cross_level, &self.alignment, &self.gauge]
+        [
+            &self.profile,
+            &self.cross_level,
+            &self.alignment,
+            &self.gauge,
+        ]
     }
 }
 
@@ -327,8 +332,7 @@ impl TrackConfig {
     /// Band-limited variances σ² (m²) of profile, cross-level, alignment and gauge.
     pub fn band_variances(&self) -> Result<[f64; 4]> {
         let s = self.spectra()?;
-        Ok(s.components()
-            .map(|c| c.band_power(self.n_min, self.n_max)))
+        Ok(s.components().map(|c| c.band_power(self.n_min, self.n_max)))
     }
 }
 
@@ -364,8 +368,13 @@ pub struct RailGeometry {
 impl TrackProfile {
     /// A perfect straight track.
     pub fn straight() -> Self {
-        Self::from_samples(0.0, 1.0, [vec![0.0; 2], vec![0.0; 2]], [vec![0.0; 2], vec![0.0; 2]])
-            .expect("two zero samples per rail")
+        Self::from_samples(
+            0.0,
+            1.0,
+            [vec![0.0; 2], vec![0.0; 2]],
+            [vec![0.0; 2], vec![0.0; 2]],
+        )
+        .expect("two zero samples per rail")
     }
 
     /// A profile from given samples (e.g. measured irregularity), `z[rail][i]`, `y[rail][i]` at
@@ -442,7 +451,11 @@ fn spline_curvature(z: &[f64], h: f64) -> Vec<f64> {
     let inv_h2 = 6.0 / (h * h);
     for i in 1..n - 1 {
         let rhs = (z[i + 1] - 2.0 * z[i] + z[i - 1]) * inv_h2;
-        let (cp, dp) = if i == 1 { (0.0, 0.0) } else { (c[i - 1], m[i - 1]) };
+        let (cp, dp) = if i == 1 {
+            (0.0, 0.0)
+        } else {
+            (c[i - 1], m[i - 1])
+        };
         let den = 4.0 - cp;
         c[i] = 1.0 / den;
         m[i] = (rhs - dp) / den;
@@ -533,7 +546,12 @@ impl TrackPlan {
         let mut rng = crate::shared::seed::rng(seed);
         let nb = self.grid.n_bins();
         let zero = Complex64::new(0.0, 0.0);
-        let mut coef = [vec![zero; nb], vec![zero; nb], vec![zero; nb], vec![zero; nb]];
+        let mut coef = [
+            vec![zero; nb],
+            vec![zero; nb],
+            vec![zero; nb],
+            vec![zero; nb],
+        ];
         for (c, amp) in coef.iter_mut().zip(&self.amp) {
             draw(&mut rng, self.amplitudes, c);
             for (z, &a) in c.iter_mut().zip(amp) {
@@ -591,7 +609,10 @@ mod tests {
                 for (a, b) in [(0.003, 0.7), (0.01, 0.02), (0.1, 0.13), (0.3, 2.0)] {
                     let num = integrate(|n| c.psd(n), a, b);
                     let ex = c.band_power(a, b);
-                    assert!((num / ex - 1.0).abs() < 1e-9, "{c:?} {a} {b}: {num} vs {ex}");
+                    assert!(
+                        (num / ex - 1.0).abs() < 1e-9,
+                        "{c:?} {a} {b}: {num} vs {ex}"
+                    );
                 }
             }
         }
@@ -602,7 +623,10 @@ mod tests {
     fn short_wavelength_limit_is_independent_rails() {
         // At Ω ≫ Ω_c, Ω_s, Ω_r the rails are uncorrelated: the difference of two independent
         // rails has 4× the spectrum of their mean. Both families reproduce this.
-        for s in [TrackSpectra::german(false), TrackSpectra::fra(5, 0.25).unwrap()] {
+        for s in [
+            TrackSpectra::german(false),
+            TrackSpectra::fra(5, 0.25).unwrap(),
+        ] {
             let w = 200.0;
             let r = s.cross_level.psd_omega(w) / s.profile.psd_omega(w);
             assert!((r - 4.0).abs() < 1e-3, "{r}");

@@ -190,7 +190,11 @@ impl RailCarParams {
             ));
         }
         for (key, s) in [("primary", &self.primary), ("secondary", &self.secondary)] {
-            if s.k.iter().chain(&s.c).any(|v| !(v.is_finite() && *v >= 0.0)) {
+            if s.k
+                .iter()
+                .chain(&s.c)
+                .any(|v| !(v.is_finite() && *v >= 0.0))
+            {
                 return Err(KeyError::new(
                     "k",
                     format!(
@@ -410,12 +414,7 @@ impl RailCar {
             row
         };
         let rows = |a: &DMat| -> [[Vec<f64>; 2]; 4] {
-            std::array::from_fn(|w| {
-                [
-                    reaction(a, 15 + 5 * w + Z),
-                    reaction(a, 15 + 5 * w + ROLL),
-                ]
-            })
+            std::array::from_fn(|w| [reaction(a, 15 + 5 * w + Z), reaction(a, 15 + 5 * w + ROLL)])
         };
         let contact = WheelsetContact::new(&p.wheel_rail, p.axle_load())?;
         Ok(Self {
@@ -513,7 +512,9 @@ impl RailCar {
         std::array::from_fn(|w| {
             let rail = &rails[w];
             let i = WHEELSET[w];
-            let per_wheel = self.contact.lateral_force_per_wheel(v, q[i], qd[i], q[i + 1], rail);
+            let per_wheel = self
+                .contact
+                .lateral_force_per_wheel(v, q[i], qd[i], q[i + 1], rail);
             let fl = p
                 .wheel_rail
                 .flange_forces([q[i] - rail.y[0], q[i] - rail.y[1]]);

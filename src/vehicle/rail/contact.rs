@@ -31,6 +31,8 @@ const KALKER_C11: [f64; 19] = [
     3.31, 3.37, 3.44, 3.53, 3.62, 3.72, 3.81, 3.91, 4.01, 4.12, 4.22, 4.36, 4.54, 4.78, 5.10, 5.57,
     6.34, 7.78, 11.7,
 ];
+// (3.14 is a table entry, not π)
+#[allow(clippy::approx_constant)]
 const KALKER_C22: [f64; 19] = [
     2.52, 2.63, 2.75, 2.88, 3.01, 3.14, 3.28, 3.41, 3.54, 3.67, 3.81, 3.99, 4.21, 4.50, 4.90, 5.48,
     6.40, 8.14, 12.8,
@@ -179,7 +181,12 @@ impl WheelRail {
             "m, 0.7465 at standard gauge",
         )?;
         positive(name, "flange_stiffness", self.flange_stiffness, "N/m")?;
-        positive(name, "rail_head_radius", self.rail_head_radius, "m, 0.3 for 60 kg/m rails")?;
+        positive(
+            name,
+            "rail_head_radius",
+            self.rail_head_radius,
+            "m, 0.3 for 60 kg/m rails",
+        )?;
         positive(name, "young_modulus", self.young_modulus, "Pa")?;
         if !(self.flange_clearance.is_finite() && self.flange_clearance >= 0.0) {
             return Err(KeyError::new(
@@ -281,10 +288,7 @@ impl WheelRail {
     pub fn flange_forces(&self, y_rel: [f64; 2]) -> [f64; 2] {
         let d = self.flange_clearance;
         let k = self.flange_stiffness;
-        [
-            -k * (y_rel[0] - d).max(0.0),
-            k * (-y_rel[1] - d).max(0.0),
-        ]
+        [-k * (y_rel[0] - d).max(0.0), k * (-y_rel[1] - d).max(0.0)]
     }
 }
 
@@ -383,7 +387,14 @@ impl WheelsetContact {
     /// Lateral force of each rail on its wheel (N, +y) without the flange: half of
     /// the creep and gravitational force each (the two wheels' creepages are equal).
     #[inline]
-    pub fn lateral_force_per_wheel(&self, v: f64, y: f64, yd: f64, psi: f64, rail: &RailInput) -> f64 {
+    pub fn lateral_force_per_wheel(
+        &self,
+        v: f64,
+        y: f64,
+        yd: f64,
+        psi: f64,
+        rail: &RailInput,
+    ) -> f64 {
         let dy = y - rail.alignment();
         let creep = -2.0 * self.f22 * ((yd - rail.support_lateral_velocity) / v - psi);
         let gravity = -self.axle_load * (self.conicity * dy + 0.5 * rail.cross_level()) / self.b;
@@ -453,7 +464,10 @@ mod tests {
         // ≈ 10 MN per wheel for a 60–70 kN wheel load (the usual order for such wheels).
         let c = WheelRail::default().creep(65e3).unwrap();
         assert!(c.a > c.b && c.a < 0.01 && c.b > 0.003, "{c:?}");
-        assert!(c.f11 > 5e6 && c.f11 < 2e7 && c.f22 > 5e6 && c.f22 < 2e7, "{c:?}");
+        assert!(
+            c.f11 > 5e6 && c.f11 < 2e7 && c.f22 > 5e6 && c.f22 < 2e7,
+            "{c:?}"
+        );
         assert!(WheelRail::default().creep(-1.0).is_err());
     }
 
