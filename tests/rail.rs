@@ -448,9 +448,10 @@ fn german_low(component: usize, omega: f64) -> f64 {
 /// the roughness tests' tolerance (docs/fields.md).
 ///
 /// Records are exactly one synthesis period, so bin powers are unbiased Exp(1)×target. The
-/// first octave (≈ 16 bins with falling weights, ≈ 10 effective) has per-record relative std
-/// ≈ 0.32; with R = 600 records the band estimate has std ≈ 1.3 %: ±5 % is ≈ 4σ per band, and
-/// higher octaves hold 2×, 4×… more bins. (Seed offsets via WVB_FIELD_SEED.)
+/// octaves start at the first bin k_lo = 16 (n_min·N·dx = 16.1), so the first holds bins 16–31;
+/// with their unequal weights (between ∝ k⁻² and ∝ k² across the components) ≥ 10 are effective, a
+/// per-record relative std ≤ 0.32; with R = 1000 records the band estimate has std ≤ 1 %: ±5 %
+/// is ≥ 5σ, and higher octaves hold 2×, 4×… more bins. (Seed offsets via WVB_FIELD_SEED.)
 #[test]
 fn track_psd_per_octave_matches_fra_and_german_spectra() {
     type Psd = fn(usize, f64) -> f64;
@@ -469,7 +470,8 @@ fn track_psd_per_octave_matches_fra_and_german_spectra() {
         let plan = TrackPlan::new(&cfg, 0.0, (n - 1) as f64 * cfg.dx).unwrap();
         let g = plan.grid().clone();
         assert_eq!((g.n_fft, plan.n_samples()), (n, n), "one period per record");
-        let r = 600;
+        assert_eq!(g.k_lo, 16, "the first octave holds 16 bins");
+        let r = 1000;
         let nb = g.k_hi - g.k_lo + 1;
         let mut power = vec![vec![0.0; nb]; 4];
         for s in 0..r {
@@ -482,7 +484,8 @@ fn track_psd_per_octave_matches_fra_and_german_spectra() {
             }
         }
         let mut worst: f64 = 0.0;
-        for (first, last) in bands(g.k_lo, g.k_hi, g.df, cfg.n_min, 2.0) {
+        // octaves of bins from the first bin (k_lo·df is within half a bin of n_min)
+        for (first, last) in bands(g.k_lo, g.k_hi, g.df, g.k_lo as f64 * g.df, 2.0) {
             let (a, b) = band_interval(first, last, g.k_lo, g.k_hi, g.df, cfg.n_min, cfg.n_max);
             for (c, pc) in power.iter().enumerate() {
                 let target = simpson_log(|nn| TAU * target_fn(c, TAU * nn), a, b, 400);
@@ -543,9 +546,14 @@ fn track_rails_are_deterministic_combinations() {
 }
 
 /// No repetition along a 1.5 km bridge (plus the 100 m approach): the largest normalised
-/// correlation of the curvature (second difference) of each rail component with itself at any
-/// lag of 10 m to (length − 500 m) stays below 0.15 (≥ 10σ for an overlap of ≥ 2000 samples),
-/// while a deliberately repeated profile reaches ≈ 1 at its period (the detector works).
+/// correlation of the curvature (second difference) of each component with itself at any lag
+/// from 10 m to (length − 500 m), over overlaps of ≥ 2000 samples, stays below 0.3, while a
+/// deliberately repeated profile reaches > 0.9 at its period (the detector works).
+///
+/// Sampling error: the field is band-limited to n_max = 1/1.524 cycle/m, a third of the Nyquist
+/// wavenumber at dx = 0.25 m, so an overlap of M samples holds ≈ M/3 independent ones: the
+/// correlation's std is ≤ √(3/2000) = 0.039, and the largest of ≈ 5000 lags is ≈ 4.5σ ≈ 0.17
+/// (measured 0.12–0.17 over four seeds); 0.3 is ≈ 7.7σ.
 #[test]
 fn track_does_not_repeat_along_a_long_bridge() {
     let cfg = TrackConfig::default();
@@ -843,4 +851,27 @@ fn run_over_fra6_track_obeys_newton_and_stays_safe() {
     assert!(dd < limits::OVERTURNING_GB5599);
     assert!(peak(&acc_z) < 1.0 && peak(&acc_y) < 1.0);
     assert!(hh < limits::wheelset_lateral(0.85, p.axle_load()));
+}
+
+#[test]
+fn bad_car_parameters_name_their_key() {
+    let check = |edit: &dyn Fn(&mut RailCarParams), key: &str| {
+        let mut p = RailCarParams::metro();
+        edit(&mut p);
+        let e = RailCar::new(&p).unwrap_err();
+        assert_eq!(e.key, key, "{e}");
+        assert!(
+            e.message.contains(&format!("`{key}`")) && e.message.contains("metro"),
+            "{e}"
+        );
+    };
+    check(&|p| p.body.mass = -1.0, "mass");
+    check(&|p| p.wheelbase_half = 7.0, "wheelbase_half");
+    check(&|p| p.primary.k[1] = f64::NAN, "k");
+    check(&|p| p.wheel_rail.conicity = 0.0, "conicity");
+    check(&|p| p.wheel_rail.poisson_ratio = 0.6, "poisson_ratio");
+    assert_eq!(RailCar::dof_names().len(), N_DOF);
+    let json = serde_json::to_string(&RailCarParams::metro()).unwrap();
+    let back: RailCarParams = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, RailCarParams::metro());
 }

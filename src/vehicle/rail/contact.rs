@@ -450,7 +450,9 @@ mod tests {
         assert!(c11 > l11 && c11 < 1.02 * l11, "{c11} vs {l11}");
         assert!(c22 > l22 && c22 < 1.03 * l22, "{c22} vs {l22}");
         assert_eq!(kalker_c11_c22(1.0), Some((4.12, 3.67)));
-        assert_eq!(kalker_c11_c22(2.0), Some((5.10, 4.90)));
+        // at a node the interpolation returns the table entry (to the round-off of 2 − 1/(a/b))
+        let (c11, c22) = kalker_c11_c22(2.0).unwrap();
+        assert!((c11 - 5.10).abs() < 1e-12 && (c22 - 4.90).abs() < 1e-12);
         let (m11, _) = kalker_c11_c22(0.55).unwrap();
         assert!((m11 - 0.5 * (3.62 + 3.72)).abs() < 1e-12);
         assert!(kalker_c11_c22(0.05).is_none() && kalker_c11_c22(11.0).is_none());
