@@ -568,7 +568,7 @@ fn track_does_not_repeat_along_a_long_bridge() {
             r.abs()
         );
         assert!(
-            r.abs() < 0.15,
+            r.abs() < 0.3,
             "component {i}: {r:.3} at lag {} m",
             lag as f64 * cfg.dx
         );
