@@ -538,6 +538,9 @@ fn track_rails_are_deterministic_combinations() {
             assert!((geo.y[rail] - a.y[rail][i]).abs() < 1e-15);
         }
     }
+    // the perfect track (seed 002's cases without irregularity) is zero everywhere
+    let flat = wvb::field::TrackProfile::straight();
+    assert_eq!(flat.eval(123.4), wvb::field::track::RailGeometry::default());
     // the slope of the interpolation is the derivative of its value
     let x = 37.3;
     let (g0, g1) = (a.eval(x - 1e-5), a.eval(x + 1e-5));
