@@ -60,6 +60,11 @@ enum Cmd {
     /// Traffic records: summaries, fleet fitting and generation.
     #[command(subcommand)]
     Traffic(cli::traffic::TrafficCmd),
+    /// Vehicles in wind: quasi-static accident wind speeds of the [vehicle_wind] classes.
+    #[command(subcommand)]
+    Vehicle(cli::vehicle::VehicleCmd),
+    /// ISO 2631-1 weighted RMS, a_v, VDV and comfort level of an acceleration record.
+    Comfort(cli::comfort::ComfortArgs),
 }
 
 fn main() -> ExitCode {
@@ -91,6 +96,8 @@ fn main() -> ExitCode {
         Cmd::Validate => cli::validate::run(),
         Cmd::Field(c) => cli::field::run(c),
         Cmd::Traffic(c) => cli::traffic::run(c),
+        Cmd::Vehicle(c) => cli::vehicle::run(c),
+        Cmd::Comfort(a) => cli::comfort::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -5,6 +5,8 @@
 //! same side (its maximum if the static peak is positive, its minimum otherwise), and
 //! (1 + I) = dynamic peak / static peak.
 
+pub mod comfort;
+
 /// Running extremes of one response quantity, and the times (s) the dynamic extremes occurred.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Peaks {

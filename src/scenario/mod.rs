@@ -3,6 +3,7 @@
 //! (see the crate documentation for axes and signs).
 
 pub mod campaign;
+pub mod vehicle_wind;
 
 use std::path::{Path, PathBuf};
 
@@ -86,6 +87,9 @@ pub struct Scenario {
     pub traffic: Option<WindowConfig>,
     /// Monte Carlo campaign settings (`wvb run`).
     pub campaign: Option<CampaignConfig>,
+    /// Wind on vehicles: coefficient classes, lane factors (`scenario::vehicle_wind`, docs/vehicles.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vehicle_wind: Option<vehicle_wind::VehicleWindConfig>,
     /// Directory for relative paths (not a key: set on load).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -203,6 +207,12 @@ impl Scenario {
         }
         if let Some(r) = &self.roughness {
             r.validate().map_err(|e| anyhow!("[roughness]: {e}"))?;
+        }
+        if let Some(w) = &self.vehicle_wind {
+            let names: Vec<String> = (0..self.vehicles.len())
+                .map(|i| self.vehicle_name(i))
+                .collect();
+            w.validate(&names)?;
         }
         let n_lanes = self.bridge.lane_count();
         for (i, v) in self.vehicles.iter().enumerate() {

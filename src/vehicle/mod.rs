@@ -7,7 +7,10 @@
 //! springs connect a DOF to the deck surface; their stiffness is part of K, and the deck motion
 //! enters the vehicle equations as the force k·z_deck + c·ż_deck.
 
+pub mod accident;
+pub mod lateral;
 pub mod library;
+pub mod wind;
 
 use crate::linalg::DMat;
 

@@ -1,0 +1,332 @@
+//! The `[vehicle_wind]` section of a scenario (docs/vehicles.md): air density, per-lane factors,
+//! and the aerodynamic vehicle classes (coefficients, reference area and moment length, weight
+//! and track for the accident tool, the `[[vehicles]]` entries they apply to, optional deck
+//! interference factors). And [`SteadyVehicleWind`], external loads that put a steady (optionally
+//! slowly ramped) crosswind on the body DOFs of placed vehicles through the solver's vehicle hook.
+//!
+//! ```toml
+//! [vehicle_wind]
+//! air_density = 1.225          # kg/m³
+//! lane_factors = [1.0, 0.9]    # per bridge lane, multiplies the coefficients
+//! [vehicle_wind.classes.light_truck]
+//! coefficients = "T1"          # built-in placeholder (not measured); or a [..table] / [..polynomials]
+//! area_m2 = 10.5
+//! h_ref_m = 1.5
+//! moment_length = "h_ref"      # or "length" (seed 000: the vehicle length `length_m`)
+//! weight_n = 88290.0           # for `wvb vehicle accident`
+//! track_m = 2.2
+//! vehicles = ["v1"]            # [[vehicles]] names that carry these coefficients
+//! ```
+
+use std::collections::BTreeMap;
+
+use anyhow::{anyhow, bail, Result};
+use serde::{Deserialize, Serialize};
+
+use crate::solver::{Event, ExternalLoads};
+use crate::vehicle::accident::AccidentVehicle;
+use crate::vehicle::wind::{
+    BodyDofs, CoefficientPolynomials, CoefficientSet, CoefficientTable, DeckInterference,
+    RelativeWind, VehicleAero,
+};
+
+/// Default air density (kg/m³, ISA sea level).
+pub const AIR_DENSITY: f64 = 1.225;
+
+/// Which length the moment coefficients are referenced to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum MomentLength {
+    /// `h_ref_m` (the vehicle height h_v by convention; seeds 001, 004).
+    #[default]
+    HRef,
+    /// `length_m` (seed 000).
+    Length,
+}
+
+/// One aerodynamic vehicle class.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleClass {
+    /// A built-in set (`"T1"`); or give `table` or `polynomials`.
+    pub coefficients: Option<String>,
+    pub table: Option<CoefficientTable>,
+    pub polynomials: Option<CoefficientPolynomials>,
+    /// Reference area A (m²).
+    #[serde(default = "default_area")]
+    pub area_m2: f64,
+    /// Reference height h_ref (m).
+    #[serde(default = "default_h_ref")]
+    pub h_ref_m: f64,
+    /// Vehicle length (m), needed when `moment_length = "length"`.
+    pub length_m: Option<f64>,
+    #[serde(default)]
+    pub moment_length: MomentLength,
+    /// Seed 000's attitude form C(ψ) + C′(ψ)·β_w.
+    #[serde(default)]
+    pub vertical_slopes: bool,
+    /// Weight W (N) and track b (m) for the accident tool.
+    pub weight_n: Option<f64>,
+    pub track_m: Option<f64>,
+    /// Names of `[[vehicles]]` entries with these coefficients.
+    #[serde(default)]
+    pub vehicles: Vec<String>,
+    /// Seed 000's deck-interference factors (21 segments of [c0, c1, c2] per deck force).
+    pub deck_interference: Option<DeckInterference>,
+}
+
+fn default_area() -> f64 {
+    10.5
+}
+fn default_h_ref() -> f64 {
+    1.5
+}
+fn default_rho() -> f64 {
+    AIR_DENSITY
+}
+
+/// The `[vehicle_wind]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleWindConfig {
+    #[serde(default = "default_rho")]
+    pub air_density: f64,
+    /// Coefficient multiplier per bridge lane (lane 1 first); 1 for lanes not listed.
+    #[serde(default)]
+    pub lane_factors: Vec<f64>,
+    pub classes: BTreeMap<String, VehicleClass>,
+}
+
+impl VehicleWindConfig {
+    /// Checks values the schema cannot; errors name the key as `vehicle_wind.…`.
+    pub fn validate(&self, vehicle_names: &[String]) -> Result<()> {
+        if !(self.air_density > 0.0 && self.air_density.is_finite()) {
+            bail!(
+                "vehicle_wind.air_density = {} must be a positive density (kg/m³)",
+                self.air_density
+            );
+        }
+        if let Some((i, f)) = self
+            .lane_factors
+            .iter()
+            .enumerate()
+            .find(|(_, f)| !(**f >= 0.0 && f.is_finite()))
+        {
+            bail!("vehicle_wind.lane_factors[{i}] = {f} must be a finite factor ≥ 0");
+        }
+        if self.classes.is_empty() {
+            bail!("vehicle_wind.classes is empty: define at least one class, e.g. [vehicle_wind.classes.light_truck] with coefficients = \"T1\"");
+        }
+        let mut owner: BTreeMap<&str, &str> = BTreeMap::new();
+        for (name, c) in &self.classes {
+            let key = |k: &str| format!("vehicle_wind.classes.{name}.{k}");
+            let given = [
+                c.coefficients.is_some(),
+                c.table.is_some(),
+                c.polynomials.is_some(),
+            ];
+            if given.iter().filter(|g| **g).count() != 1 {
+                bail!("vehicle_wind.classes.{name}: give exactly one of `coefficients` (a built-in set: \"T1\"), `table` or `polynomials`");
+            }
+            if let Some(b) = &c.coefficients {
+                if CoefficientSet::builtin(b).is_none() {
+                    bail!("{} = \"{b}\" is not a built-in set; the built-in set is \"T1\" (a placeholder, not measured)", key("coefficients"));
+                }
+            }
+            if let Some(t) = &c.table {
+                t.validate().map_err(|e| anyhow!("{}: {e}", key("table")))?;
+            }
+            for (k, v) in [
+                ("area_m2", Some(c.area_m2)),
+                ("h_ref_m", Some(c.h_ref_m)),
+                ("length_m", c.length_m),
+                ("weight_n", c.weight_n),
+                ("track_m", c.track_m),
+            ] {
+                if let Some(v) = v {
+                    if !(v > 0.0 && v.is_finite()) {
+                        bail!("{} = {v} must be positive", key(k));
+                    }
+                }
+            }
+            if c.moment_length == MomentLength::Length && c.length_m.is_none() {
+                bail!(
+                    "{} is required by moment_length = \"length\"",
+                    key("length_m")
+                );
+            }
+            if let Some(r) = &c.deck_interference {
+                r.validate()
+                    .map_err(|e| anyhow!("{}: {e}", key("deck_interference")))?;
+            }
+            for v in &c.vehicles {
+                if !vehicle_names.contains(v) {
+                    bail!(
+                        "{} names `{v}`, which is not a [[vehicles]] entry (names: {})",
+                        key("vehicles"),
+                        vehicle_names.join(", ")
+                    );
+                }
+                if let Some(o) = owner.insert(v, name) {
+                    bail!("vehicle `{v}` is in two classes, `{o}` and `{name}`");
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The class's aerodynamics with the lane factor `factor`.
+    pub fn aero(&self, class: &str, factor: f64) -> Result<VehicleAero> {
+        let c = self
+            .classes
+            .get(class)
+            .ok_or_else(|| anyhow!("vehicle_wind.classes has no class `{class}`"))?;
+        let coefficients = match (&c.coefficients, &c.table, &c.polynomials) {
+            (Some(b), _, _) => {
+                CoefficientSet::builtin(b).ok_or_else(|| anyhow!("unknown built-in set `{b}`"))?
+            }
+            (_, Some(t), _) => CoefficientSet::Table(t.clone()),
+            (_, _, Some(p)) => CoefficientSet::Polynomials(p.clone()),
+            _ => bail!("vehicle_wind.classes.{class} has no coefficients"),
+        };
+        Ok(VehicleAero {
+            coefficients,
+            area: c.area_m2,
+            moment_length: match c.moment_length {
+                MomentLength::HRef => c.h_ref_m,
+                MomentLength::Length => c.length_m.unwrap_or(c.h_ref_m),
+            },
+            air_density: self.air_density,
+            factor,
+            vertical_slopes: c.vertical_slopes,
+        })
+    }
+
+    /// Every class as an accident-tool vehicle (needs `weight_n` and `track_m`).
+    pub fn accident_vehicles(&self) -> Result<Vec<AccidentVehicle>> {
+        self.classes
+            .iter()
+            .map(|(name, c)| {
+                let need = |v: Option<f64>, k: &str| {
+                    v.ok_or_else(|| {
+                        anyhow!(
+                            "vehicle_wind.classes.{name}.{k} is required by `wvb vehicle accident`"
+                        )
+                    })
+                };
+                Ok(AccidentVehicle {
+                    name: name.clone(),
+                    aero: self.aero(name, 1.0)?,
+                    weight: need(c.weight_n, "weight_n")?,
+                    track: need(c.track_m, "track_m")?,
+                })
+            })
+            .collect()
+    }
+
+    /// The class of a `[[vehicles]]` entry, if any.
+    pub fn class_of(&self, vehicle: &str) -> Option<&str> {
+        self.classes
+            .iter()
+            .find(|(_, c)| c.vehicles.iter().any(|v| v == vehicle))
+            .map(|(n, _)| n.as_str())
+    }
+
+    /// The factor of lane `lane` (1-based).
+    pub fn lane_factor(&self, lane: usize) -> f64 {
+        lane.checked_sub(1)
+            .and_then(|i| self.lane_factors.get(i))
+            .copied()
+            .unwrap_or(1.0)
+    }
+}
+
+/// The wind on one placed vehicle.
+#[derive(Debug, Clone)]
+pub struct PlacedWind {
+    pub aero: VehicleAero,
+    pub dofs: BodyDofs,
+    /// Direction of travel (±1) and speed (m/s).
+    pub dir: f64,
+    pub speed: f64,
+}
+
+/// A steady, spatially uniform crosswind of mean speed `speed` blowing towards `toward`·Y
+/// (±1), ramped in from 0 over [t0, t1] by U(t) = U·(1 − cos πτ)/2, τ = (t − t0)/(t1 − t0), and
+/// applied as quasi-static loads (no body-velocity terms) to the body DOFs of the vehicles that
+/// have a [`PlacedWind`]. No modal loads: the deck's own wind is the deck-wind code's.
+#[derive(Debug, Clone)]
+pub struct SteadyVehicleWind {
+    pub speed: f64,
+    pub toward: f64,
+    pub ramp: Option<(f64, f64)>,
+    /// One entry per placement of the event (in its order).
+    pub placed: Vec<Option<PlacedWind>>,
+}
+
+impl SteadyVehicleWind {
+    /// The wind speed at time t (m/s).
+    pub fn speed_at(&self, t: f64) -> f64 {
+        match self.ramp {
+            Some((t0, t1)) if t < t1 => {
+                if t <= t0 {
+                    0.0
+                } else {
+                    let tau = (t - t0) / (t1 - t0);
+                    self.speed * 0.5 * (1.0 - (std::f64::consts::PI * tau).cos())
+                }
+            }
+            _ => self.speed,
+        }
+    }
+
+    /// The loads of `event`'s vehicles that belong to a class of `cfg`; `cg_height` gives each
+    /// model's centre-of-gravity height (m) and `lane` each placement's lane (1-based) if known.
+    pub fn for_event(
+        cfg: &VehicleWindConfig,
+        event: &Event,
+        classes: &[Option<String>],
+        lanes: &[Option<usize>],
+        cg_height: &[f64],
+        speed: f64,
+        toward: f64,
+    ) -> Result<Self> {
+        let mut placed = Vec::with_capacity(event.placements.len());
+        for (i, p) in event.placements.iter().enumerate() {
+            placed.push(match classes.get(i).cloned().flatten() {
+                Some(c) => {
+                    let factor = lanes
+                        .get(i)
+                        .copied()
+                        .flatten()
+                        .map_or(1.0, |l| cfg.lane_factor(l));
+                    Some(PlacedWind {
+                        aero: cfg.aero(&c, factor)?,
+                        dofs: BodyDofs::of(&event.models[p.model], cg_height[p.model]),
+                        dir: p.direction.sign(),
+                        speed: p.speed,
+                    })
+                }
+                None => None,
+            });
+        }
+        Ok(Self {
+            speed,
+            toward,
+            ramp: None,
+            placed,
+        })
+    }
+}
+
+impl ExternalLoads for SteadyVehicleWind {
+    fn modal(&mut self, _: f64, _: &[f64], _: &[f64], _: &mut [f64]) {}
+
+    fn vehicle(&mut self, t: f64, instance: usize, _x_front: f64, force: &mut [f64]) {
+        let u = self.speed_at(t);
+        if let Some(Some(p)) = self.placed.get(instance) {
+            let rw = RelativeWind::crosswind(p.speed, p.dir, self.toward, u, 0.0, 0.0, 0.0);
+            p.dofs.add(&p.aero.loads(&rw), force);
+        }
+    }
+}
