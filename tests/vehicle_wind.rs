@@ -640,3 +640,84 @@ fn bicycle_stability_boundary_agrees_with_the_time_response() {
     }
     eprintln!("B.6: critical reaction time ε_c = {eps_c:.5} s (λ in rad/m, rad·s/m); σ at 0.9/1.1 ε_c = {s_below:.4}/{s_above:.4} 1/s");
 }
+
+#[test]
+fn no_vehicle_wind_is_bit_identical_to_no_loads() {
+    // B-6: vehicles without a class get nothing, and a scenario without [vehicle_wind]
+    // serialises (and so hashes) as before
+    let sc = Scenario::parse(SCENARIO, "test").unwrap();
+    let basis = sc.modal_basis().unwrap();
+    let mut event = sc.event().unwrap();
+    event.placements[0].entry_time = 0.0;
+    let mut opts = sc.solver_options(&basis, &event.models).unwrap();
+    opts.approach = 0.0;
+    opts.record_histories = true;
+    let road = wvb::field::RoadProfile::smooth();
+    let cfg = sc.vehicle_wind.as_ref().unwrap();
+    let mut none =
+        SteadyVehicleWind::for_event(cfg, &event, &[None], &[Some(1)], &[1.5], 30.0, 1.0).unwrap();
+    let a = simulate(
+        &basis,
+        &ModalExtras::default(),
+        &event,
+        &road,
+        &opts,
+        &mut none,
+    )
+    .unwrap();
+    let b = simulate(
+        &basis,
+        &ModalExtras::default(),
+        &event,
+        &road,
+        &opts,
+        &mut wvb::solver::NoLoads,
+    )
+    .unwrap();
+    let (ha, hb) = (a.histories.unwrap(), b.histories.unwrap());
+    assert_eq!(ha.contact_force, hb.contact_force);
+    assert_eq!(ha.dynamic_values, hb.dynamic_values);
+    let plain = SCENARIO.split("[vehicle_wind]").next().unwrap();
+    let sc = Scenario::parse(plain, "test").unwrap();
+    assert!(sc.vehicle_wind.is_none());
+    assert!(!toml::to_string(&sc).unwrap().contains("[vehicle_wind"));
+}
+
+#[test]
+fn a_table_class_loads_and_interpolates() {
+    let text = format!(
+        "{}{}",
+        SCENARIO.split("[vehicle_wind]").next().unwrap(),
+        r#"
+[vehicle_wind]
+lane_factors = [0.8]
+[vehicle_wind.classes.tab]
+area_m2 = 9.0
+h_ref_m = 2.0
+vehicles = ["truck"]
+[vehicle_wind.classes.tab.table]
+psi_deg = [0.0, 30.0, 90.0]
+cs = [0.0, 1.5, 3.0]
+cl = [0.3, 0.5, 0.8]
+cr = [0.0, 2.0, 4.0]
+"#
+    );
+    let sc = Scenario::parse(&text, "test").unwrap();
+    let cfg = sc.vehicle_wind.as_ref().unwrap();
+    assert_eq!(cfg.class_of("truck"), Some("tab"));
+    let aero = cfg.aero("tab", cfg.lane_factor(1)).unwrap();
+    let rw = RelativeWind::at_angle(0.0, 20.0, PI / 2.0); // ψ = 90°
+    let l = aero.loads(&rw);
+    let q = 0.5 * 1.225 * 400.0 * 9.0 * 0.8;
+    assert!((l.fy - q * 3.0).abs() < 1e-9 && (l.mx_road + q * 2.0 * 4.0).abs() < 1e-9);
+    // errors name the key
+    let bad = text.replace("cr = [0.0, 2.0, 4.0]", "cr = [0.0, 2.0]");
+    let e = Scenario::parse(&bad, "test").unwrap_err().to_string();
+    assert!(
+        e.contains("vehicle_wind.classes.tab.table") && e.contains("`cr`"),
+        "{e}"
+    );
+    let bad = text.replace("vehicles = [\"truck\"]", "vehicles = [\"lorry\"]");
+    let e = Scenario::parse(&bad, "test").unwrap_err().to_string();
+    assert!(e.contains("lorry"), "{e}");
+}

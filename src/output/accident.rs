@@ -104,7 +104,7 @@ impl Figure for AccidentPlot<'_> {
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(SeriesLabelPosition::LowerLeft)
             .border_style(BLACK)
             .background_style(WHITE.mix(0.8))
             .draw()?;

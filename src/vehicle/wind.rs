@@ -569,6 +569,47 @@ mod tests {
     }
 
     #[test]
+    fn uniform_interference_is_a_local_coefficient_increase() {
+        // R = 1.1 on all 21 segments equals the deck coefficients raised by 10 % under the vehicle
+        let k = [1.1, 0.0, 0.0];
+        let r = DeckInterference {
+            drag: vec![k; INTERFERENCE_SEGMENTS],
+            lift: vec![k; INTERFERENCE_SEGMENTS],
+            moment: vec![k; INTERFERENCE_SEGMENTS],
+        };
+        let (q, b) = (0.5 * 1.225 * 30.0f64.powi(2), 31.0);
+        let c = [0.08, -0.1, 0.02];
+        let f = [q * b * c[0], q * b * c[1], q * b * b * c[2]];
+        let g = r.correct(100.0, 104.0, 12.0, 0.4, f);
+        let direct = [
+            q * b * 1.1 * c[0],
+            q * b * 1.1 * c[1],
+            q * b * b * 1.1 * c[2],
+        ];
+        for i in 0..3 {
+            assert!((g[i] - direct[i]).abs() <= 1e-15 * direct[i].abs());
+        }
+        // outside the 21 segments (|x − x_c| > 10.5 L_v/3) nothing changes
+        assert_eq!(r.correct(104.0 + 42.5, 104.0, 12.0, 0.4, f), f);
+    }
+
+    #[test]
+    fn lane_factor_scales_every_load() {
+        let rw = RelativeWind::crosswind(20.0, -1.0, 1.0, 12.0, 1.0, 0.0, 0.0);
+        let (a, b) = (
+            t1(),
+            VehicleAero {
+                factor: 0.9,
+                ..t1()
+            },
+        );
+        let (la, lb) = (a.loads(&rw), b.loads(&rw));
+        for (x, y) in [(la.fy, lb.fy), (la.fz, lb.fz), (la.mx_road, lb.mx_road)] {
+            assert!((0.9 * x - y).abs() <= 1e-12 * x.abs());
+        }
+    }
+
+    #[test]
     fn neutral_interference_changes_nothing() {
         let r = DeckInterference::neutral();
         r.validate().unwrap();
