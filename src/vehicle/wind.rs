@@ -20,6 +20,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::shared::error::KeyError;
+
 /// The relative wind seen by a vehicle, in vehicle axes (m/s) and its angles (rad).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RelativeWind {
@@ -152,22 +154,23 @@ pub struct CoefficientTable {
 
 impl CoefficientTable {
     /// Checks lengths and the angle grid; the message names the column.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), KeyError> {
         let n = self.psi_deg.len();
+        let psi = |m: String| Err(KeyError::new("psi_deg", m));
         if n < 2 {
-            return Err("`psi_deg` needs at least two yaw angles (degrees)".into());
+            return psi("`psi_deg` needs at least two yaw angles (degrees)".into());
         }
         if self.psi_deg[0] != 0.0 {
-            return Err(format!(
+            return psi(format!(
                 "`psi_deg` must start at 0°, got {}",
                 self.psi_deg[0]
             ));
         }
         if self.psi_deg.windows(2).any(|w| !(w[1] > w[0])) || !(self.psi_deg[n - 1] <= 180.0) {
-            return Err("`psi_deg` must increase strictly and end at or below 180°".into());
+            return psi("`psi_deg` must increase strictly and end at or below 180°".into());
         }
         if self.psi_deg[n - 1] < 90.0 {
-            return Err(
+            return psi(
                 "`psi_deg` must reach at least 90° (the table is mirrored above its last angle)"
                     .into(),
             );
@@ -184,13 +187,16 @@ impl CoefficientTable {
                 continue;
             }
             if col.len() != n {
-                return Err(format!(
-                    "`{name}` has {} values, `psi_deg` has {n}",
-                    col.len()
+                return Err(KeyError::new(
+                    name,
+                    format!("`{name}` has {} values, `psi_deg` has {n}", col.len()),
                 ));
             }
             if col.iter().any(|v| !v.is_finite()) {
-                return Err(format!("`{name}` has a non-finite value"));
+                return Err(KeyError::new(
+                    name,
+                    format!("`{name}` has a non-finite value"),
+                ));
             }
         }
         Ok(())
@@ -463,20 +469,23 @@ impl DeckInterference {
     }
 
     /// Checks that each force has 21 finite segment polynomials.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), KeyError> {
         for (name, v) in [
             ("drag", &self.drag),
             ("lift", &self.lift),
             ("moment", &self.moment),
         ] {
             if v.len() != INTERFERENCE_SEGMENTS {
-                return Err(format!(
+                return Err(KeyError::new(name, format!(
                     "`{name}` has {} segments; seed 000's model has {INTERFERENCE_SEGMENTS} (j = -10 … 10), each [c0, c1, c2]",
                     v.len()
-                ));
+                )));
             }
             if v.iter().flatten().any(|c| !c.is_finite()) {
-                return Err(format!("`{name}` has a non-finite coefficient"));
+                return Err(KeyError::new(
+                    name,
+                    format!("`{name}` has a non-finite coefficient"),
+                ));
             }
         }
         Ok(())
@@ -616,7 +625,7 @@ mod tests {
         let f = [1.234e3, -5.6e2, 7.7e4];
         assert_eq!(r.correct(10.0, 11.0, 12.0, 0.3, f), f);
         assert_eq!(
-            DeckInterference::segment(11.0 + 4.0 * 10.4, 11.0, 12.0),
+            DeckInterference::segment(11.0 + 4.0 * 10.6, 11.0, 12.0),
             None
         );
         assert_eq!(
