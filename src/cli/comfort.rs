@@ -35,7 +35,7 @@ pub fn run(a: ComfortArgs) -> Result<()> {
         );
     }
     let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
-    if !(dt > 0.0) {
+    if dt.is_nan() || dt <= 0.0 {
         bail!(
             "{}: column `{}` must increase (time in s)",
             a.file.display(),
