@@ -276,7 +276,6 @@ fn truck_wheel_forces_in_a_steady_crosswind_equal_hand_statics() {
     let sc = Scenario::parse(SCENARIO, "test").unwrap();
     let basis = sc.modal_basis().unwrap();
     let event = sc.event().unwrap();
-    let cfg = sc.vehicle_wind.as_ref().unwrap();
     let mut opts = sc.solver_options(&basis, &event.models).unwrap();
     opts.t_end = Some(200.0);
     opts.record_histories = true;
@@ -286,16 +285,7 @@ fn truck_wheel_forces_in_a_steady_crosswind_equal_hand_statics() {
     let h_cg = sc.vehicles[0].model.suspension.cg_height;
     for toward in [1.0, -1.0] {
         let u = 25.0;
-        let mut loads = SteadyVehicleWind::for_event(
-            cfg,
-            &event,
-            &[Some("t1".into())],
-            &[Some(1)],
-            &[h_cg],
-            u,
-            toward,
-        )
-        .unwrap();
+        let mut loads = SteadyVehicleWind::for_scenario(&sc, &event, u, toward).unwrap();
         loads.ramp = Some((5.0, 65.0));
         let r = simulate(
             &basis,

@@ -319,6 +319,46 @@ impl SteadyVehicleWind {
     }
 }
 
+impl SteadyVehicleWind {
+    /// The steady crosswind of a scenario's `[vehicle_wind]` on its `[[vehicles]]` event (built
+    /// by `Scenario::event`, same order): each entry's class, lane factor (an entry placed by `y`
+    /// gets 1) and the centre-of-gravity height of its truck suspension.
+    pub fn for_scenario(
+        sc: &super::Scenario,
+        event: &Event,
+        speed: f64,
+        toward: f64,
+    ) -> Result<Self> {
+        let Some(cfg) = &sc.vehicle_wind else {
+            bail!("{}: no [vehicle_wind] section", sc.origin);
+        };
+        let n = sc.vehicles.len();
+        if event.placements.len() != n {
+            bail!(
+                "the event has {} placements, the scenario {n} [[vehicles]]",
+                event.placements.len()
+            );
+        }
+        let classes: Vec<Option<String>> = (0..n)
+            .map(|i| cfg.class_of(&sc.vehicle_name(i)).map(str::to_string))
+            .collect();
+        let lanes: Vec<Option<usize>> = sc
+            .vehicles
+            .iter()
+            .map(|v| match (v.lane, v.y) {
+                (_, Some(_)) => None,
+                (l, None) => Some(l.unwrap_or(1)),
+            })
+            .collect();
+        let cg: Vec<f64> = sc
+            .vehicles
+            .iter()
+            .map(|v| v.model.suspension.cg_height)
+            .collect();
+        Self::for_event(cfg, event, &classes, &lanes, &cg, speed, toward)
+    }
+}
+
 impl ExternalLoads for SteadyVehicleWind {
     fn modal(&mut self, _: f64, _: &[f64], _: &[f64], _: &mut [f64]) {}
 
