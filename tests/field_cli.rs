@@ -75,10 +75,11 @@ fn roughness_writes_long_format_parquet_matching_the_library() {
     for p in 0..3 {
         assert_eq!(&z[p * 1001..(p + 1) * 1001], &lib.z[p][..]);
     }
-    // Deterministic: the same command writes the same numbers.
+    // Deterministic: the same command writes the same numbers (the provenance metadata holds
+    // the creation time, so it is left out of the comparison).
     let (ok, _) = wvb(&args);
     assert!(ok);
-    assert_eq!(read_parquet(&f).unwrap(), t);
+    common::assert_same(&read_parquet(&f).unwrap(), &t, "second roughness run");
 
     // Dodds–Robson through --dodds-robson A.
     let (ok, err) = wvb(&[
