@@ -51,6 +51,17 @@ enum Cmd {
         /// Samples of the campaign benchmark (default: the quickstart's).
         #[arg(long)]
         samples: Option<u64>,
+        /// The data-path benchmark instead: a synthetic sharded campaign of this many sample
+        /// rows, then `wvb merge`, `fit` and `report` on it, timed with their peak memory.
+        #[arg(long, value_name = "ROWS")]
+        data: Option<u64>,
+        /// Shards of the synthetic campaign (with --data; default 1000).
+        #[arg(long, requires = "data")]
+        shards: Option<u64>,
+        /// Keep the synthetic campaign in this directory (with --data; default a temporary one,
+        /// removed afterwards).
+        #[arg(long, requires = "data")]
+        out: Option<std::path::PathBuf>,
     },
     /// Run the built-in validation suite (closed forms, published benchmarks, convergence).
     Validate,
@@ -82,6 +93,12 @@ fn main() -> ExitCode {
         Cmd::Calibrate(a) => cli::calibrate::run(a),
         Cmd::Modal(a) => cli::modal::run(a),
         Cmd::Simulate(a) => cli::simulate::run(a),
+        Cmd::Bench {
+            data: Some(rows),
+            shards,
+            out,
+            ..
+        } => cli::bench_data::run(rows, shards, out),
         Cmd::Bench {
             campaign: true,
             samples,

@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::{anyhow, bail, Result};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::store::{read_json, write_json, RunId, ShardInfo};
@@ -16,7 +17,8 @@ use crate::output::samples::{groups, mean_axles_per_vehicle, status_counts, Grou
 use crate::output::table::{Column, Table};
 use crate::scenario::{CampaignConfig, Scenario};
 use crate::stats::dist::ContinuousDistribution;
-use crate::stats::summary::{summarise, SummaryOptions};
+use crate::stats::gof::{AdResult, KsResult};
+use crate::stats::summary::{summarise, Summary, SummaryOptions};
 use crate::stats::{codes, gof};
 
 /// The manifest's file name.
@@ -228,11 +230,12 @@ pub fn write_fits(
         n_boot: cfg.bootstrap,
         ..Default::default()
     };
-    let mut fits = fits_table(&groups, &opts)?;
+    let summaries = group_summaries(&groups, &opts)?;
+    let mut fits = fits_table(&groups, &summaries);
     fits.metadata = provenance.clone();
     fits.write_parquet(&dir.join("fits.parquet"))?;
     let axles = mean_axles_per_vehicle(&pattern)?;
-    let mut codes = codes_table(&groups, &opts, f1_hz, spans, axles)?;
+    let mut codes = codes_table(&groups, &summaries, f1_hz, spans, axles)?;
     codes.metadata = provenance.clone();
     codes.write_parquet(&dir.join("codes.parquet"))?;
     Ok(())
@@ -247,21 +250,55 @@ pub fn excluded_text(g: &Group) -> String {
         .join(", ")
 }
 
-fn fits_table(groups: &[Group], opts: &SummaryOptions) -> Result<Table> {
+/// The summary of one group (fits, characteristic value, bootstrap interval) with the KS and
+/// AD tests of each of its fits, in the order of `summary.fits`.
+struct GroupSummary {
+    summary: Summary,
+    tests: Vec<(KsResult, AdResult)>,
+}
+
+/// The summaries of the groups with at least 3 values (`None` for the others), computed once for
+/// the fits and the codes tables; the groups run in parallel (each result depends only on its
+/// group and its seed, so the tables are the same whatever the thread count). Group `gi` seeds
+/// its bootstrap with `opts.seed ^ gi`.
+fn group_summaries(groups: &[Group], opts: &SummaryOptions) -> Result<Vec<Option<GroupSummary>>> {
+    groups
+        .par_iter()
+        .enumerate()
+        .map(|(gi, g)| {
+            if g.values.len() < 3 {
+                return Ok(None);
+            }
+            let o = SummaryOptions {
+                seed: opts.seed ^ gi as u64,
+                ..opts.clone()
+            };
+            let summary = summarise(&g.values, &o)
+                .map_err(|e| anyhow!("{} {} {}: {e}", g.span, g.point, g.quantity))?;
+            let mut sorted = g.values.clone();
+            sorted.sort_by(f64::total_cmp);
+            let tests = summary
+                .fits
+                .iter()
+                .map(|f| {
+                    (
+                        gof::ks_test_sorted(&sorted, &f.dist),
+                        gof::ad_test_sorted(&sorted, &f.dist),
+                    )
+                })
+                .collect();
+            Ok(Some(GroupSummary { summary, tests }))
+        })
+        .collect()
+}
+
+fn fits_table(groups: &[Group], summaries: &[Option<GroupSummary>]) -> Table {
     let mut t = FitRows::default();
-    for (gi, g) in groups.iter().enumerate() {
-        if g.values.len() < 3 {
+    for (g, gs) in groups.iter().zip(summaries) {
+        let Some(GroupSummary { summary: s, tests }) = gs else {
             continue;
-        }
-        let o = SummaryOptions {
-            seed: opts.seed ^ gi as u64,
-            ..opts.clone()
         };
-        let s = summarise(&g.values, &o)
-            .map_err(|e| anyhow!("{} {} {}: {e}", g.span, g.point, g.quantity))?;
-        for f in &s.fits {
-            let ks = gof::ks_test(&g.values, &f.dist).map_err(|e| anyhow!("{e}"))?;
-            let ad = gof::ad_test(&g.values, &f.dist).map_err(|e| anyhow!("{e}"))?;
+        for (f, (ks, ad)) in s.fits.iter().zip(tests) {
             let fam = f.dist.family();
             let names = fam.param_names();
             let params = f.dist.params();
@@ -309,8 +346,7 @@ fn fits_table(groups: &[Group], opts: &SummaryOptions) -> Result<Table> {
         tab.push(&format!("param{}_name", k + 1), Column::Cat(names));
         tab.push(&format!("param{}", k + 1), Column::F64(vals));
     }
-    Ok(tab
-        .with("log_likelihood", Column::F64(t.loglik))
+    tab.with("log_likelihood", Column::F64(t.loglik))
         .with("aic", Column::F64(t.aic))
         .with("ks_statistic", Column::F64(t.ks))
         .with("ks_p_value", Column::F64(t.ks_p))
@@ -326,7 +362,7 @@ fn fits_table(groups: &[Group], opts: &SummaryOptions) -> Result<Table> {
         .with("characteristic", Column::F64(t.characteristic))
         .with("ci_lower", Column::F64(t.ci_lower))
         .with("ci_upper", Column::F64(t.ci_upper))
-        .with("ci_level", Column::F64(t.ci_level)))
+        .with("ci_level", Column::F64(t.ci_level))
 }
 
 #[derive(Default)]
@@ -368,7 +404,7 @@ type CodeRow = (String, String, String, f64, [f64; 5], f64, f64);
 /// number of axles per vehicle.
 fn codes_table(
     groups: &[Group],
-    opts: &SummaryOptions,
+    summaries: &[Option<GroupSummary>],
     f1: Option<f64>,
     spans: &BTreeMap<String, f64>,
     axles: f64,
@@ -377,7 +413,7 @@ fn codes_table(
         bail!("the campaign records no first vertical frequency (f1_hz): the modal basis has no vertical mode");
     };
     let mut rows: Vec<CodeRow> = Vec::new();
-    for g in groups {
+    for (g, gs) in groups.iter().zip(summaries) {
         let Some(&len) = spans.get(&g.span) else {
             bail!(
                 "span `{}` has no length: give `span_length` on its response points",
@@ -387,19 +423,9 @@ fn codes_table(
         let c = codes::compare_codes(len, f1, axles.round().max(1.0) as u32)
             .map_err(|e| anyhow!("design codes for span {}: {e}", g.span))?;
         let vals = [0, 1, 2, 3, 4].map(|k| c[k].impact_coefficient);
-        let (ch, p95) = if g.values.len() >= 3 {
-            let s = summarise(
-                &g.values,
-                &SummaryOptions {
-                    n_boot: 0,
-                    ..opts.clone()
-                },
-            )
-            .map_err(|e| anyhow!("{e}"))?;
-            (s.characteristic, s.p95)
-        } else {
-            (f64::NAN, f64::NAN)
-        };
+        let (ch, p95) = gs.as_ref().map_or((f64::NAN, f64::NAN), |gs| {
+            (gs.summary.characteristic, gs.summary.p95)
+        });
         rows.push((
             g.span.clone(),
             g.point.clone(),

@@ -12,6 +12,7 @@ pub mod lock;
 pub mod preflight;
 pub mod slurm;
 pub mod store;
+pub mod synthetic;
 
 use std::collections::BTreeMap;
 use std::io::IsTerminal;

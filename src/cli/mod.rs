@@ -1,5 +1,6 @@
 //! Command-line subcommands: each file parses its arguments and calls the library.
 pub mod bench;
+pub mod bench_data;
 pub mod calibrate;
 pub mod field;
 pub mod modal;

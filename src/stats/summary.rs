@@ -16,6 +16,7 @@
 //!   is not reselected on resamples (model uncertainty is not included).
 
 use rand::RngExt;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::dist::{ContinuousDistribution, Family};
@@ -211,7 +212,8 @@ pub fn summarise(data: &[f64], opts: &SummaryOptions) -> Result<Summary, StatsEr
 }
 
 /// The bootstrap replicates of the `fractile` of `full.family()` refitted to `n_boot` resamples
-/// of `data` (failed refits are `None`). Deterministic in `seed` (see module docs).
+/// of `data` (failed refits are `None`). Deterministic in `seed` (see module docs); the
+/// resamples run in parallel on the current rayon pool.
 pub fn bootstrap_replicates(
     data: &[f64],
     full: &Fit,
@@ -221,20 +223,26 @@ pub fn bootstrap_replicates(
 ) -> Vec<Option<f64>> {
     let n = data.len();
     let refitter = Refitter::new(full, data);
-    let mut counts = vec![0u32; n];
+    // the resamples are independent (own seed each) and collected in order: the replicates are
+    // the same whatever the thread count
     (0..n_boot)
-        .map(|b| {
-            let mut rng = crate::shared::seed::rng(crate::shared::seed::substream(seed, b as u64));
-            counts.iter_mut().for_each(|c| *c = 0);
-            for _ in 0..n {
-                counts[rng.random_range(0..n as u64) as usize] += 1;
-            }
-            refitter
-                .fit_counts(data, &counts)
-                .ok()
-                .map(|f| f.dist.ppf(fractile))
-                .filter(|q| q.is_finite())
-        })
+        .into_par_iter()
+        .map_init(
+            || vec![0u32; n],
+            |counts, b| {
+                let mut rng =
+                    crate::shared::seed::rng(crate::shared::seed::substream(seed, b as u64));
+                counts.iter_mut().for_each(|c| *c = 0);
+                for _ in 0..n {
+                    counts[rng.random_range(0..n as u64) as usize] += 1;
+                }
+                refitter
+                    .fit_counts(data, counts)
+                    .ok()
+                    .map(|f| f.dist.ppf(fractile))
+                    .filter(|q| q.is_finite())
+            },
+        )
         .collect()
 }
 
