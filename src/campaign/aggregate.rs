@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::store::{read_json, write_json, RunId, ShardInfo};
-use crate::output::samples::{groups, mean_axles_per_vehicle, status_counts, Group, SampleStatus};
+use crate::output::samples::{groups, mean_axles_per_vehicle, Group, SampleStatus, SampleTotals};
 use crate::output::table::{Column, Table};
 use crate::scenario::{CampaignConfig, Scenario};
 use crate::stats::dist::ContinuousDistribution;
@@ -101,10 +101,10 @@ impl Manifest {
         write_json(&dir.join(MANIFEST), self)
     }
 
-    /// The manifest of merged shards and their samples table.
-    pub fn from_shards(infos: &[ShardInfo], facts: CampaignFacts, table: &Table) -> Result<Self> {
+    /// The manifest of merged shards and the per-sample totals of their samples table.
+    pub fn from_shards(infos: &[ShardInfo], facts: CampaignFacts, totals: &SampleTotals) -> Self {
         let run: &RunId = &infos[0].run;
-        let counts = status_counts(table)?;
+        let counts = &totals.by_status;
         let get = |s: SampleStatus| counts.get(&s).copied().unwrap_or(0);
         let (ok, empty) = (get(SampleStatus::Ok), get(SampleStatus::Empty));
         let failed: u64 = counts
@@ -115,7 +115,7 @@ impl Manifest {
         let cpu: f64 = infos.iter().map(|i| i.cpu_s).sum();
         let computed: u64 = infos.iter().map(|i| i.computed_samples).sum();
         let failed_share = failed as f64 / run.samples.max(1) as f64;
-        Ok(Self {
+        Self {
             wvb_version: run.wvb_version.clone(),
             scenario_name: run.scenario_name.clone(),
             scenario_hash: run.scenario_hash.clone(),
@@ -142,7 +142,7 @@ impl Manifest {
             shards: run.shard.count,
             time_per_sample_s: (computed > 0).then(|| cpu / computed as f64),
             cpu_s: cpu,
-            sample_cpu_s_mean: sample_cpu_mean(table)?,
+            sample_cpu_s_mean: totals.cpu_s_mean(),
             threads: infos.iter().map(|i| i.threads).collect(),
             start_time: infos
                 .iter()
@@ -157,7 +157,7 @@ impl Manifest {
             f1_hz: facts.f1_hz,
             span_lengths_m: facts.span_lengths_m,
             warnings: facts.warnings,
-        })
+        }
     }
 
     /// CPU seconds per sample for display: the process figure, else the per-sample mean.
@@ -173,20 +173,6 @@ impl Manifest {
     }
 }
 
-/// Mean of the per-sample `cpu_s` (one value per sample).
-fn sample_cpu_mean(t: &Table) -> Result<f64> {
-    let (id, cpu) = (t.u64s("sample_id")?, t.f64s("cpu_s")?);
-    let (mut sum, mut n, mut last) = (0.0, 0u64, None);
-    for (i, c) in id.iter().zip(cpu) {
-        if last != Some(*i) {
-            sum += c;
-            n += 1;
-            last = Some(*i);
-        }
-    }
-    Ok(if n > 0 { sum / n as f64 } else { 0.0 })
-}
-
 /// Recomputes `fits.parquet` and `codes.parquet` of a campaign directory from its
 /// `samples.parquet`, with the settings, first frequency and span lengths of its manifest.
 pub fn fit_directory(dir: &Path) -> Result<()> {
@@ -197,14 +183,36 @@ pub fn fit_directory(dir: &Path) -> Result<()> {
 
 /// The provenance metadata of a finished campaign's tables.
 pub fn provenance_of(m: &Manifest) -> BTreeMap<String, String> {
+    provenance_entries(
+        &m.scenario_hash,
+        m.traffic_hash.as_deref(),
+        m.campaign_seed,
+        &m.fingerprint,
+    )
+}
+
+/// The provenance metadata of the merged tables of run `run` (the same as [`provenance_of`] its
+/// manifest).
+pub fn provenance_of_run(run: &RunId) -> BTreeMap<String, String> {
+    provenance_entries(
+        &run.scenario_hash,
+        run.traffic_hash.as_deref(),
+        run.seed,
+        &run.fingerprint(),
+    )
+}
+
+fn provenance_entries(
+    scenario_hash: &str,
+    traffic_hash: Option<&str>,
+    seed: u64,
+    fingerprint: &str,
+) -> BTreeMap<String, String> {
     crate::output::table::provenance(&[
-        ("wvb_scenario_hash", m.scenario_hash.clone()),
-        (
-            "wvb_records_hash",
-            m.traffic_hash.clone().unwrap_or_default(),
-        ),
-        ("wvb_campaign_seed", m.campaign_seed.to_string()),
-        (super::store::META_CAMPAIGN, m.fingerprint.clone()),
+        ("wvb_scenario_hash", scenario_hash.to_string()),
+        ("wvb_records_hash", traffic_hash.unwrap_or_default().to_string()),
+        ("wvb_campaign_seed", seed.to_string()),
+        (super::store::META_CAMPAIGN, fingerprint.to_string()),
     ])
 }
 

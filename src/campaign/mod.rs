@@ -28,7 +28,7 @@ use crate::bridge::{ModalBasis, ModeDirection};
 use crate::field::roughness::RoughnessPlan;
 use crate::field::RoadProfile;
 use crate::output::samples::{
-    samples_table, Factor, ResponseLabel, RowPeaks, SampleRecord, SampleStatus,
+    rows_above, samples_table, Factor, ResponseLabel, RowPeaks, SampleRecord, SampleStatus,
 };
 use crate::output::table::Table;
 use crate::scenario::{plausible, CampaignConfig, Scenario};
@@ -793,8 +793,8 @@ fn already_complete(c: &Campaign) -> Result<Option<RunSummary>> {
 /// write over a different finished campaign in `out`. `campaign` (when known) supplies the facts
 /// of the manifest; otherwise they are read from the shard records' scenario file.
 pub fn finalize(out: &Path, dirs: &[PathBuf], campaign: Option<&Campaign>) -> Result<Manifest> {
-    let (table, infos) = store::merge(dirs)?;
-    let fingerprint = infos[0].run.fingerprint();
+    let set = store::find_set(dirs)?;
+    let fingerprint = set.run().fingerprint();
     if out.join(aggregate::MANIFEST).exists() {
         let m = Manifest::read(out)?;
         if m.fingerprint != fingerprint {
@@ -821,23 +821,23 @@ pub fn finalize(out: &Path, dirs: &[PathBuf], campaign: Option<&Campaign>) -> Re
     facts.scenario_dir = std::fs::canonicalize(&facts.scenario_dir)
         .map(|p| p.to_string_lossy().to_string())
         .unwrap_or(facts.scenario_dir);
-    let mut manifest = Manifest::from_shards(&infos, facts, &table)?;
-    let high = table
-        .f64s("impact_factor")?
-        .iter()
-        .filter(|v| **v > plausible::IMPACT)
-        .count();
+    // the shards stream into samples.parquet one at a time (checked as they are read)
+    let samples = out.join("samples.parquet");
+    let provenance = aggregate::provenance_of_run(set.run());
+    let totals = store::write_merged(&set, &samples, &provenance)?;
+    let infos = set.infos();
+    let mut manifest = Manifest::from_shards(&infos, facts, &totals);
+    let high = rows_above(
+        &samples.to_string_lossy(),
+        "impact_factor",
+        plausible::IMPACT,
+    )?;
     if high > 0 {
         manifest.warnings.push(format!(
             "{high} row(s) have (1 + I) above {}: check the inputs (roughness, speeds, response points) before using them",
             plausible::IMPACT
         ));
     }
-    let provenance = aggregate::provenance_of(&manifest);
-    let mut samples = table;
-    samples.metadata = provenance.clone();
-    samples.metadata.remove(store::META_SHARD);
-    samples.write_parquet(&out.join("samples.parquet"))?;
     let cfg = manifest.campaign_config()?;
     aggregate::write_fits(
         out,

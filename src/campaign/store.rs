@@ -19,7 +19,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
-use crate::output::table::{read_parquet, Table};
+use crate::output::samples::SampleTotals;
+use crate::output::table::{read_parquet, write_parquet_stream, Table};
 use crate::shared::fsio::write_atomic;
 
 /// Which samples a run covers.
@@ -456,11 +457,28 @@ pub fn has_shards(dirs: &[PathBuf]) -> Result<bool> {
     Ok(!find_shards(dirs)?.0.is_empty())
 }
 
-/// Finds the finished shards of a campaign in `dirs` and merges them, checking they belong to
-/// one campaign (same fingerprint and shard count), that each Parquet file is the shard its
-/// record says (metadata), that no shard is missing or duplicated and that no sample is missing
-/// or repeated. Returns the merged table and the shard records.
-pub fn merge(dirs: &[PathBuf]) -> Result<(Table, Vec<ShardInfo>)> {
+/// The finished shards of one campaign, one per index, in index order (see [`find_set`]).
+pub struct ShardSet {
+    /// Each shard's Parquet file and record.
+    pub shards: Vec<(PathBuf, ShardInfo)>,
+}
+
+impl ShardSet {
+    /// The campaign's run identity (that of its first shard; all share the fingerprint).
+    pub fn run(&self) -> &RunId {
+        &self.shards[0].1.run
+    }
+
+    /// The shard records, in index order.
+    pub fn infos(&self) -> Vec<ShardInfo> {
+        self.shards.iter().map(|(_, i)| i.clone()).collect()
+    }
+}
+
+/// Finds the finished shards of a campaign in `dirs`, checking from their records that they
+/// belong to one campaign (same fingerprint and shard count) and that no shard is missing or
+/// duplicated. The files themselves are checked by [`write_merged`].
+pub fn find_set(dirs: &[PathBuf]) -> Result<ShardSet> {
     let (infos, partial) = find_shards(dirs)?;
     if infos.is_empty() {
         bail!(
@@ -518,41 +536,97 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Table, Vec<ShardInfo>)> {
         msg += "; re-run them (wvb run ... --shard i/n --resume, or wvb slurm ... --only <list>)";
         bail!(msg);
     }
-    let fingerprint = first.fingerprint();
-    let mut tables = Vec::new();
-    let mut broken = Vec::new();
-    for (k, v) in &by_index {
-        let (path, info) = v[0];
-        let shard = Shard {
-            index: *k,
-            count: n,
-        };
-        match read_parquet(path) {
-            Ok(t) => {
-                let (a, b) = shard.range(first.samples);
-                if let Err(e) = check_table_origin(&t, path, &fingerprint, &shard.label()) {
-                    broken.push(format!("shard {k}: {e:#}"));
-                } else if let Err(e) = check_sample_ids(&t, a, b) {
-                    broken.push(format!("shard {k}: {e:#}"));
-                } else if t.n_rows() as u64 != info.rows {
-                    broken.push(format!(
-                        "shard {k}: {} rows, its record says {}",
-                        t.n_rows(),
-                        info.rows
-                    ));
-                }
-                tables.push(t);
-            }
-            Err(e) => broken.push(format!("shard {k}: {e:#}")),
-        }
+    Ok(ShardSet {
+        shards: by_index.values().map(|v| v[0].clone()).collect(),
+    })
+}
+
+/// Reads shard `info`'s Parquet file `path` and checks it: its metadata names this campaign and
+/// shard, it holds every sample of the shard's range exactly once with the same number of rows
+/// each, and as many rows as its record says. Returns it sorted (by sample, point, quantity).
+fn read_shard(path: &Path, info: &ShardInfo, samples: u64) -> Result<Table> {
+    let shard = info.run.shard;
+    let t = read_parquet(path)?;
+    check_table_origin(&t, path, &info.run.fingerprint(), &shard.label())?;
+    // shard files are written sorted; sort only what is not
+    let t = if is_sorted(&t)? { t } else { sort_rows(t)? };
+    let (a, b) = shard.range(samples);
+    check_sample_ids(&t, a, b)?;
+    if t.n_rows() as u64 != info.rows {
+        bail!("{} rows, its record says {}", t.n_rows(), info.rows);
     }
+    Ok(t)
+}
+
+/// Merges a checked shard set into one samples table at `path` (atomically, with key–value
+/// `metadata`), one shard file in memory at a time: the shards cover consecutive sample ranges
+/// in index order, so their sorted tables concatenate into the sorted merged table. Every shard
+/// file is checked ([`read_shard`]; all broken files are named before the merge is refused) and
+/// every sample must have the same number of rows. Returns the per-sample totals.
+pub fn write_merged(
+    set: &ShardSet,
+    path: &Path,
+    metadata: &BTreeMap<String, String>,
+) -> Result<SampleTotals> {
+    let samples = set.run().samples;
+    let mut totals = SampleTotals::default();
+    let mut broken: Vec<String> = Vec::new();
+    let mut failure: Option<anyhow::Error> = None;
+    // rows per sample of the first non-empty shard, which every other shard must match
+    let mut per: Option<(u64, usize)> = None;
+    let written = write_parquet_stream(path, metadata, |sink| {
+        for (p, info) in &set.shards {
+            let k = info.run.shard.index;
+            let t = match read_shard(p, info, samples) {
+                Ok(t) => t,
+                Err(e) => {
+                    broken.push(format!("shard {k}: {e:#}"));
+                    continue;
+                }
+            };
+            if t.n_rows() == 0 || !broken.is_empty() {
+                continue;
+            }
+            let (a, b) = info.run.shard.range(samples);
+            let rows = t.n_rows() / (b - a) as usize;
+            match per {
+                None => per = Some((k, rows)),
+                Some((k0, r0)) if r0 != rows => {
+                    failure = Some(anyhow!(
+                        "the samples of shard {k} have {rows} rows each, those of shard {k0} {r0}: shards of different response sets; re-run them"
+                    ));
+                    return Err("inconsistent shards".into());
+                }
+                Some(_) => {}
+            }
+            if let Err(e) = totals.add(&t) {
+                failure = Some(e.context(format!("shard {k} ({})", p.display())));
+                return Err("unreadable shard".into());
+            }
+            sink(&t)?;
+        }
+        if !broken.is_empty() {
+            return Err("broken shard files".into());
+        }
+        Ok(())
+    });
     if !broken.is_empty() {
         bail!("broken shard file(s): {}; re-run them", broken.join("; "));
     }
-    let table = sort_rows(concat(tables)?)?;
-    check_sample_ids(&table, 0, first.samples)?;
-    let infos: Vec<ShardInfo> = by_index.values().map(|v| v[0].1.clone()).collect();
-    Ok((table, infos))
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    written?;
+    Ok(totals)
+}
+
+/// Whether a table's rows are in the order of [`sort_rows`].
+fn is_sorted(t: &Table) -> Result<bool> {
+    if t.n_rows() == 0 {
+        return Ok(true);
+    }
+    let (id, pt, q) = (t.u64s("sample_id")?, t.strs("point")?, t.strs("quantity")?);
+    Ok((1..t.n_rows()).all(|i| (id[i - 1], &pt[i - 1], &q[i - 1]) <= (id[i], &pt[i], &q[i])))
 }
 
 #[cfg(test)]

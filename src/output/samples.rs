@@ -255,21 +255,57 @@ struct Rows {
     max_body_acc: Vec<f64>,
 }
 
-/// Per-sample status counts of a samples table (one count per sample: its worst row status).
-pub fn status_counts(t: &Table) -> Result<BTreeMap<SampleStatus, u64>> {
-    let (id, st) = (t.u64s("sample_id")?, t.strs("status")?);
-    let mut worst: BTreeMap<u64, SampleStatus> = BTreeMap::new();
-    for (i, s) in id.iter().zip(st) {
-        let s = SampleStatus::from_name(s)
-            .ok_or_else(|| anyhow!("unknown status `{s}` in the samples table"))?;
-        let w = worst.entry(*i).or_insert(s);
-        *w = (*w).max(s);
+/// Per-sample facts of a samples table, gathered table by table (the shards of a merge): the
+/// samples by status (a sample's worst row status) and the sum of their `cpu_s` (one value per
+/// sample). The rows of a sample must be consecutive and in one table (true of every samples,
+/// part and shard table: they are sorted by sample).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SampleTotals {
+    pub by_status: BTreeMap<SampleStatus, u64>,
+    pub samples: u64,
+    pub cpu_s_sum: f64,
+}
+
+impl SampleTotals {
+    /// The totals of one table.
+    pub fn of(t: &Table) -> Result<Self> {
+        let mut s = Self::default();
+        s.add(t)?;
+        Ok(s)
     }
-    let mut out = BTreeMap::new();
-    for s in worst.values() {
-        *out.entry(*s).or_insert(0) += 1;
+
+    /// Adds the samples of `t`.
+    pub fn add(&mut self, t: &Table) -> Result<()> {
+        if t.n_rows() == 0 {
+            return Ok(());
+        }
+        let (id, st, cpu) = (t.u64s("sample_id")?, t.strs("status")?, t.f64s("cpu_s")?);
+        let mut k = 0;
+        while k < id.len() {
+            let mut worst = SampleStatus::Ok;
+            let mut e = k;
+            while e < id.len() && id[e] == id[k] {
+                let s = SampleStatus::from_name(&st[e])
+                    .ok_or_else(|| anyhow!("unknown status `{}` in the samples table", st[e]))?;
+                worst = worst.max(s);
+                e += 1;
+            }
+            *self.by_status.entry(worst).or_insert(0) += 1;
+            self.samples += 1;
+            self.cpu_s_sum += cpu[k];
+            k = e;
+        }
+        Ok(())
     }
-    Ok(out)
+
+    /// Mean CPU time of a sample (s; 0 without samples).
+    pub fn cpu_s_mean(&self) -> f64 {
+        if self.samples > 0 {
+            self.cpu_s_sum / self.samples as f64
+        } else {
+            0.0
+        }
+    }
 }
 
 /// The (1 + I) values of one span × point × quantity and the factors of their samples.
@@ -408,6 +444,17 @@ pub fn groups(pattern: &str) -> Result<Vec<Group>> {
     Ok(out)
 }
 
+/// Rows of a samples table (a file or a glob) whose float `column` is above `limit`, NaN not
+/// counted (a lazy scan of that column).
+pub fn rows_above(pattern: &str, column: &str, limit: f64) -> Result<u64> {
+    let df = LazyFrame::scan_parquet(PlRefPath::new(pattern), ScanArgsParquet::default())?
+        .filter(col(column).is_not_nan().and(col(column).gt(lit(limit))))
+        .select([col(column).count().alias("n")])
+        .collect()?;
+    let n = df.column("n")?.cast(&DataType::UInt64)?;
+    Ok(n.u64()?.get(0).unwrap_or(0))
+}
+
 /// Mean axles per vehicle over the samples of a table (one row per sample counted).
 pub fn mean_axles_per_vehicle(pattern: &str) -> Result<f64> {
     let df = LazyFrame::scan_parquet(PlRefPath::new(pattern), ScanArgsParquet::default())?
@@ -466,7 +513,7 @@ mod tests {
             SampleStatus::Ok,
             vec![p(2.0, 2.2), p(0.0, 0.0), p(f64::NAN, 1.0), p(1e-300, 1e10)],
         );
-        let t = samples_table(&[s], &labels, &[0, 1, 2, 3], &[]);
+        let t = samples_table(&[s.clone()], &labels, &[0, 1, 2, 3], &[]);
         let (st, imp, msg) = (
             t.strs("status").unwrap(),
             t.f64s("impact_factor").unwrap(),
@@ -485,7 +532,18 @@ mod tests {
             .iter()
             .all(|s| s == "not_converged"));
         assert!(t.f64s("impact_factor").unwrap().iter().all(|v| v.is_nan()));
-        let counts = status_counts(&t).unwrap();
-        assert_eq!(counts.get(&SampleStatus::NotConverged), Some(&1));
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("s.parquet");
+        t.write_parquet(&p).unwrap();
+        let more = samples_table(&[s.clone()], &labels, &[0, 1, 2, 3], &[]);
+        more.write_parquet(&dir.path().join("m.parquet")).unwrap();
+        // NaN (1 + I) of the non-ok rows is never above a limit; (1 + I) = 1.1 is above 1.05
+        let m = dir.path().join("m.parquet").to_string_lossy().to_string();
+        assert_eq!(rows_above(&m, "impact_factor", 1.05).unwrap(), 1);
+        assert_eq!(rows_above(&m, "impact_factor", 1.2).unwrap(), 0);
+        assert_eq!(rows_above(&p.to_string_lossy(), "impact_factor", 0.0).unwrap(), 0);
+        let totals = SampleTotals::of(&t).unwrap();
+        assert_eq!(totals.by_status.get(&SampleStatus::NotConverged), Some(&1));
+        assert_eq!((totals.samples, totals.cpu_s_mean()), (1, 0.1));
     }
 }

@@ -24,7 +24,7 @@ use parquet::basic::Compression;
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 
-use crate::shared::fsio::{write_atomic_with, WriteError};
+use crate::shared::fsio::{write_atomic_with, FillError, WriteError};
 
 /// Errors of reading, writing and accessing tables.
 #[derive(Debug, thiserror::Error)]
@@ -306,24 +306,73 @@ impl Table {
     /// Writes the table as one Parquet file, atomically (see [`crate::shared::fsio`]); the error
     /// names the file and the reason (disk full, read-only, …).
     pub fn write_parquet(&self, path: &Path) -> Result<(), TableError> {
-        let batch = self.to_record_batch()?;
-        let kv: Vec<KeyValue> = self
-            .metadata
-            .iter()
-            .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
-            .collect();
-        let props = WriterProperties::builder()
-            .set_compression(Compression::SNAPPY)
-            .set_key_value_metadata((!kv.is_empty()).then_some(kv))
-            .build();
-        write_atomic_with(path, |w| {
-            let mut writer = ArrowWriter::try_new(w, batch.schema(), Some(props))?;
-            writer.write(&batch)?;
-            writer.close()?;
+        write_parquet_stream(path, &self.metadata, |sink| sink(self))
+    }
+}
+
+/// Writes tables one after the other into one Parquet file with key–value `metadata`,
+/// atomically: `fill` hands each table to the sink it is given, so only one table need be in
+/// memory at a time (the merge of many shard files). Every table must have the columns (names
+/// and types) of the first, and at least one must be given. An error of `fill` aborts the write
+/// (no file is left); the error names the file and carries the message.
+pub fn write_parquet_stream(
+    path: &Path,
+    metadata: &BTreeMap<String, String>,
+    fill: impl FnOnce(&mut dyn FnMut(&Table) -> Result<(), FillError>) -> Result<(), FillError>,
+) -> Result<(), TableError> {
+    let kv: Vec<KeyValue> = metadata
+        .iter()
+        .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
+        .collect();
+    let props = WriterProperties::builder()
+        .set_compression(Compression::SNAPPY)
+        .set_key_value_metadata((!kv.is_empty()).then_some(kv))
+        .build();
+    write_atomic_with(path, |w| {
+        // the first table fixes the schema (its column names and types)
+        let mut writer: Option<(ArrowWriter<_>, Vec<(String, &'static str)>)> = None;
+        let mut start = Some((w, props));
+        fill(&mut |t: &Table| {
+            let batch = t.to_record_batch()?;
+            let kinds: Vec<(String, &'static str)> = t
+                .columns
+                .iter()
+                .map(|(n, c)| (n.clone(), c.kind()))
+                .collect();
+            match &mut writer {
+                None => {
+                    let (w, props) = start.take().expect("the writer starts once");
+                    let aw = ArrowWriter::try_new(w, batch.schema(), Some(props))?;
+                    writer = Some((aw, kinds));
+                }
+                Some((_, first)) if *first != kinds => {
+                    return Err(format!(
+                        "the tables have different columns ({} vs {})",
+                        column_list(first),
+                        column_list(&kinds)
+                    )
+                    .into());
+                }
+                Some(_) => {}
+            }
+            let (aw, _) = writer.as_mut().expect("the writer was just created");
+            aw.write(&batch)?;
             Ok(())
         })?;
+        let (aw, _) = writer.ok_or("no table to write")?;
+        aw.close()?;
         Ok(())
-    }
+    })?;
+    Ok(())
+}
+
+/// `name: type, …` of a list of columns (for messages).
+fn column_list(kinds: &[(String, &'static str)]) -> String {
+    kinds
+        .iter()
+        .map(|(n, k)| format!("{n}: {k}"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Provenance metadata for a table: `wvb_version`, `wvb_created` (UTC, RFC 3339) and the given
