@@ -210,7 +210,10 @@ fn provenance_entries(
 ) -> BTreeMap<String, String> {
     crate::output::table::provenance(&[
         ("wvb_scenario_hash", scenario_hash.to_string()),
-        ("wvb_records_hash", traffic_hash.unwrap_or_default().to_string()),
+        (
+            "wvb_records_hash",
+            traffic_hash.unwrap_or_default().to_string(),
+        ),
         ("wvb_campaign_seed", seed.to_string()),
         (super::store::META_CAMPAIGN, fingerprint.to_string()),
     ])

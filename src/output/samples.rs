@@ -541,7 +541,10 @@ mod tests {
         let m = dir.path().join("m.parquet").to_string_lossy().to_string();
         assert_eq!(rows_above(&m, "impact_factor", 1.05).unwrap(), 1);
         assert_eq!(rows_above(&m, "impact_factor", 1.2).unwrap(), 0);
-        assert_eq!(rows_above(&p.to_string_lossy(), "impact_factor", 0.0).unwrap(), 0);
+        assert_eq!(
+            rows_above(&p.to_string_lossy(), "impact_factor", 0.0).unwrap(),
+            0
+        );
         let totals = SampleTotals::of(&t).unwrap();
         assert_eq!(totals.by_status.get(&SampleStatus::NotConverged), Some(&1));
         assert_eq!((totals.samples, totals.cpu_s_mean()), (1, 0.1));
