@@ -513,7 +513,10 @@ mod tests {
             SampleStatus::Ok,
             vec![p(2.0, 2.2), p(0.0, 0.0), p(f64::NAN, 1.0), p(1e-300, 1e10)],
         );
-        let t = samples_table(&[s.clone()], &labels, &[0, 1, 2, 3], &[]);
+        let t = samples_table(&[s], &labels, &[0, 1, 2, 3], &[]);
+        let dir = tempfile::tempdir().unwrap();
+        let m = dir.path().join("m.parquet");
+        t.write_parquet(&m).unwrap();
         let (st, imp, msg) = (
             t.strs("status").unwrap(),
             t.f64s("impact_factor").unwrap(),
@@ -532,13 +535,10 @@ mod tests {
             .iter()
             .all(|s| s == "not_converged"));
         assert!(t.f64s("impact_factor").unwrap().iter().all(|v| v.is_nan()));
-        let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("s.parquet");
         t.write_parquet(&p).unwrap();
-        let more = samples_table(&[s.clone()], &labels, &[0, 1, 2, 3], &[]);
-        more.write_parquet(&dir.path().join("m.parquet")).unwrap();
         // NaN (1 + I) of the non-ok rows is never above a limit; (1 + I) = 1.1 is above 1.05
-        let m = dir.path().join("m.parquet").to_string_lossy().to_string();
+        let m = m.to_string_lossy().to_string();
         assert_eq!(rows_above(&m, "impact_factor", 1.05).unwrap(), 1);
         assert_eq!(rows_above(&m, "impact_factor", 1.2).unwrap(), 0);
         assert_eq!(
