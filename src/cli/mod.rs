@@ -2,6 +2,7 @@
 pub mod bench;
 pub mod bench_data;
 pub mod calibrate;
+pub mod comfort;
 pub mod field;
 pub mod modal;
 pub mod run;
@@ -11,3 +12,4 @@ pub mod summary;
 pub mod sweep;
 pub mod traffic;
 pub mod validate;
+pub mod vehicle;
