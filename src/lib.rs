@@ -10,12 +10,14 @@
 //!   the impact coefficient (1+I) read as in the literature.
 //!
 //! Pipeline: `scenario` → `bridge` (FE model → `ModalBasis`, built once) → `vehicle` models →
+//! `field` (roughness, wind) → `aero` (deck wind loads as modal matrices and load series) →
 //! `solver` (Newmark, vehicle–deck contact coupling) → `response` (peaks, impact coefficient) →
 //! `output` (Parquet). Each module depends only on modules before it in this list.
 
 // Numerical kernels index several arrays in step, and `!(x > 0.0)` is used on purpose to reject NaN.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod aero;
 pub mod benchmarks;
 pub mod bridge;
 pub mod campaign;

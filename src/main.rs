@@ -55,6 +55,9 @@ enum Cmd {
     /// Traffic records: summaries, fleet fitting and generation.
     #[command(subcommand)]
     Traffic(cli::traffic::TrafficCmd),
+    /// Deck aerodynamics: flutter and buffeting analyses of a scenario's [wind.deck].
+    #[command(subcommand)]
+    Wind(cli::wind::WindCmd),
 }
 
 fn main() -> ExitCode {
@@ -77,6 +80,7 @@ fn main() -> ExitCode {
         Cmd::Validate => cli::validate::run(),
         Cmd::Field(c) => cli::field::run(c),
         Cmd::Traffic(c) => cli::traffic::run(c),
+        Cmd::Wind(c) => cli::wind::run(c),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -8,3 +8,4 @@ pub mod slurm;
 pub mod summary;
 pub mod traffic;
 pub mod validate;
+pub mod wind;

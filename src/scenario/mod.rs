@@ -2,6 +2,8 @@
 //! the modal basis, vehicles and solver options. Unknown keys are rejected. SI units throughout
 //! (see the crate documentation for axes and signs).
 
+pub mod wind;
+
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
@@ -82,6 +84,9 @@ pub struct Scenario {
     pub traffic: Option<WindowConfig>,
     /// Monte Carlo campaign settings (`wvb run`).
     pub campaign: Option<CampaignConfig>,
+    /// Wind field and deck aerodynamics (`scenario::wind`, docs/wind.md); no wind when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<wind::WindSection>,
     /// Directory for relative paths (not a key: set on load).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -162,6 +167,9 @@ impl Scenario {
         }
         if let Some(r) = &self.roughness {
             r.validate().map_err(|e| anyhow!("[roughness]: {e}"))?;
+        }
+        if let Some(w) = &self.wind {
+            w.validate()?;
         }
         for (i, v) in self.vehicles.iter().enumerate() {
             if !(v.speed > 0.0 && v.speed.is_finite()) {

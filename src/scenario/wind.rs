@@ -1,0 +1,571 @@
+//! The `[wind]` table of a scenario: the wind field keys of `field::wind::WindConfig` plus
+//! `direction` and `spin_up_s`, and `[wind.deck]` with the deck aerodynamics (docs/wind.md);
+//! and the glue from the `aero` module's plain data to the solver.
+//!
+//! Unknown keys are rejected; every message names the key and the fix. Relative file paths
+//! (`coefficients.file`, `flutter_derivatives.file`, `admittance.table`) resolve against the
+//! scenario's directory. The deck line is at the `[wind]` reference height (`reference_height_m`
+//! is the deck height), so the deck's mean speed U is `mean_speed_mps`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, bail, Context, Result};
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+use crate::aero::derivatives::{Abscissa, DerivativeTable, Normalisation, Source};
+use crate::aero::{
+    grid, Admittance, CoefficientTable, DeckAero, DeckSpec, DragReference, FlutterDerivatives,
+    LoadGrid, Model, RfaSpec, Section, StaticSolve,
+};
+use crate::bridge::ModalBasis;
+use crate::field::WindConfig;
+
+use super::Scenario;
+
+/// The `[wind]` table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindSection {
+    /// The field keys (docs/fields.md).
+    pub field: WindConfig,
+    /// The wind blows towards +Y (`"+y"`, default) or −Y (`"-y"`), perpendicular to the deck.
+    pub direction: WindDirection,
+    /// Wind-only lead-in before t = 0 of an event (s), the same in every run of a sample;
+    /// default 120.
+    pub spin_up_s: f64,
+    /// `[wind.deck]`: deck aerodynamics; without it the wind loads nothing on the deck.
+    pub deck: Option<DeckConfig>,
+}
+
+/// Where the wind blows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum WindDirection {
+    #[default]
+    #[serde(rename = "+y")]
+    PlusY,
+    #[serde(rename = "-y")]
+    MinusY,
+}
+
+impl WindDirection {
+    /// s_w = ±1.
+    pub fn sign(self) -> f64 {
+        match self {
+            WindDirection::PlusY => 1.0,
+            WindDirection::MinusY => -1.0,
+        }
+    }
+}
+
+/// Default spin-up (s).
+pub const DEFAULT_SPIN_UP_S: f64 = 120.0;
+
+const SECTION_KEYS: [&str; 3] = ["direction", "spin_up_s", "deck"];
+
+impl<'de> Deserialize<'de> for WindSection {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let mut t = toml::Table::deserialize(d)?;
+        let direction = match t.remove("direction") {
+            None => WindDirection::default(),
+            Some(v) => WindDirection::deserialize(v).map_err(|_| {
+                D::Error::custom(
+                    "`direction` must be \"+y\" or \"-y\" (the wind blows towards +Y or −Y)",
+                )
+            })?,
+        };
+        let spin_up_s = match t.remove("spin_up_s") {
+            None => DEFAULT_SPIN_UP_S,
+            Some(v) => number(&v).ok_or_else(|| {
+                D::Error::custom("`spin_up_s` must be a number of seconds (e.g. 120.0)")
+            })?,
+        };
+        let deck = match t.remove("deck") {
+            None => None,
+            Some(v) => Some(
+                DeckConfig::deserialize(v)
+                    .map_err(|e| D::Error::custom(format!("[wind.deck]: {e}")))?,
+            ),
+        };
+        let field = WindConfig::deserialize(toml::Value::Table(t)).map_err(|e| {
+            D::Error::custom(format!(
+                "{e} (besides the field keys of docs/fields.md, [wind] takes {SECTION_KEYS:?})"
+            ))
+        })?;
+        Ok(Self {
+            field,
+            direction,
+            spin_up_s,
+            deck,
+        })
+    }
+}
+
+impl Serialize for WindSection {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::Error as _;
+        let mut t = match toml::Value::try_from(&self.field).map_err(S::Error::custom)? {
+            toml::Value::Table(t) => t,
+            _ => return Err(S::Error::custom("the wind field keys are not a table")),
+        };
+        t.insert(
+            "direction".into(),
+            toml::Value::try_from(self.direction).map_err(S::Error::custom)?,
+        );
+        t.insert("spin_up_s".into(), toml::Value::Float(self.spin_up_s));
+        if let Some(d) = &self.deck {
+            t.insert(
+                "deck".into(),
+                toml::Value::try_from(d).map_err(S::Error::custom)?,
+            );
+        }
+        t.serialize(s)
+    }
+}
+
+fn number(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Float(f) => Some(*f),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+/// `[wind.deck]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DeckConfig {
+    /// none | static | buffeting | lqs | qs | mqs | mbm | lu (default lu).
+    #[serde(default)]
+    pub model: Model,
+    /// Deck width B (m).
+    pub width_m: f64,
+    /// Deck depth D (m), for `drag_reference = "D"`.
+    pub depth_m: Option<f64>,
+    /// ρ (kg/m³); default 1.225.
+    #[serde(default = "default_density")]
+    pub air_density: f64,
+    /// "B" (default) or "D".
+    #[serde(default)]
+    pub drag_reference: DragReference,
+    /// Load/wind grid spacing along the deck (m), or "auto" (default): C·f_s·Δx/U ≤ 0.25.
+    #[serde(default)]
+    pub load_spacing_m: Spacing,
+    /// f_s of the "auto" spacing rule (Hz); default 0.5.
+    #[serde(default = "default_spacing_f")]
+    pub spacing_f_hz: f64,
+    /// none (default) | sears | liepmann | { table = "chi.csv" }.
+    #[serde(default)]
+    pub admittance: AdmittanceConfig,
+    /// Include −C_L w/U in the buffeting drag; default true (false reproduces seed 000).
+    #[serde(default = "yes")]
+    pub drag_lift_term: bool,
+    /// Static coefficients: { alpha_deg, cd, cl, cm }, { file = "coef.csv" } or "flat-plate".
+    pub coefficients: CoefficientsConfig,
+    /// α₀ (degrees); default 0.
+    #[serde(default)]
+    pub mean_angle_deg: f64,
+    /// "linear" (default) or "nonlinear".
+    #[serde(default, rename = "static")]
+    pub static_solve: StaticSolve,
+    /// "flat-plate" (default) or { file, normalisation, abscissa }.
+    #[serde(default)]
+    pub flutter_derivatives: DerivativesConfig,
+    /// Roger RFA: { lags, fit_k, added_mass, points }.
+    #[serde(default)]
+    pub rfa: RfaSpec,
+    /// "implicit" (default) or "explicit" (seed 004's previous-step forces, for comparison).
+    #[serde(default)]
+    pub coupling: AeroCoupling,
+    /// Run even if the pre-run stability check finds the configuration unstable.
+    #[serde(default)]
+    pub allow_unstable: bool,
+}
+
+fn default_density() -> f64 {
+    1.225
+}
+fn default_spacing_f() -> f64 {
+    0.5
+}
+fn yes() -> bool {
+    true
+}
+
+/// How the self-excited forces enter the time integration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AeroCoupling {
+    /// In the Newmark effective matrix (exact RFA stability boundary). Default.
+    #[default]
+    Implicit,
+    /// From the previous step's state, as a load (seed 004 §2.3; shifts U_F).
+    Explicit,
+}
+
+/// `load_spacing_m`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Spacing {
+    #[default]
+    Auto,
+    Metres(f64),
+}
+
+impl<'de> Deserialize<'de> for Spacing {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = toml::Value::deserialize(d)?;
+        match (&v, number(&v)) {
+            (toml::Value::String(s), _) if s == "auto" => Ok(Spacing::Auto),
+            (_, Some(x)) if x > 0.0 && x.is_finite() => Ok(Spacing::Metres(x)),
+            _ => Err(D::Error::custom(format!(
+                "`load_spacing_m` = {v} must be \"auto\" or a positive spacing in m"
+            ))),
+        }
+    }
+}
+
+impl Serialize for Spacing {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Spacing::Auto => s.serialize_str("auto"),
+            Spacing::Metres(x) => s.serialize_f64(*x),
+        }
+    }
+}
+
+/// `admittance`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum AdmittanceConfig {
+    #[default]
+    None,
+    Sears,
+    Liepmann,
+    Table(PathBuf),
+}
+
+impl<'de> Deserialize<'de> for AdmittanceConfig {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = toml::Value::deserialize(d)?;
+        let bad = || {
+            D::Error::custom(format!(
+                "`admittance` = {v} must be \"none\", \"sears\", \"liepmann\" or \
+                 {{ table = \"chi.csv\" }}"
+            ))
+        };
+        match &v {
+            toml::Value::String(s) => match s.as_str() {
+                "none" => Ok(Self::None),
+                "sears" => Ok(Self::Sears),
+                "liepmann" => Ok(Self::Liepmann),
+                _ => Err(bad()),
+            },
+            toml::Value::Table(t) if t.len() == 1 => match t.get("table") {
+                Some(toml::Value::String(p)) => Ok(Self::Table(PathBuf::from(p))),
+                _ => Err(bad()),
+            },
+            _ => Err(bad()),
+        }
+    }
+}
+
+impl Serialize for AdmittanceConfig {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::None => s.serialize_str("none"),
+            Self::Sears => s.serialize_str("sears"),
+            Self::Liepmann => s.serialize_str("liepmann"),
+            Self::Table(p) => {
+                let mut t = toml::Table::new();
+                t.insert("table".into(), toml::Value::String(p.display().to_string()));
+                t.serialize(s)
+            }
+        }
+    }
+}
+
+/// `coefficients`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum CoefficientsConfig {
+    Inline(InlineCoefficients),
+    File(FileRef),
+    Named(NamedCoefficients),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InlineCoefficients {
+    pub alpha_deg: Vec<f64>,
+    pub cd: Vec<f64>,
+    pub cl: Vec<f64>,
+    pub cm: Vec<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FileRef {
+    pub file: PathBuf,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum NamedCoefficients {
+    /// C_D = 0, C_L = 2πα, C_M = (π/2)α.
+    #[serde(rename = "flat-plate")]
+    FlatPlate,
+}
+
+/// `flutter_derivatives`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum DerivativesConfig {
+    #[default]
+    FlatPlate,
+    Table {
+        file: PathBuf,
+        normalisation: Normalisation,
+        abscissa: Abscissa,
+    },
+}
+
+impl<'de> Deserialize<'de> for DerivativesConfig {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = toml::Value::deserialize(d)?;
+        match &v {
+            toml::Value::String(s) if s == "flat-plate" => Ok(Self::FlatPlate),
+            toml::Value::Table(t) => {
+                if let Some(k) = t
+                    .keys()
+                    .find(|k| !["file", "normalisation", "abscissa"].contains(&k.as_str()))
+                {
+                    return Err(D::Error::custom(format!(
+                        "`flutter_derivatives`: unknown key `{k}` (expected file, normalisation, abscissa)"
+                    )));
+                }
+                let file = match t.get("file") {
+                    Some(toml::Value::String(p)) => PathBuf::from(p),
+                    _ => {
+                        return Err(D::Error::custom(
+                            "`flutter_derivatives` needs `file = \"fd.csv\"`",
+                        ))
+                    }
+                };
+                let normalisation = match t.get("normalisation") {
+                    Some(v) => Normalisation::deserialize(v.clone()).map_err(|_| {
+                        D::Error::custom(
+                            "`flutter_derivatives.normalisation` must be \"B\" (½ρU²B) or \"2B\" (½ρU²(2B))",
+                        )
+                    })?,
+                    None => {
+                        return Err(D::Error::custom(
+                            "`flutter_derivatives` needs an explicit `normalisation = \"B\"` or \
+                             \"2B\" (tables use both; values differ by a factor 2)",
+                        ))
+                    }
+                };
+                let abscissa = match t.get("abscissa") {
+                    Some(v) => Abscissa::deserialize(v.clone()).map_err(|_| {
+                        D::Error::custom(
+                            "`flutter_derivatives.abscissa` must be \"K\" (Bω/U) or \"U/(nB)\"",
+                        )
+                    })?,
+                    None => return Err(D::Error::custom(
+                        "`flutter_derivatives` needs an explicit `abscissa = \"K\"` or \"U/(nB)\"",
+                    )),
+                };
+                Ok(Self::Table {
+                    file,
+                    normalisation,
+                    abscissa,
+                })
+            }
+            _ => Err(D::Error::custom(format!(
+                "`flutter_derivatives` = {v} must be \"flat-plate\" or {{ file = \"fd.csv\", \
+                 normalisation = \"B\" | \"2B\", abscissa = \"K\" | \"U/(nB)\" }}"
+            ))),
+        }
+    }
+}
+
+impl Serialize for DerivativesConfig {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::Error as _;
+        match self {
+            Self::FlatPlate => s.serialize_str("flat-plate"),
+            Self::Table {
+                file,
+                normalisation,
+                abscissa,
+            } => {
+                let mut t = toml::Table::new();
+                t.insert(
+                    "file".into(),
+                    toml::Value::String(file.display().to_string()),
+                );
+                t.insert(
+                    "normalisation".into(),
+                    toml::Value::try_from(normalisation).map_err(S::Error::custom)?,
+                );
+                t.insert(
+                    "abscissa".into(),
+                    toml::Value::try_from(abscissa).map_err(S::Error::custom)?,
+                );
+                t.serialize(s)
+            }
+        }
+    }
+}
+
+fn positive(key: &str, v: f64, what: &str) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        bail!("[wind.deck] `{key}` = {v} must be positive ({what})")
+    }
+}
+
+impl WindSection {
+    /// Checks the keys (file contents are checked when the deck is built).
+    pub fn validate(&self) -> Result<()> {
+        self.field.validate().map_err(|e| anyhow!("[wind]: {e}"))?;
+        if !(self.spin_up_s.is_finite() && self.spin_up_s >= 0.0) {
+            bail!("[wind] `spin_up_s` = {} must be ≥ 0 s", self.spin_up_s);
+        }
+        let Some(d) = &self.deck else { return Ok(()) };
+        positive("width_m", d.width_m, "deck width B, m")?;
+        positive("air_density", d.air_density, "kg/m³, e.g. 1.225")?;
+        positive("spacing_f_hz", d.spacing_f_hz, "Hz, e.g. 0.5")?;
+        if let Some(h) = d.depth_m {
+            positive("depth_m", h, "deck depth D, m")?;
+        }
+        if d.drag_reference == DragReference::D && d.depth_m.is_none() {
+            bail!("[wind.deck] drag_reference = \"D\" needs `depth_m` (the deck depth, m)");
+        }
+        if !(d.mean_angle_deg.is_finite() && d.mean_angle_deg.abs() < 45.0) {
+            bail!(
+                "[wind.deck] `mean_angle_deg` = {} must be a small angle in degrees",
+                d.mean_angle_deg
+            );
+        }
+        d.rfa.validate().map_err(|e| anyhow!("[wind.deck] {e}"))?;
+        if d.model.is_quasi_steady() && d.admittance != AdmittanceConfig::None {
+            bail!(
+                "[wind.deck] `admittance` is not part of model \"{}\" (quasi-steady, χ = 1): \
+                 remove it, or use model = \"lu\"",
+                d.model.as_str()
+            );
+        }
+        if d.coupling == AeroCoupling::Explicit
+            && !d.model.uses_rfa()
+            && !matches!(d.model, Model::Mqs | Model::Lqs)
+        {
+            bail!(
+                "[wind.deck] coupling = \"explicit\" applies to self-excited forces: model \
+                 \"{}\" has none to couple (use it with lu, mbm, mqs or lqs)",
+                d.model.as_str()
+            );
+        }
+        Ok(())
+    }
+
+    /// s_w = ±1.
+    pub fn sign(&self) -> f64 {
+        self.direction.sign()
+    }
+
+    /// The mean speed at the deck (m/s).
+    pub fn deck_speed(&self) -> f64 {
+        self.field.mean_at(self.field.reference_height_m)
+    }
+
+    /// The plain-data deck description (reads the table files relative to `base`).
+    pub fn deck_spec(&self, base: &Path) -> Result<Option<DeckSpec>> {
+        let Some(d) = &self.deck else { return Ok(None) };
+        let path = |p: &Path| base.join(p);
+        let coefficients = match &d.coefficients {
+            CoefficientsConfig::Inline(c) => CoefficientTable::new(
+                &c.alpha_deg,
+                &c.cd,
+                &c.cl,
+                &c.cm,
+                "[wind.deck] coefficients",
+            )?,
+            CoefficientsConfig::File(f) => CoefficientTable::from_csv(&path(&f.file))
+                .context("[wind.deck] coefficients.file")?,
+            CoefficientsConfig::Named(NamedCoefficients::FlatPlate) => {
+                CoefficientTable::flat_plate()
+            }
+        };
+        let derivatives = match &d.flutter_derivatives {
+            DerivativesConfig::FlatPlate => FlutterDerivatives::flat_plate(),
+            DerivativesConfig::Table {
+                file,
+                normalisation,
+                abscissa,
+            } => FlutterDerivatives {
+                source: Source::Table(
+                    DerivativeTable::from_csv(&path(file), *normalisation, *abscissa)
+                        .context("[wind.deck] flutter_derivatives.file")?,
+                ),
+                mbm: false,
+            },
+        };
+        let admittance = match &d.admittance {
+            AdmittanceConfig::None => Admittance::None,
+            AdmittanceConfig::Sears => Admittance::Sears,
+            AdmittanceConfig::Liepmann => Admittance::Liepmann,
+            AdmittanceConfig::Table(p) => {
+                Admittance::from_csv(&path(p)).context("[wind.deck] admittance.table")?
+            }
+        };
+        Ok(Some(DeckSpec {
+            model: d.model,
+            section: Section {
+                width: d.width_m,
+                depth: d.depth_m.unwrap_or(0.0),
+                air_density: d.air_density,
+                drag_reference: d.drag_reference,
+                mean_angle: d.mean_angle_deg.to_radians(),
+                drag_lift_term: d.drag_lift_term,
+                coefficients,
+            },
+            derivatives,
+            admittance,
+            rfa: d.rfa.clone(),
+            static_solve: d.static_solve,
+        }))
+    }
+
+    /// The load grid on the deck: `load_spacing_m`, or the "auto" coherence rule at the deck's
+    /// mean speed.
+    pub fn load_grid(&self, basis: &ModalBasis) -> Result<Option<LoadGrid>> {
+        let Some(d) = &self.deck else { return Ok(None) };
+        let dx = match d.load_spacing_m {
+            Spacing::Metres(x) => x,
+            Spacing::Auto => {
+                let c = self.field.coherence_cu.max(self.field.coherence_cw);
+                let dx = grid::auto_spacing(self.deck_speed(), c, d.spacing_f_hz);
+                let n = basis.deck.length() / dx;
+                if n > 20_000.0 {
+                    bail!(
+                        "[wind.deck] load_spacing_m = \"auto\" gives Δx = {dx:.3} m ({n:.0} points) \
+                         at U = {} m/s: set `load_spacing_m` explicitly or lower `spacing_f_hz`",
+                        self.deck_speed()
+                    );
+                }
+                dx
+            }
+        };
+        Ok(Some(LoadGrid::uniform(&basis.deck, self.sign(), dx)?))
+    }
+}
+
+impl Scenario {
+    /// The deck aerodynamics of the scenario on `basis` (None without `[wind.deck]`).
+    pub fn deck_aero(&self, basis: &ModalBasis) -> Result<Option<DeckAero>> {
+        let Some(w) = &self.wind else { return Ok(None) };
+        let (Some(spec), Some(grid)) = (w.deck_spec(&self.base_dir)?, w.load_grid(basis)?) else {
+            return Ok(None);
+        };
+        DeckAero::new(spec, basis, grid)
+            .map(Some)
+            .with_context(|| format!("{}: [wind.deck]", self.origin))
+    }
+}
