@@ -3,6 +3,9 @@
 //! static wind, frequency-domain buffeting against closed forms, the load-grid bias, the
 //! quasi-steady trap, the admittance filter and the `[wind]` schema.
 
+// The numerical checks index several arrays in step.
+#![allow(clippy::needless_range_loop)]
+
 use std::f64::consts::PI;
 use std::path::Path;
 use std::process::Command;
@@ -157,6 +160,7 @@ fn flat_plate_derivatives_at_k1_and_quasi_steady_limits() {
         (k * k * d[14], PI / 2.0),
         (k * d[12], PI / 2.0),
     ] {
+        eprintln!("quasi-steady limit: error {:.2e}", v / target - 1.0);
         assert!((v / target - 1.0).abs() < 1e-4, "{v} vs {target}");
     }
 }
@@ -417,6 +421,10 @@ fn static_response_matches_the_single_mode_closed_form() {
             let qs = &st.q_static;
             let (v, w, th) = (a_w * qs[0], a_w * qs[1], a_t * qs[2]);
             for (got, want, what) in [(v, s_w * p, "v"), (w, z, "w"), (th, -s_w * alpha, "θ")] {
+                eprintln!(
+                    "U/U_div = {frac}, s_w = {s_w}, {what}: error {:.2e}",
+                    got / want - 1.0
+                );
                 assert!(
                     (got / want - 1.0).abs() < 1e-3,
                     "U/U_div = {frac}, s_w = {s_w}, {what}: {got} vs {want}"
@@ -523,6 +531,7 @@ fn load_grid_bias_against_the_closed_form_joint_acceptance() {
         );
         let ratio = wvb / (l * l * joint_acceptance(a));
         let ax = decay * h;
+        eprintln!("a = {a}, a_x = {ax}: bias {:.2e}", ratio - 1.0);
         if ax <= 0.1 {
             assert!(
                 (ratio - 1.0).abs() < 1e-3,
@@ -1023,4 +1032,33 @@ fn documented_wind_keys_parse() {
     let w = sc.wind.unwrap();
     assert_eq!(w.direction.sign(), -1.0);
     let _ = WindConfig::default();
+}
+
+/// docs/fields.md's `[wind]` key table lists exactly the keys the parser takes.
+#[test]
+fn fields_md_wind_table_matches_the_parser() {
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/fields.md")).unwrap();
+    let start = text.find("### Configuration (`[wind]` table").unwrap();
+    let end = start + text[start..].find("### Seeds").unwrap();
+    let mut documented: Vec<String> = Vec::new();
+    for line in text[start..end].lines().filter(|l| l.starts_with("| `")) {
+        let first = line.split('|').nth(1).unwrap();
+        documented.extend(first.split('`').skip(1).step_by(2).map(str::to_string));
+    }
+    let all = WindConfig {
+        z0_m: Some(0.01),
+        turbulence_intensity_u: Some(0.1),
+        f_min_hz: Some(0.01),
+        f_max_hz: Some(1.0),
+        ..WindConfig::default()
+    };
+    let toml::Value::Table(t) = toml::Value::try_from(&all).unwrap() else {
+        panic!()
+    };
+    let mut parser: Vec<String> = t.keys().cloned().collect();
+    parser.extend(["direction".to_string(), "spin_up_s".to_string()]);
+    documented.sort();
+    parser.sort();
+    assert_eq!(documented, parser);
 }
