@@ -569,3 +569,186 @@ impl Scenario {
             .with_context(|| format!("{}: [wind.deck]", self.origin))
     }
 }
+
+/// The wind of a scenario at one mean speed, built once per (scenario, U) and shared by its
+/// samples: the deck aerodynamics, the static state q̄ and its response, the stability verdict
+/// and the buffeting projection.
+#[derive(Debug, Clone)]
+pub struct WindSetup {
+    /// Mean speed at the deck (m/s).
+    pub speed: f64,
+    pub aero: DeckAero,
+    pub state: crate::aero::WindState,
+    pub stability: crate::aero::flutter::Stability,
+    /// The `[wind]` field keys at this speed.
+    pub field: WindConfig,
+    pub spin_up_s: f64,
+    /// Seed 004's explicit coupling of the self-excited forces.
+    pub explicit: bool,
+    /// The mean static response R̄_w = R q̄ per response shape of the basis.
+    pub mean_response: Vec<f64>,
+    projection: Option<crate::aero::buffeting::BuffetingProjection>,
+}
+
+/// The deck wind record of a run: the plan on the load grid and the time of its first sample.
+#[derive(Debug, Clone)]
+pub struct DeckWindPlan {
+    pub plan: crate::field::WindLinePlan,
+    /// Time of the record's first sample (s): the start of the run.
+    pub t0: f64,
+}
+
+impl WindSetup {
+    /// The scenario's wind at mean speed `speed` (default: `[wind] mean_speed_mps` at the deck),
+    /// or None without `[wind.deck]`. Refuses an unstable configuration (flutter, divergence or
+    /// an unstable quasi-steady model) with the numbers unless `allow_unstable`.
+    pub fn new(sc: &Scenario, basis: &ModalBasis, speed: Option<f64>) -> Result<Option<Self>> {
+        let Some(w) = &sc.wind else { return Ok(None) };
+        let Some(d) = &w.deck else { return Ok(None) };
+        let mut section = w.clone();
+        if let Some(u) = speed {
+            // U at the deck height = reference height
+            section.field.mean_speed_mps = u;
+        }
+        let speed = section.deck_speed();
+        let spec = section.deck_spec(&sc.base_dir)?.expect("[wind.deck]");
+        let grid = section.load_grid(basis)?.expect("[wind.deck]");
+        let aero = DeckAero::new(spec, basis, grid)
+            .with_context(|| format!("{}: [wind.deck]", sc.origin))?;
+        for warning in aero.rfa.iter().flat_map(|r| r.warnings()) {
+            eprintln!("warning: {}: {warning}", sc.origin);
+        }
+        let state = aero
+            .at(speed)
+            .with_context(|| format!("{}: [wind.deck]", sc.origin))?;
+        let stability = crate::aero::flutter::stability(&aero, &state)?;
+        if let Some(p) = &stability.problem {
+            if !d.allow_unstable {
+                bail!(
+                    "{}: {p}; set [wind.deck] allow_unstable = true to run it anyway",
+                    sc.origin
+                );
+            }
+            eprintln!("warning: {}: {p} (allow_unstable = true)", sc.origin);
+        }
+        let mean_response = basis
+            .responses
+            .iter()
+            .map(|r| {
+                r.values
+                    .iter()
+                    .zip(&state.q_static)
+                    .map(|(a, b)| a * b)
+                    .sum()
+            })
+            .collect();
+        let projection = (aero.spec.model.has_buffeting() && aero.spec.model != Model::Qs)
+            .then(|| crate::aero::buffeting::BuffetingProjection::new(&aero, &state));
+        Ok(Some(Self {
+            speed,
+            aero,
+            state,
+            stability,
+            field: section.field,
+            spin_up_s: section.spin_up_s,
+            explicit: d.coupling == AeroCoupling::Explicit,
+            mean_response,
+            projection,
+        }))
+    }
+
+    /// The deck wind plan for a run over [t_start, t_end] (s; t_start includes the spin-up):
+    /// one synthesis period covering it ([`crate::aero::buffeting::periodic_record`]) on the
+    /// load grid at the deck height. Build once per distinct run length and reuse per sample.
+    pub fn plan(&self, t_start: f64, t_end: f64) -> Result<DeckWindPlan> {
+        let cfg = crate::aero::buffeting::periodic_record(&self.field, t_end - t_start);
+        let plan =
+            crate::field::WindLinePlan::new(&cfg, &self.aero.grid.x, cfg.reference_height_m)?;
+        Ok(DeckWindPlan { plan, t0: t_start })
+    }
+}
+
+/// One sample's deck wind: its record (the unfiltered point wind, which vehicles read) and the
+/// modal loads it makes, on the run's time axis.
+#[derive(Debug, Clone)]
+pub struct WindSample<'a> {
+    setup: &'a WindSetup,
+    /// The deck wind record on the load grid; sample i at t0 + i·dt.
+    pub field: crate::field::WindField,
+    pub t0: f64,
+    series: Option<crate::aero::buffeting::ModalSeries>,
+    qs: Option<crate::aero::quasi_steady::QuasiSteadyLoads<'a>>,
+    /// The constant modal load that holds the deck at q̄: (Ω² − K_a) q̄ for the linear models
+    /// (the self-excited forces act on the motion about q̄), 0 for `qs` (its forces include the
+    /// mean load).
+    hold: Vec<f64>,
+}
+
+impl WindSetup {
+    /// The deck wind of the sample with seed `seed` (the wind stream of `field::wind`, so it is
+    /// independent of the traffic and roughness drawn from the same seed).
+    pub fn sample<'a>(&'a self, plan: &DeckWindPlan, seed: u64) -> Result<WindSample<'a>> {
+        let field = plan.plan.generate(seed);
+        let model = self.aero.spec.model;
+        let (series, qs) = if model == Model::Qs {
+            (
+                None,
+                Some(crate::aero::quasi_steady::QuasiSteadyLoads::new(
+                    &self.aero, &field, plan.t0,
+                )?),
+            )
+        } else {
+            let s = match &self.projection {
+                Some(p) => Some(p.modal_forces(&field, plan.t0)?),
+                None => None,
+            };
+            (s, None)
+        };
+        let hold = if model == Model::Qs {
+            vec![0.0; self.aero.n_modes()]
+        } else {
+            let q = &self.state.q_static;
+            (0..q.len())
+                .map(|n| {
+                    let w2 = self.aero.omega[n] * self.aero.omega[n];
+                    let ka: f64 = self
+                        .state
+                        .self_excited
+                        .k
+                        .as_ref()
+                        .map_or(0.0, |k| (0..q.len()).map(|m| k[(n, m)] * q[m]).sum());
+                    w2 * q[n] - ka
+                })
+                .collect()
+        };
+        Ok(WindSample {
+            setup: self,
+            field,
+            t0: plan.t0,
+            series,
+            qs,
+            hold,
+        })
+    }
+}
+
+impl WindSample<'_> {
+    /// Adds the deck's modal wind loads at time t for the deck state (q, q̇) at the start of the
+    /// step: the holding load, the buffeting series, or the `qs` station-wise forces.
+    pub fn add_modal(&self, t: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        for (o, h) in out.iter_mut().zip(&self.hold) {
+            *o += h;
+        }
+        if let Some(s) = &self.series {
+            s.add_at(t, out);
+        }
+        if let Some(l) = &self.qs {
+            l.add_modal(t, q, qd, out);
+        }
+    }
+
+    /// The setup this sample belongs to.
+    pub fn setup(&self) -> &WindSetup {
+        self.setup
+    }
+}
