@@ -1062,3 +1062,45 @@ fn fields_md_wind_table_matches_the_parser() {
     parser.sort();
     assert_eq!(documented, parser);
 }
+
+/// Seed-level sanity on the Sutong model at 49.8 m/s (placeholder coefficients, seed 004 Fig. 16
+/// text): at C the mean lateral displacement exceeds the mean vertical one, the vertical
+/// buffeting exceeds the lateral, and the self-excited forces reduce the vertical buffeting.
+#[test]
+fn sutong_wind_seed_level_sanity() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/sutong_wind.toml");
+    let mut sc = Scenario::load(Path::new(path)).unwrap();
+    let basis = sc.modal_basis().unwrap();
+    assert_eq!(basis.n_modes(), 70);
+    let rows = response_rows(&basis);
+    let at = |q: &str| {
+        rows.iter()
+            .position(|r| r.point == "C" && r.quantity == q)
+            .unwrap()
+    };
+    let run = |sc: &Scenario| {
+        let aero = sc.deck_aero(&basis).unwrap().unwrap();
+        let w = sc.wind.as_ref().unwrap();
+        let st = aero.at(w.deck_speed()).unwrap();
+        spectral_response(&aero, &st, &w.field, &rows).unwrap()
+    };
+    let lu = run(&sc);
+    let (mz, my) = (
+        lu.mean[at("displacement")].abs(),
+        lu.mean[at("lateral")].abs(),
+    );
+    let (sz, sy) = (
+        lu.variance[at("displacement")].sqrt(),
+        lu.variance[at("lateral")].sqrt(),
+    );
+    eprintln!("Sutong C: mean vertical {mz:.4} m, lateral {my:.4} m; σ vertical {sz:.4} m, lateral {sy:.4} m");
+    assert!(my > mz && sz > sy);
+    sc.wind.as_mut().unwrap().deck.as_mut().unwrap().model = Model::Buffeting;
+    let no_se = run(&sc);
+    let sz0 = no_se.variance[at("displacement")].sqrt();
+    eprintln!(
+        "σ vertical without self-excited forces {sz0:.4} m ({:.2}×)",
+        sz0 / sz
+    );
+    assert!(sz0 > 1.3 * sz);
+}
