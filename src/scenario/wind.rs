@@ -590,12 +590,12 @@ pub struct WindSetup {
     projection: Option<crate::aero::buffeting::BuffetingProjection>,
 }
 
-/// The deck wind record of a run: the plan on the load grid and the time of its first sample.
+/// The deck wind record of a run: the plan on the load grid and the record length it covers.
 #[derive(Debug, Clone)]
 pub struct DeckWindPlan {
     pub plan: crate::field::WindLinePlan,
-    /// Time of the record's first sample (s): the start of the run.
-    pub t0: f64,
+    /// Length of the record (s): one synthesis period.
+    pub duration: f64,
 }
 
 impl WindSetup {
@@ -657,14 +657,17 @@ impl WindSetup {
         }))
     }
 
-    /// The deck wind plan for a run over [t_start, t_end] (s; t_start includes the spin-up):
-    /// one synthesis period covering it ([`crate::aero::buffeting::periodic_record`]) on the
-    /// load grid at the deck height. Build once per distinct run length and reuse per sample.
-    pub fn plan(&self, t_start: f64, t_end: f64) -> Result<DeckWindPlan> {
-        let cfg = crate::aero::buffeting::periodic_record(&self.field, t_end - t_start);
+    /// The deck wind plan for runs of `length_s` seconds (spin-up included): one synthesis
+    /// period covering them ([`crate::aero::buffeting::periodic_record`]) on the load grid at the
+    /// deck height. Build once per distinct run length and reuse it for every sample.
+    pub fn plan(&self, length_s: f64) -> Result<DeckWindPlan> {
+        let cfg = crate::aero::buffeting::periodic_record(&self.field, length_s);
         let plan =
             crate::field::WindLinePlan::new(&cfg, &self.aero.grid.x, cfg.reference_height_m)?;
-        Ok(DeckWindPlan { plan, t0: t_start })
+        Ok(DeckWindPlan {
+            plan,
+            duration: cfg.duration_s,
+        })
     }
 }
 
@@ -686,20 +689,21 @@ pub struct WindSample<'a> {
 
 impl WindSetup {
     /// The deck wind of the sample with seed `seed` (the wind stream of `field::wind`, so it is
-    /// independent of the traffic and roughness drawn from the same seed).
-    pub fn sample<'a>(&'a self, plan: &DeckWindPlan, seed: u64) -> Result<WindSample<'a>> {
+    /// independent of the traffic and roughness drawn from the same seed), its first sample at
+    /// time `t0` (the start of the run).
+    pub fn sample<'a>(&'a self, plan: &DeckWindPlan, seed: u64, t0: f64) -> Result<WindSample<'a>> {
         let field = plan.plan.generate(seed);
         let model = self.aero.spec.model;
         let (series, qs) = if model == Model::Qs {
             (
                 None,
                 Some(crate::aero::quasi_steady::QuasiSteadyLoads::new(
-                    &self.aero, &field, plan.t0,
+                    &self.aero, &field, t0,
                 )?),
             )
         } else {
             let s = match &self.projection {
-                Some(p) => Some(p.modal_forces(&field, plan.t0)?),
+                Some(p) => Some(p.modal_forces(&field, t0)?),
                 None => None,
             };
             (s, None)
@@ -724,7 +728,7 @@ impl WindSetup {
         Ok(WindSample {
             setup: self,
             field,
-            t0: plan.t0,
+            t0,
             series,
             qs,
             hold,
