@@ -16,33 +16,14 @@ use wvb::calibration::calibrate::{fit_study, CalibrateOptions, Study};
 use wvb::calibration::curves::{CodeCurve, CodeInputs};
 use wvb::calibration::expr::Vars;
 use wvb::calibration::fit::{fit, form, FitPoint};
-use wvb::output::table::{read_parquet, Column, Table};
+use wvb::output::table::read_parquet;
 use wvb::stats::codes::eurocode_determinant_length;
 use wvb::stats::dist::{ContinuousDistribution, Normal};
 
+mod common;
+use common::{assert_same_except, assert_same_results, ok, tmp_dir as tmp, wvb};
+
 const SWEEP: &str = "tests/data/calibration_small.toml";
-
-fn wvb() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wvb"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wvb-calibration-{}-{name}", std::process::id()));
-    std::fs::remove_dir_all(&d).ok();
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn ok(cmd: &mut Command) -> String {
-    let out = cmd.output().unwrap();
-    assert!(
-        out.status.success(),
-        "command failed:\n{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).to_string()
-}
 
 /// The test sweep copied into `dir` with the records path made absolute (so that hand-written
 /// point scenarios beside it read the same file).
@@ -55,43 +36,6 @@ fn sweep_copy(dir: &Path) -> (PathBuf, String) {
     let p = dir.join("sweep.toml");
     std::fs::write(&p, &text).unwrap();
     (p, text)
-}
-
-/// Tables equal value for value (NaN equal to NaN), optionally ignoring some columns.
-fn assert_same(a: &Table, b: &Table, what: &str, ignore: &[&str]) {
-    assert_eq!(a.columns.len(), b.columns.len(), "{what}: column count");
-    for ((na, ca), (nb, cb)) in a.columns.iter().zip(&b.columns) {
-        assert_eq!(na, nb, "{what}: column names");
-        if ignore.contains(&na.as_str()) {
-            continue;
-        }
-        match (ca, cb) {
-            (Column::F64(x), Column::F64(y)) => {
-                assert_eq!(x.len(), y.len(), "{what}: {na} length");
-                for (i, (u, v)) in x.iter().zip(y).enumerate() {
-                    assert!(
-                        u.to_bits() == v.to_bits() || (u.is_nan() && v.is_nan()),
-                        "{what}: {na}[{i}] {u} vs {v}"
-                    );
-                }
-            }
-            _ => assert_eq!(ca, cb, "{what}: column {na}"),
-        }
-    }
-}
-
-fn f64s(t: &Table, name: &str) -> Vec<f64> {
-    match t.column(name) {
-        Some(Column::F64(v)) => v.clone(),
-        other => panic!("column {name}: {other:?}"),
-    }
-}
-
-fn strs(t: &Table, name: &str) -> Vec<String> {
-    match t.column(name) {
-        Some(Column::Str(v)) => v.clone(),
-        other => panic!("column {name}: {other:?}"),
-    }
 }
 
 /// The point directories of a sweep output, in point order.
@@ -136,31 +80,26 @@ fn sweep_points_are_their_standalone_campaigns_and_shards_merge_to_the_same_tabl
             .arg(&alone)
             .arg(&file));
         for t in ["samples.parquet", "fits.parquet", "codes.parquet"] {
-            assert_same(
+            assert_same_results(
                 &read_parquet(&alone.join(t)).unwrap(),
                 &read_parquet(&dirs[k].join(t)).unwrap(),
                 &format!("point {k} {t}"),
-                &[],
             );
         }
         // the table's row of this point carries the point's fits and codes
         let fits = read_parquet(&alone.join("fits.parquet")).unwrap();
         let codes = read_parquet(&alone.join("codes.parquet")).unwrap();
-        let Some(Column::Bool(best)) = fits.column("best") else {
-            panic!()
-        };
-        let Some(Column::U64(sp)) = table.column("sweep_point") else {
-            panic!()
-        };
+        let best = fits.bools("best").unwrap();
+        let sp = table.u64s("sweep_point").unwrap();
         for q in ["displacement", "moment"] {
             let row = (0..table.n_rows())
-                .find(|&i| sp[i] == k as u64 && strs(&table, "quantity")[i] == q)
+                .find(|&i| sp[i] == k as u64 && table.strs("quantity").unwrap()[i] == q)
                 .unwrap();
             let fi = (0..fits.n_rows())
-                .find(|&i| best[i] && strs(&fits, "quantity")[i] == q)
+                .find(|&i| best[i] && fits.strs("quantity").unwrap()[i] == q)
                 .unwrap();
             let ci = (0..codes.n_rows())
-                .find(|&i| strs(&codes, "quantity")[i] == q)
+                .find(|&i| codes.strs("quantity").unwrap()[i] == q)
                 .unwrap();
             for c in [
                 "characteristic",
@@ -170,7 +109,11 @@ fn sweep_points_are_their_standalone_campaigns_and_shards_merge_to_the_same_tabl
                 "std",
                 "p95",
             ] {
-                assert_eq!(f64s(&table, c)[row], f64s(&fits, c)[fi], "{c}");
+                assert_eq!(
+                    table.f64s(c).unwrap()[row],
+                    fits.f64s(c).unwrap()[fi],
+                    "{c}"
+                );
             }
             for c in [
                 "aashto_1996",
@@ -181,17 +124,27 @@ fn sweep_points_are_their_standalone_campaigns_and_shards_merge_to_the_same_tabl
                 "f1_hz",
                 "span_length_m",
             ] {
-                assert_eq!(f64s(&table, c)[row], f64s(&codes, c)[ci], "{c}");
+                assert_eq!(
+                    table.f64s(c).unwrap()[row],
+                    codes.f64s(c).unwrap()[ci],
+                    "{c}"
+                );
             }
-            assert_eq!(strs(&table, "L")[row], span.trim_end_matches(".0"));
-            assert_eq!(strs(&table, "road")[row], *class);
+            assert_eq!(table.strs("L").unwrap()[row], span.trim_end_matches(".0"));
+            assert_eq!(table.strs("road").unwrap()[row], *class);
         }
     }
 
     // f₁ per point against the closed form of the family's section, (π/2L²)√(EI/m): a simply
     // supported Euler–Bernoulli span with 10 consistent-mass elements is within 1e-5 of it
-    let f1 = f64s(&table, "f1_hz");
-    for (row, l) in f64s(&table, "span_length_m").iter().enumerate() {
+    let f1 = table.f64s("f1_hz").unwrap().to_vec();
+    for (row, l) in table
+        .f64s("span_length_m")
+        .unwrap()
+        .to_vec()
+        .iter()
+        .enumerate()
+    {
         let fam = FamilyConfig {
             kind: FamilyKind::ConcreteBox,
             span: Some(*l),
@@ -244,7 +197,7 @@ fn sweep_points_are_their_standalone_campaigns_and_shards_merge_to_the_same_tabl
         .args(["sweep", "--merge", "--out"])
         .arg(&sharded)
         .arg(&sweep));
-    assert_same(
+    assert_same_except(
         &table,
         &read_parquet(&sharded.join("calibration.parquet")).unwrap(),
         "sharded sweep",
@@ -351,7 +304,7 @@ fn code_curves_match_hand_values() {
     }
     assert_eq!(v(CodeCurve::AashtoLrfd, at(30.0, 3.0, 3.0, 30.0)), 1.33);
     // EN 1991-2: Φ₂ = 1.44/(√L_Φ − 0.2) + 0.82 ∈ [1, 1.67], Φ₃ = 2.16/(√L_Φ − 0.2) + 0.73 ∈ [1, 2];
-    // √35 − 0.2 = 5.716080: Φ₂ = 1.071921, Φ₃ = 1.107881 (physics.md: 1.1079); √4 − 0.2 = 1.8:
+    // √35 − 0.2 = 5.716080: Φ₂ = 1.071921, Φ₃ = 1.107881 (docs/validation.md: 1.1079); √4 − 0.2 = 1.8:
     // 1.62 and 1.93; L_Φ = 2 m: capped; 100 m: both below 1 → 1
     for (lphi, p2, p3) in [
         (35.0, 1.071_920_906, 1.107_881_360),
@@ -400,7 +353,7 @@ n_spans = 2
     let f1 = basis
         .modes
         .iter()
-        .find(|m| m.direction == "vertical")
+        .find(|m| m.direction == wvb::bridge::modal::ModeDirection::Vertical)
         .unwrap()
         .frequency_hz;
     assert!(
@@ -657,7 +610,7 @@ fn slurm_jobs_spread_points_and_shards() {
         "merge job wrote no table; log:\n{}",
         std::fs::read_to_string(cl.join("slurm/merge.log")).unwrap_or_default()
     );
-    assert_same(
+    assert_same_except(
         &read_parquet(&local.join("calibration.parquet")).unwrap(),
         &read_parquet(&merged).unwrap(),
         "cluster sweep",

@@ -4,11 +4,11 @@
 //! so the DFT of a record returns its Fourier coefficients without leakage and every estimate is
 //! unbiased; the tolerances below are set from the sampling error each test quantifies.
 
-mod field_common;
+mod common;
 
 use std::sync::OnceLock;
 
-use field_common::{band_interval, bands, bin_power, forward, seed_offset, simpson_log};
+use common::spectral::{band_interval, bands, bin_power, forward, seed_offset, simpson_log};
 use rustfft::num_complex::Complex64;
 use wvb::field::wind::{
     self, USpectrumKind, WSpectrumKind, WindConfig, WindLinePlan, WindPointsPlan,
@@ -225,7 +225,7 @@ fn sigma_u_and_w_match_band_limited_variances() {
         * us
         * ((1.0 + 50.0 * c * f1).powf(-2.0 / 3.0) - (1.0 + 50.0 * c * f2).powf(-2.0 / 3.0));
     let vw = 1.5 * us * us * (1.0 / (1.0 + 4.0 * c * f1) - 1.0 / (1.0 + 4.0 * c * f2));
-    // The band carries less than the full variance, as physics.md §2.1 warns.
+    // The band carries less than the full variance, as docs/validation.md §2.1 warns.
     assert!(vu < 6.0 * us * us * 0.97 && vw < 1.5 * us * us);
     let (lu, lw) = cfg().band_variances_at(Z);
     assert!((lu / vu - 1.0).abs() < 1e-12 && (lw / vw - 1.0).abs() < 1e-12);
@@ -530,9 +530,9 @@ fn deterministic_interpolation_and_layout() {
     let i = 123;
     let expect = 0.25 * (a.u[6000 + i] + a.u[6000 + i + 1] + a.u[12000 + i] + a.u[12000 + i + 1]);
     assert!((u - expect).abs() < 1e-12);
-    // Roughness and wind from the same sample seed are different streams.
-    let r = wvb::field::roughness::generate(&Default::default(), 0.0, 100.0, &[0.0], 11).unwrap();
-    assert!(r.z[0][..100].iter().zip(&a.u[..100]).all(|(p, q)| p != q));
+    // A campaign sample's roughness and wind come from different seeds (the one seeding rule).
+    use wvb::shared::seed::{derive, ROUGHNESS, WIND};
+    assert_ne!(derive(7, ROUGHNESS, 3), derive(7, WIND, 3));
 }
 
 #[test]

@@ -1,24 +1,12 @@
 //! The `wvb traffic` subcommands, driven through the real binary.
-use std::path::PathBuf;
-use std::process::Command;
 
-fn wvb() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wvb"))
-}
+mod common;
+use std::path::PathBuf;
+
+use common::{json, wvb};
 
 fn data(p: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("traffic_data")
-        .join(p)
-}
-
-fn json(out: &std::process::Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    common::repo("traffic_data").join(p)
 }
 
 #[test]
@@ -26,7 +14,7 @@ fn summary_of_a_mon_file() {
     let out = wvb()
         .args(["traffic", "summary"])
         .arg(data("examples/example.mon"))
-        .args(["--format", "mon"])
+        .args(["--format", "mon", "--lanes", "6"])
         .output()
         .unwrap();
     let j = json(&out);
@@ -37,7 +25,7 @@ fn summary_of_a_mon_file() {
     assert_eq!(j["counts_by_direction"]["increasing"], 2);
     assert_eq!(j["counts_by_direction"]["decreasing"], 1);
     // GVW (kg → kN): 14 000, 47 500, 25 000 kg.
-    let g = 9.80665e-3;
+    let g = 9.81e-3; // the writers' kg → kN factor (traffic::wim::WIM_KG_TO_N)
     let mean = j["mean_gvw_kn"].as_f64().unwrap();
     assert!((mean - (14_000.0 + 47_500.0 + 25_000.0) / 3.0 * g).abs() < 1e-9);
     assert!((j["max_gvw_kn"].as_f64().unwrap() - 47_500.0 * g).abs() < 1e-9);
@@ -162,4 +150,111 @@ fn generate_fit_generate() {
         .unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("blok_s"));
+}
+
+#[test]
+fn summary_reports_lanes_per_direction() {
+    let out = wvb()
+        .args([
+            "traffic",
+            "summary",
+            "tests/data/two_directions.mon",
+            "--lanes",
+            "6",
+        ])
+        .output()
+        .unwrap();
+    let j = json(&out);
+    assert_eq!(j["lane_numbering"], "per_direction");
+    assert_eq!(j["counts_by_direction"]["increasing"], 5);
+    assert_eq!(j["counts_by_direction"]["decreasing"], 4);
+    assert_eq!(j["counts_by_lane"]["6"], 1);
+    let per: Vec<(String, u64, u64, u64)> = j["lanes_by_direction"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| {
+            (
+                e["direction"].as_str().unwrap().to_string(),
+                e["file_lane"].as_u64().unwrap(),
+                e["deck_lane"].as_u64().unwrap(),
+                e["vehicles"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    assert!(per.contains(&("decreasing".into(), 1, 6, 1)), "{per:?}");
+    assert!(per.contains(&("decreasing".into(), 2, 5, 2)), "{per:?}");
+    assert!(per.contains(&("increasing".into(), 1, 1, 3)), "{per:?}");
+    assert_eq!(j["counts_by_axle_count"]["7"], 2);
+    assert_eq!(j["counts_by_axle_count"]["9"], 2);
+}
+
+#[test]
+fn fit_takes_constant_track_widths_and_the_bridge_length() {
+    let dir = std::env::temp_dir().join(format!("wvb-traffic-fit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // every MON record lacks a track width (1.8 m filled): a degenerate track-width distribution
+    let f = dir.join("mon.toml");
+    let out = wvb()
+        .args([
+            "traffic",
+            "fit",
+            "tests/data/two_directions.mon",
+            "--no-overlap-length",
+            "70",
+        ])
+        .arg("--out")
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let m = wvb::traffic::FleetModel::load(&f).unwrap();
+    assert_eq!(m.no_overlap_length_m, 70.0);
+    for c in &m.classes {
+        let t = &c.track_width_m;
+        assert_eq!(
+            (t.components.len(), t.mean(), t.sd()),
+            (1, 1.8, 0.0),
+            "{}",
+            c.name
+        );
+    }
+    // the toll-style day (all templates): the length from the scenario's deck (40 + 60 + 40 m)
+    let f = dir.join("toll.toml");
+    let out = wvb()
+        .args(["traffic", "fit"])
+        .arg(data("sutong_day_toll.csv"))
+        .args(["--scenario", "scenarios/quickstart.toml", "--out"])
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let m = wvb::traffic::FleetModel::load(&f).unwrap();
+    assert!(
+        (m.no_overlap_length_m - 140.0).abs() < 1e-9,
+        "{}",
+        m.no_overlap_length_m
+    );
+    // and a model generated from the fit reads back
+    let g = dir.join("gen.csv");
+    let out = wvb()
+        .args(["traffic", "generate"])
+        .arg(&f)
+        .args(["--hours", "1", "--seed", "2", "--out"])
+        .arg(&g)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }

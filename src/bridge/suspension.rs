@@ -42,7 +42,8 @@ use serde::{Deserialize, Serialize};
 use super::cable_stayed::BoxSection;
 use super::elements::{norm, BeamSection};
 use super::modal::ResponsePoint;
-use super::model::{Element, FeModel, Link, G};
+use super::model::{Element, FeModel, Link};
+use crate::shared::GRAVITY;
 
 /// The `[bridge.suspension]` section (every key optional; defaults: Great Belt East).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -592,7 +593,7 @@ impl SuspensionConfig {
         deck_x.extend(left[..left.len() - 1].iter().rev().map(|x| total - x));
 
         // tributary deck weight per hanger and plane (N)
-        let wd = self.deck_mass_per_length() * G;
+        let wd = self.deck_mass_per_length() * GRAVITY;
         let n_h = hangers_x.len();
         let trib: Vec<(f64, f64)> = (0..n_h)
             .map(|k| {
@@ -629,8 +630,8 @@ impl SuspensionConfig {
             &trib,
         );
         let mut main = Span::new(main_x, [t.top_z, t.top_z], &trib);
-        let w_cable = self.cable_mass_per_length() * G;
-        let w_hanger = hc.mass_per_length * G;
+        let w_cable = self.cable_mass_per_length() * GRAVITY;
+        let w_hanger = hc.mass_per_length * GRAVITY;
         let i_mid = main
             .x
             .iter()

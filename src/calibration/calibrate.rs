@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use super::expr::Vars;
 use super::fit::{fit_best, form, starts, FitPoint, FitResult};
 use super::runner::{SweepRecord, TABLE_FILE};
-use crate::output::report::{col_f64, col_str};
+
 use crate::output::table::read_parquet;
 use crate::stats::special::norm_ppf;
 
@@ -89,18 +89,18 @@ impl Study {
         let t = read_parquet(&path)?;
         let factors: Vec<String> = rec.factors.iter().map(|f| f.name.clone()).collect();
         let ctx = || format!("{}", path.display());
-        let fcols: Vec<&Vec<String>> = factors
+        let fcols: Vec<&[String]> = factors
             .iter()
-            .map(|f| col_str(&t, f))
-            .collect::<Result<_>>()
+            .map(|f| t.strs(f))
+            .collect::<Result<_, _>>()
             .with_context(ctx)?;
         let (label, span, point, q) = (
-            col_str(&t, "sweep_label")?,
-            col_str(&t, "span")?,
-            col_str(&t, "point")?,
-            col_str(&t, "quantity")?,
+            t.strs("sweep_label")?,
+            t.strs("span")?,
+            t.strs("point")?,
+            t.strs("quantity")?,
         );
-        let num = |n: &str| col_f64(&t, n).with_context(ctx);
+        let num = |n: &str| t.numbers(n).with_context(ctx);
         let (sp, l, f1, ch, lo, hi, lvl) = (
             num("sweep_point")?,
             num("span_length_m")?,
@@ -433,8 +433,7 @@ pub fn run(dir: &Path, opts: &CalibrateOptions) -> Result<(FitReport, Vec<PathBu
     let study = Study::load(dir)?;
     let report = fit_study(&study, opts)?;
     let path = dir.join(FIT_FILE);
-    std::fs::write(&path, serde_json::to_string_pretty(&report)?)
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    crate::shared::fsio::write_atomic(&path, serde_json::to_string_pretty(&report)?.as_bytes())?;
     let mut files = vec![path];
     files.extend(super::plot::write(&study, &report, opts.rail)?);
     Ok((report, files))

@@ -144,7 +144,7 @@ impl StudyPlot<'_> {
     }
 
     /// The fit groups of this plot's quantity.
-    fn groups(&self) -> Vec<usize> {
+    fn quantity_groups(&self) -> Vec<usize> {
         (0..self.report.groups.len())
             .filter(|&g| self.report.groups[g].quantity == self.quantity)
             .collect()
@@ -152,7 +152,7 @@ impl StudyPlot<'_> {
 
     /// A group's colour: its place among the groups of the quantity.
     fn group_color(&self, g: Option<usize>) -> RGBColor {
-        match g.and_then(|g| self.groups().iter().position(|&k| k == g)) {
+        match g.and_then(|g| self.quantity_groups().iter().position(|&k| k == g)) {
             Some(i) => COLORS[i % COLORS.len()],
             None => RGBColor(170, 170, 170),
         }
@@ -266,7 +266,7 @@ impl Figure for StudyPlot<'_> {
                         ys.push(r.codes[code_idx(c)]);
                     }
                 }
-                for g in self.groups() {
+                for g in self.quantity_groups() {
                     if let Some(c) = self.fitted_curve(g, &grid) {
                         ys.extend(c.iter().map(|p| p.1));
                     }
@@ -303,7 +303,7 @@ impl Figure for StudyPlot<'_> {
                 BLACK.stroke_width(1),
             ))?;
             // colour: the code; marker: the fit group (filled, open, cross, triangle)
-            let groups = self.groups();
+            let groups = self.quantity_groups();
             let marker = |g: Option<usize>| -> usize {
                 g.and_then(|g| groups.iter().position(|&k| k == g))
                     .map_or(3, |i| i.min(3))
@@ -366,7 +366,7 @@ impl Figure for StudyPlot<'_> {
                 }
             }
             // fitted formula per group
-            for g in self.groups() {
+            for g in self.quantity_groups() {
                 let col = self.group_color(Some(g));
                 let label = format!("fit: {}", self.report.groups[g].fitted_formula);
                 match self.fitted_curve(g, &grid) {

@@ -9,7 +9,7 @@ use super::curves::{CodeCurve, CodeInputs};
 use super::sweep::Sweep;
 use crate::campaign::aggregate::Manifest;
 use crate::campaign::Campaign;
-use crate::output::report::{col_f64, col_str};
+
 use crate::output::table::{read_parquet, Column, Table};
 use crate::stats::codes;
 
@@ -42,14 +42,6 @@ pub struct Rows {
     codes: Vec<Vec<f64>>,
 }
 
-fn u64_col(t: &Table, name: &str) -> Result<Vec<u64>> {
-    match t.column(name) {
-        Some(Column::U64(v)) => Ok(v.clone()),
-        Some(Column::U32(v)) => Ok(v.iter().map(|&x| x as u64).collect()),
-        _ => Err(anyhow!("column `{name}` missing or not an integer")),
-    }
-}
-
 impl Rows {
     /// Adds the rows of finished point `k` (campaign `c`, already checked complete).
     pub fn add_point(&mut self, sweep: &Sweep, k: usize, c: &Campaign) -> Result<()> {
@@ -67,15 +59,13 @@ impl Rows {
             serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json"))?)
                 .with_context(ctx)?;
         let (fspan, fpoint, fq, fdist) = (
-            col_str(&fits, "span")?,
-            col_str(&fits, "point")?,
-            col_str(&fits, "quantity")?,
-            col_str(&fits, "distribution")?,
+            fits.strs("span")?,
+            fits.strs("point")?,
+            fits.strs("quantity")?,
+            fits.strs("distribution")?,
         );
-        let Some(Column::Bool(best)) = fits.column("best") else {
-            return Err(anyhow!("fits.parquet lacks `best`")).with_context(ctx);
-        };
-        let fnum = |name: &str| col_f64(&fits, name).with_context(ctx);
+        let best = fits.bools("best").with_context(ctx)?;
+        let fnum = |name: &str| fits.numbers(name).with_context(ctx);
         let (f_mean, f_std, f_p95, f_frac, f_char, f_lo, f_hi, f_lvl) = (
             fnum("mean")?,
             fnum("std")?,
@@ -86,16 +76,20 @@ impl Rows {
             fnum("ci_upper")?,
             fnum("ci_level")?,
         );
-        let (f_n, f_excl) = (u64_col(&fits, "n")?, u64_col(&fits, "n_excluded")?);
+        // counts (u32 or u64 columns) as integers
+        let count = |name: &str| -> Result<Vec<u64>> {
+            Ok(fnum(name)?.iter().map(|&x| x as u64).collect())
+        };
+        let (f_n, f_excl) = (count("n")?, count("n_excluded")?);
         let (cspan, cpoint, cq) = (
-            col_str(&code, "span")?,
-            col_str(&code, "point")?,
-            col_str(&code, "quantity")?,
+            code.strs("span")?,
+            code.strs("point")?,
+            code.strs("quantity")?,
         );
         let (c_len, c_f1, c_axles) = (
-            col_f64(&code, "span_length_m")?,
-            col_f64(&code, "f1_hz")?,
-            col_f64(&code, "mean_axles_per_vehicle")?,
+            code.numbers("span_length_m")?,
+            code.numbers("f1_hz")?,
+            code.numbers("mean_axles_per_vehicle")?,
         );
         // EN 1991-2 determinant length from the girder's spans (one span: L itself)
         let bridge = &c.scenario.bridge;
@@ -135,7 +129,7 @@ impl Rows {
             self.f1_hz.push(c_f1[i]);
             self.mean_axles.push(c_axles[i]);
             self.samples.push(man.samples);
-            self.cpu_s.push(man.time_per_sample_s);
+            self.cpu_s.push(man.cpu_per_sample());
             let pick = |v: &[f64]| fi.map_or(f64::NAN, |j| v[j]);
             self.n.push(fi.map_or(0, |j| f_n[j]));
             self.n_excluded.push(fi.map_or(0, |j| f_excl[j]));

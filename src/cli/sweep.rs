@@ -8,7 +8,7 @@ use wvb::calibration::slurm::SweepSlurmPlan;
 use wvb::calibration::Sweep;
 use wvb::campaign::slurm::{parse_only, submit};
 use wvb::campaign::store::Shard;
-use wvb::output::table::{read_parquet, Column};
+use wvb::output::table::read_parquet;
 
 #[derive(Debug, clap::Args)]
 pub struct SweepArgs {
@@ -179,18 +179,9 @@ fn report(sweep: &Sweep, opts: &SweepOptions, s: &SweepSummary) -> Result<()> {
 /// and the road codes.
 fn print_table(path: &std::path::Path) -> Result<()> {
     let t = read_parquet(path)?;
-    let s = |n: &str| -> Result<Vec<String>> {
-        match t.column(n) {
-            Some(Column::Str(v)) => Ok(v.clone()),
-            _ => bail!("{}: no text column `{n}`", path.display()),
-        }
-    };
-    let f = |n: &str| -> Result<Vec<f64>> {
-        match t.column(n) {
-            Some(Column::F64(v)) => Ok(v.clone()),
-            _ => bail!("{}: no number column `{n}`", path.display()),
-        }
-    };
+    let ctx = || path.display().to_string();
+    let s = |n: &str| -> Result<Vec<String>> { Ok(t.strs(n).with_context(ctx)?.to_vec()) };
+    let f = |n: &str| -> Result<Vec<f64>> { Ok(t.f64s(n).with_context(ctx)?.to_vec()) };
     let (label, point, q) = (s("sweep_label")?, s("point")?, s("quantity")?);
     let (l, f1, ch, lo, hi) = (
         f("span_length_m")?,
