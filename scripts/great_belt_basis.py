@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes scenarios/wind/great_belt_basis.json: the 2-mode basis of the Great Belt benchmark section
-(IABSE TG3.1; aerodynamics.md §0) on a simply supported span L = 1624 m, with exact sine shapes,
+(IABSE TG3.1; docs/wind.md, Conventions) on a simply supported span L = 1624 m, with exact sine shapes,
 mass-normalised: heave w = sqrt(2/(m L)) sin(pi x/L) (m = 22 740 kg/m, f_h = 0.100 Hz) and torsion
 theta = sqrt(2/(I L)) sin(pi x/L) (I = 2.47e6 kg m^2/m, f_alpha = 0.278 Hz), damping 0.3 %,
 401 stations. tests/aero.rs checks the file against these formulas."""

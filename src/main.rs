@@ -48,9 +48,12 @@ enum Cmd {
         /// Measure the quickstart campaign's throughput and thread scaling instead.
         #[arg(long)]
         campaign: bool,
-        /// Samples of the campaign benchmark (default: the quickstart's).
+        /// Samples of the campaign benchmark (default: the quickstart's; with --wind 4).
         #[arg(long)]
         samples: Option<u64>,
+        /// Time Sutong samples without and with the 49.8 m/s deck wind instead.
+        #[arg(long)]
+        wind: bool,
     },
     /// Run the built-in validation suite (closed forms, published benchmarks, convergence).
     Validate,
@@ -85,6 +88,11 @@ fn main() -> ExitCode {
         Cmd::Calibrate(a) => cli::calibrate::run(a),
         Cmd::Modal(a) => cli::modal::run(a),
         Cmd::Simulate(a) => cli::simulate::run(a),
+        Cmd::Bench {
+            wind: true,
+            samples,
+            ..
+        } => cli::bench::wind(samples),
         Cmd::Bench {
             campaign: true,
             samples,

@@ -1,5 +1,5 @@
-//! Deck aerodynamics acceptance (issue 10; aerodynamics.md §2 and §3,
-//! flat-plate derivatives, rational fits, flutter of the Great Belt section,
+//! Deck aerodynamics acceptance (issue 10; docs/wind.md, Reference numbers and
+//! Validation): flat-plate derivatives, rational fits, flutter of the Great Belt section,
 //! static wind, frequency-domain buffeting against closed forms, the load-grid bias, the
 //! quasi-steady trap, the admittance filter and the `[wind]` schema.
 
@@ -21,7 +21,7 @@ use wvb::aero::{
     Admittance, CoefficientTable, DeckAero, DeckSpec, DragReference, FlutterDerivatives, LoadGrid,
     Model, Rfa, RfaSpec, Section, StaticSolve,
 };
-use wvb::bridge::modal::{DeckShapes, ModeInfo, ResponseShape};
+use wvb::bridge::modal::{DeckShapes, ModeDirection, ModeInfo, ResponseShape, Symmetry};
 use wvb::bridge::{ModalBasis, Quantity};
 use wvb::field::synth::Grid;
 use wvb::field::{WindConfig, WindField};
@@ -65,8 +65,14 @@ fn sine_basis(l: f64, stations: usize, modes: &[(f64, f64, [f64; 3])]) -> ModalB
             .iter()
             .map(|m| ModeInfo {
                 frequency_hz: m.0,
-                direction: String::new(),
-                symmetry: String::new(),
+                direction: if m.2[0] != 0.0 {
+                    ModeDirection::Vertical
+                } else if m.2[1] != 0.0 {
+                    ModeDirection::Lateral
+                } else {
+                    ModeDirection::Torsion
+                },
+                symmetry: Symmetry::Symmetric,
                 fractions: [0.0; 4],
             })
             .collect(),
@@ -96,7 +102,7 @@ fn spec(model: Model, section: Section, admittance: Admittance) -> DeckSpec {
     }
 }
 
-/// The Great Belt section (aerodynamics.md §0): m, I, f_h, f_α, ζ, L, B, ρ.
+/// The Great Belt section (docs/wind.md, Conventions): m, I, f_h, f_α, ζ, L, B, ρ.
 const GB_M: f64 = 22_740.0;
 const GB_I: f64 = 2.47e6;
 const GB_L: f64 = 1624.0;
@@ -128,7 +134,7 @@ fn wvb(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn flat_plate_derivatives_at_k1_and_quasi_steady_limits() {
-    // aerodynamics.md §2 (½ρU²B): H1*…H4*, A1*…A4* at K = 1, printed to 4 decimals, so the
+    // docs/wind.md, Reference numbers (½ρU²B): H1*…H4*, A1*…A4* at K = 1, printed to 4 decimals, so the
     // tolerance is half a unit of the last digit (≤ 2e-4 relative) or 1e-4 relative if larger.
     let table: [(usize, f64); 8] = [
         (0, -3.7569),
@@ -225,7 +231,7 @@ fn roger_fit_errors_match_the_reference_table() {
         ]
         .map(|e| 100.0 * e.unwrap())
     };
-    // aerodynamics.md §2, printed to 0.01 % (first row: tolerance half a unit) and to 0.1 % (other
+    // docs/wind.md, Reference numbers, printed to 0.01 % (first row: tolerance half a unit) and to 0.1 % (other
     // rows: tolerance one unit, because the A₂-free Lh error comes out 47.65 % here against the
     // printed 47.7 %; the reference's grid for those rows is not stated, its first row is
     // reproduced to 0.005 %)
@@ -290,7 +296,7 @@ fn great_belt_flutter_from_the_cli() {
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("flutter.json")).unwrap())
             .unwrap();
     let get = |k: &str| j[k].as_f64().unwrap_or_else(|| panic!("{k}: {}", j[k]));
-    // aerodynamics.md §2: RFA (2 lags + A₂) 76.598 m/s at 0.1948 Hz; p-k 77.242 m/s; ± 0.3 %
+    // docs/wind.md, Reference numbers: RFA (2 lags + A₂) 76.598 m/s at 0.1948 Hz; p-k 77.242 m/s; ± 0.3 %
     let (uf, ff, upk) = (
         get("flutter_speed_mps"),
         get("flutter_frequency_hz"),
@@ -1103,4 +1109,432 @@ fn sutong_wind_seed_level_sanity() {
         sz0 / sz
     );
     assert!(sz0 > 1.3 * sz);
+}
+
+// ---------------------------------------------------------------------------------------------
+// time domain (phase 2): the glue aero → solver extras and loads, through the solver's stepper
+
+use wvb::field::RoadProfile;
+use wvb::scenario::wind::{solver_extras, Spacing, WindSetup};
+use wvb::solver::{
+    simulate, Event, ModalExtras, NoLoads, PartitionedStepper, Scratch, SolverOptions, State,
+    StepOutcome, Stepper,
+};
+
+/// The Great Belt scenario with its basis and deck aerodynamics.
+fn gb_scenario() -> (Scenario, ModalBasis, DeckAero) {
+    let sc = Scenario::load(Path::new(GB)).unwrap();
+    let basis = sc.modal_basis().unwrap();
+    let aero = sc.deck_aero(&basis).unwrap().unwrap();
+    (sc, basis, aero)
+}
+
+fn free_options(dt: f64, t_end: f64) -> SolverOptions {
+    SolverOptions {
+        dt,
+        t_start: Some(0.0),
+        t_end: Some(t_end),
+        ..Default::default()
+    }
+}
+
+/// The one-step map of the solver's bridge step on the full state (q, q̇, q̈, y), column by column
+/// from unit states (the step is linear without vehicles and loads), and its spectral radius.
+fn spectral_radius(basis: &ModalBasis, extras: &ModalExtras, dt: f64) -> f64 {
+    let (ev, road) = (Event::default(), RoadProfile::smooth());
+    let opts = free_options(dt, 10.0 * dt);
+    let mut st = PartitionedStepper::new(basis, extras, &ev, &road, &opts).unwrap();
+    let n = basis.n_modes();
+    let nl = extras.lags.len();
+    let dim = 3 * n + nl * n;
+    let flat = |s: &State| -> Vec<f64> {
+        s.q.iter()
+            .chain(&s.qd)
+            .chain(&s.qdd)
+            .chain(&s.y)
+            .copied()
+            .collect()
+    };
+    let mut a = faer::Mat::<f64>::zeros(dim, dim);
+    for k in 0..dim {
+        let mut s = st.zero_state(State::default());
+        let slot = match k {
+            k if k < n => &mut s.q[k],
+            k if k < 2 * n => &mut s.qd[k - n],
+            k if k < 3 * n => &mut s.qdd[k - 2 * n],
+            k => &mut s.y[k - 3 * n],
+        };
+        *slot = 1.0;
+        let out = st.step(&mut s, dt, &mut NoLoads);
+        assert!(matches!(out, StepOutcome::Converged { .. }), "{out:?}");
+        for (i, v) in flat(&s).into_iter().enumerate() {
+            a[(i, k)] = v;
+        }
+    }
+    a.eigenvalues()
+        .unwrap()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
+}
+
+/// The speed where the spectral radius of the step map crosses 1, by bisection in [lo, hi].
+fn radius_crossing(
+    basis: &ModalBasis,
+    aero: &DeckAero,
+    explicit: bool,
+    dt: f64,
+    (mut lo, mut hi): (f64, f64),
+) -> f64 {
+    let excess = |u: f64| {
+        let extras = solver_extras(&aero.at(u).unwrap().self_excited, explicit);
+        spectral_radius(basis, &extras, dt) - 1.0
+    };
+    assert!(excess(lo) < 0.0 && excess(hi) > 0.0);
+    while hi - lo > 1e-6 * hi {
+        let mid = 0.5 * (lo + hi);
+        if excess(mid) > 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// the implicit Newmark step with the rational lag states has spectral radius 1 at the
+/// state-space flutter speed (the trapezoidal rule maps the imaginary axis onto the unit circle,
+/// so the crossing is exact up to the bisection, 1e-6); the explicit option (seed 004's
+/// previous-step forces) moves it to 78.935 m/s at Δt = 0.05 s (docs/wind.md validation table).
+#[test]
+fn newmark_spectral_radius_crosses_one_at_the_flutter_speed() {
+    let (_, basis, aero) = gb_scenario();
+    let uf = flutter::analyse(&aero, &[70.0, 76.0, 78.0])
+        .unwrap()
+        .flutter_rfa
+        .unwrap()
+        .0;
+    for dt in [0.01, 0.05] {
+        let u = radius_crossing(&basis, &aero, false, dt, (70.0, 80.0));
+        eprintln!("implicit Δt = {dt}: ρ = 1 at {u:.4} m/s, state space {uf:.4} m/s");
+        assert!((u / uf - 1.0).abs() < 1e-3, "Δt = {dt}: {u} vs {uf}");
+    }
+    let u = radius_crossing(&basis, &aero, true, 0.05, (70.0, 85.0));
+    eprintln!("explicit Δt = 0.05: ρ = 1 at {u:.4} m/s");
+    assert!((u / 78.9 - 1.0).abs() < 5e-3, "explicit: {u}");
+}
+
+/// Free vibration of the modal coordinates from (q₀, 0) with the consistent acceleration.
+fn free_vibration(
+    basis: &ModalBasis,
+    extras: &ModalExtras,
+    dt: f64,
+    q0: &[f64],
+    t_end: f64,
+) -> Vec<Vec<f64>> {
+    let (ev, road) = (Event::default(), RoadProfile::smooth());
+    let opts = free_options(dt, t_end);
+    let mut st = PartitionedStepper::new(basis, extras, &ev, &road, &opts).unwrap();
+    let mut s = st.zero_state(State::default());
+    s.q.copy_from_slice(q0);
+    st.problem_mut().start(&mut s, &mut NoLoads).unwrap();
+    let n_steps = (t_end / dt).round() as usize;
+    let mut out = Vec::with_capacity(n_steps);
+    for i in 1..=n_steps {
+        let out_step = st.step(&mut s, i as f64 * dt, &mut NoLoads);
+        assert!(matches!(out_step, StepOutcome::Converged { .. }));
+        out.push(s.q.clone());
+    }
+    out
+}
+
+/// free vibration (α₀ = 1e-3 rad at mid-span, implicit, Δt = 0.05 s) decays at 0.90 U_F and
+/// grows at 1.05 U_F at the leading eigenvalue's rate: −0.04933 and +0.04434 s⁻¹ (docs/wind.md,
+/// Reference numbers, where U_F is the exact flutter speed 77.242 m/s, the p-k one), ± 1 %. The rate is the least-squares slope of ln|α| at its peaks after
+/// 100 s (the heave branch and the lag poles have decayed by then).
+#[test]
+fn free_vibration_decays_below_and_grows_above_the_flutter_speed() {
+    let (_, basis, aero) = gb_scenario();
+    let uf = flutter::analyse(&aero, &[70.0, 76.0, 78.0])
+        .unwrap()
+        .flutter_pk
+        .unwrap()
+        .0;
+    let aa = (2.0 / (GB_I * GB_L)).sqrt();
+    let dt = 0.05;
+    for (ratio, rate_ref) in [(0.90, -0.04933), (1.05, 0.04434)] {
+        let u = ratio * uf;
+        let state = aero.at(u).unwrap();
+        let extras = solver_extras(&state.self_excited, false);
+        let q = free_vibration(&basis, &extras, dt, &[0.0, 1e-3 / aa], 350.0);
+        let alpha: Vec<f64> = q.iter().map(|q| q[1] * aa).collect();
+        let (mut ts, mut ls) = (Vec::new(), Vec::new());
+        for i in 1..alpha.len() - 1 {
+            let t = (i + 1) as f64 * dt;
+            if t > 100.0 && alpha[i] > alpha[i - 1] && alpha[i] >= alpha[i + 1] {
+                ts.push(t);
+                ls.push(alpha[i].ln());
+            }
+        }
+        let (tm, lm) = (
+            ts.iter().sum::<f64>() / ts.len() as f64,
+            ls.iter().sum::<f64>() / ls.len() as f64,
+        );
+        let slope = ts
+            .iter()
+            .zip(&ls)
+            .map(|(t, l)| (t - tm) * (l - lm))
+            .sum::<f64>()
+            / ts.iter().map(|t| (t - tm) * (t - tm)).sum::<f64>();
+        let ev = flutter::eigenvalues(&aero.omega, &aero.zeta, &state.self_excited).unwrap();
+        let lead = flutter::critical_root(&ev, aero.omega[0]).unwrap();
+        eprintln!(
+            "U = {u:.3} m/s: envelope rate {slope:+.5} 1/s, eigenvalue {:+.5} 1/s, reference {rate_ref:+.5}",
+            lead.s.re
+        );
+        assert!(
+            (slope / rate_ref - 1.0).abs() < 1e-2,
+            "{slope} vs {rate_ref}"
+        );
+        assert!((lead.s.re / rate_ref - 1.0).abs() < 1e-2);
+    }
+}
+
+/// time domain against the frequency domain (Sears + flat-plate derivatives, 2 modes,
+/// Δx_w = 8 m) at 20 and 49.8 m/s: σ of heave and twist at mid-span from 24 records of 1843 s
+/// (one synthesis period of the 1800-s record, 9216 samples of 0.2 s) within 3 % of
+/// `spectral_response` on the same frequency cells. Statistics after 300 s (the response has
+/// forgotten the start from rest: heave decays in ~20 s, torsion in ≤ 60 s); the statistical
+/// standard error of σ over the 24 records is printed and is below 1.5 %.
+#[test]
+fn time_domain_buffeting_matches_the_frequency_domain() {
+    let (mut sc, basis, _) = gb_scenario();
+    sc.wind
+        .as_mut()
+        .unwrap()
+        .deck
+        .as_mut()
+        .unwrap()
+        .load_spacing_m = Spacing::Metres(8.0);
+    let rows = response_rows(&basis);
+    let idx = |q: &str| rows.iter().position(|r| r.quantity == q).unwrap();
+    let (ih, ia) = (idx("displacement"), idx("torsion"));
+    let dt = 0.05;
+    for u in [20.0, 49.8] {
+        let setup = WindSetup::new(&sc, &basis, Some(u)).unwrap().unwrap();
+        let length = setup.field.duration_s;
+        let plan = setup.plan(length).unwrap();
+        let record = wvb::aero::buffeting::periodic_record(&setup.field, length);
+        let fd = spectral_response(&setup.aero, &setup.state, &record, &rows).unwrap();
+        let extras = setup.extras();
+        let (ev, road) = (Event::default(), RoadProfile::smooth());
+        let t_end = plan.duration - setup.field.dt_s;
+        let opts = free_options(dt, t_end);
+        let mut st = PartitionedStepper::new(&basis, &extras, &ev, &road, &opts).unwrap();
+        // WVB_A9_RECORDS: more records for tighter statistics (docs/wind.md, Validation)
+        let records: usize = std::env::var("WVB_A9_RECORDS")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(24);
+        let mut per_record = vec![[0.0f64; 2]; records];
+        for (rec, var) in per_record.iter_mut().enumerate() {
+            let mut wind = setup.sample(&plan, 1000 + rec as u64, 0.0).unwrap();
+            let mut s = st.zero_state(State::default());
+            s.q.copy_from_slice(&setup.state.q_static);
+            st.problem_mut().start(&mut s, &mut wind).unwrap();
+            let n_steps = (t_end / dt).floor() as usize;
+            let (mut sum, mut sum2, mut count) = ([0.0f64; 2], [0.0f64; 2], 0.0);
+            for i in 1..=n_steps {
+                let t = i as f64 * dt;
+                assert!(matches!(
+                    st.step(&mut s, t, &mut wind),
+                    StepOutcome::Converged { .. }
+                ));
+                if t > 300.0 {
+                    for (k, r) in [ih, ia].into_iter().enumerate() {
+                        let v: f64 = rows[r].values.iter().zip(&s.q).map(|(a, b)| a * b).sum();
+                        sum[k] += v;
+                        sum2[k] += v * v;
+                    }
+                    count += 1.0;
+                }
+            }
+            for k in 0..2 {
+                let m = sum[k] / count;
+                var[k] = sum2[k] / count - m * m;
+            }
+        }
+        for (k, r) in [ih, ia].into_iter().enumerate() {
+            let vars: Vec<f64> = per_record.iter().map(|v| v[k]).collect();
+            let mean_var = vars.iter().sum::<f64>() / records as f64;
+            let sd_var = (vars.iter().map(|v| (v - mean_var).powi(2)).sum::<f64>()
+                / (records - 1) as f64)
+                .sqrt();
+            // standard error of σ = ½ · standard error of σ² / σ²
+            let se = 0.5 * sd_var / (records as f64).sqrt() / mean_var;
+            let err = (mean_var / fd.variance[r]).sqrt() - 1.0;
+            eprintln!(
+                "U = {u}: σ {} time domain {:.5e}, frequency domain {:.5e} ({err:+.3e}, standard error {se:.2e})",
+                rows[r].quantity,
+                mean_var.sqrt(),
+                fd.variance[r].sqrt()
+            );
+            assert!(se < 1.5e-2, "the statistics are too short: {se}");
+            assert!(err.abs() < 3e-2, "U = {u} {}: {err}", rows[r].quantity);
+        }
+    }
+}
+
+/// A GB event with one moving force (300 kN at 25 m/s) and the `[wind]` at speed `u`.
+fn gb_with_traffic(spacing: f64) -> Scenario {
+    let mut sc = parse(
+        "[[vehicles]]\nname = \"force\"\nspeed = 25.0\n[vehicles.model]\nkind = \"moving_force\"\naxle_weights = [300e3]\n",
+    )
+    .unwrap();
+    sc.base_dir = Path::new(GB).parent().unwrap().to_path_buf();
+    sc.wind
+        .as_mut()
+        .unwrap()
+        .deck
+        .as_mut()
+        .unwrap()
+        .load_spacing_m = Spacing::Metres(spacing);
+    sc.wind.as_mut().unwrap().spin_up_s = 60.0;
+    sc
+}
+
+/// with moving-force traffic the system is linear, so R_wt − R_w (the coupled run minus
+/// the wind-only run on the same grid and initial state) is the traffic response with the same
+/// aeroelastic matrices, starting at rest: equal to 1e-9 of the peak (round-off of ~1e4 steps).
+/// At U → 0 (1e-3 m/s: the wind terms scale with U², 1e-9 of those at 20 m/s) both wind-on
+/// impact factors equal the windless (1 + I) to 1e-6.
+#[test]
+fn moving_forces_with_wind_superpose_on_the_wind_only_run() {
+    let sc = gb_with_traffic(8.0);
+    let basis = sc.modal_basis().unwrap();
+    let event = sc.event().unwrap();
+    let base = sc.solver_options(&basis, &event.models).unwrap();
+    let road = RoadProfile::smooth();
+    let setup = WindSetup::new(&sc, &basis, None).unwrap().unwrap();
+    let extras = setup.extras();
+    let plan = setup.plan(setup.run_length(&basis, &event, &base)).unwrap();
+    let o = setup
+        .run_event(
+            &mut Scratch::default(),
+            &basis,
+            &extras,
+            &plan,
+            7,
+            &event,
+            &road,
+            &base,
+        )
+        .unwrap();
+    // the traffic alone with the same matrices, on the same grid, from rest
+    let mut opts = setup.event_options(&basis, &event, &base);
+    opts.initial = None;
+    let traffic = simulate(&basis, &extras, &event, &road, &opts, &mut NoLoads).unwrap();
+    for j in 0..basis.responses.len() {
+        let (a, b) = (o.coupled.peaks_sub[j], traffic.peaks[j]);
+        let scale = b.static_peak().abs();
+        assert!((a.dynamic_peak() - b.dynamic_peak()).abs() < 1e-9 * scale);
+        assert!((a.static_peak() - b.static_peak()).abs() < 1e-12 * scale);
+        assert!(o.stats[j].rms > 0.05 * scale, "the wind must matter here");
+    }
+    // U → 0 (1e-6 m/s: the buffeting loads, stiffness and lag terms scale with U², the damping
+    // with U, 1e-13 and 1e-7 of those at 20 m/s there): the still-air added mass of the rational
+    // A₂ term (½ρB³A₂, independent of U: Theodorsen's non-circulatory πρb² in heave) is all
+    // that is left of the aeroelastic terms, so both wind-on definitions equal the windless
+    // (1 + I) of the deck with that added mass; a model without unsteady terms (`lqs`) gives the
+    // plain windless (1 + I).
+    let windless = |extras: &ModalExtras| {
+        simulate(&basis, extras, &event, &road, &base, &mut NoLoads).unwrap()
+    };
+    let plain = windless(&ModalExtras::default());
+    for model in [Model::Lu, Model::Lqs] {
+        let mut sc = sc.clone();
+        let d = sc.wind.as_mut().unwrap().deck.as_mut().unwrap();
+        d.model = model;
+        if model == Model::Lqs {
+            d.admittance = wvb::scenario::wind::AdmittanceConfig::None;
+        }
+        let calm = WindSetup::new(&sc, &basis, Some(1e-6)).unwrap().unwrap();
+        let extras = calm.extras();
+        let plan = calm.plan(calm.run_length(&basis, &event, &base)).unwrap();
+        let o = calm
+            .run_event(
+                &mut Scratch::default(),
+                &basis,
+                &extras,
+                &plan,
+                7,
+                &event,
+                &road,
+                &base,
+            )
+            .unwrap();
+        let still_air = windless(&ModalExtras {
+            m: extras.m.clone(),
+            ..Default::default()
+        });
+        for j in 0..basis.responses.len() {
+            let (i0, im) = (
+                plain.peaks[j].impact_factor(),
+                still_air.peaks[j].impact_factor(),
+            );
+            let (sub, tot) = (o.impact_factor_sub(j), o.impact_factor_tot(j));
+            eprintln!(
+                "{}, U → 0: (1 + I) windless {i0:.9}, with the still-air added mass {im:.9}; sub {sub:.9}, tot {tot:.9}",
+                model.as_str()
+            );
+            assert!((sub - im).abs() < 1e-6 && (tot - im).abs() < 1e-6);
+            if model == Model::Lqs {
+                assert!(extras.m.is_none() && (sub - i0).abs() < 1e-6);
+            }
+        }
+    }
+}
+
+/// `wvb simulate` with `[wind]`: summary rows carry the wind-on impact factors and wind-only
+/// statistics, the histories the wind-only response.
+#[test]
+fn simulate_with_wind_writes_the_wind_on_fields() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(GB).unwrap().replace(
+        "path = \"wind/great_belt_basis.json\"",
+        &format!(
+            "path = \"{}\"",
+            Path::new(GB).parent().unwrap().join("wind/great_belt_basis.json").display()
+        ),
+    ) + "[[vehicles]]\nname = \"force\"\nspeed = 25.0\n[vehicles.model]\nkind = \"moving_force\"\naxle_weights = [300e3]\n";
+    let text = text.replace(
+        "coefficients = \"flat-plate\"",
+        "coefficients = \"flat-plate\"\nload_spacing_m = 8.0",
+    );
+    let path = dir.path().join("gb_traffic.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = dir.path().join("out");
+    let o = wvb(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let row = &j[0];
+    for k in [
+        "impact_factor",
+        "impact_factor_sub",
+        "impact_factor_tot",
+        "wind_mean",
+        "wind_rms",
+        "wind_peak",
+    ] {
+        assert!(row[k].as_f64().is_some_and(f64::is_finite), "{k}: {row}");
+    }
+    assert!(row["wind_rms"].as_f64().unwrap() > 0.0);
+    let t = wvb::output::table::read_parquet(&out.join("histories.parquet")).unwrap();
+    assert!(t.column("C_displacement_wind_m").is_some());
 }

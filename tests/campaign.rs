@@ -688,3 +688,155 @@ fn implausible_results_are_flagged_and_fit_reads_the_manifest() {
     let codes = read_parquet(&out.join("codes.parquet")).unwrap();
     assert!(codes.f64s("f1_hz").unwrap().iter().all(|f| *f == 2.0));
 }
+
+/// A scenario without `[wind]` gives the tables it gave before wind-on campaigns existed
+/// (tests/data/windless_reference, written by main at the stepper merge), value for value.
+#[test]
+fn windless_campaigns_are_unchanged_by_the_wind() {
+    let out = tmp("windless_reference");
+    run(&out, &["--threads", "2"]);
+    for f in ["samples", "fits", "codes"] {
+        let name = format!("{f}.parquet");
+        let reference =
+            read_parquet(&repo(&format!("tests/data/windless_reference/{name}"))).unwrap();
+        assert_same_results(&read_parquet(&out.join(&name)).unwrap(), &reference, &name);
+    }
+    let m = manifest(&out);
+    assert!(
+        m.get("wind").is_none(),
+        "a windless manifest has no wind: {m}"
+    );
+}
+
+const WIND_SCENARIO: &str = "tests/data/campaign_wind.toml";
+
+/// Wind-on campaigns (two sub-campaigns of 6 samples): the wind columns, the fits per definition
+/// and speed, the manifest's wind record, common random numbers across the speeds; bit-identical
+/// over 1 and 2 threads, 1 and 4 shards, and kill/resume.
+#[test]
+fn wind_on_campaigns_are_deterministic_over_threads_shards_and_resume() {
+    let sc = repo(WIND_SCENARIO);
+    let (a, b, c) = (tmp("wind_t1"), tmp("wind_t2"), tmp("wind_shards"));
+    ok(&mut run_cmd(&sc, &a, &["--threads", "1"]));
+    ok(&mut run_cmd(&sc, &b, &["--threads", "2"]));
+    let ta = samples(&a);
+    assert_eq!(
+        ta.n_rows(),
+        12 * 6,
+        "2 speeds × 6 samples × 3 points × 2 quantities"
+    );
+    assert_same_results(&ta, &samples(&b), "wind: threads 1 vs 2");
+    for i in 0..4 {
+        ok(&mut run_cmd(
+            &sc,
+            &c,
+            &["--shard", &format!("{i}/4"), "--threads", "1"],
+        ));
+    }
+    ok(wvb().arg("merge").arg(&c));
+    assert_same_results(&ta, &samples(&c), "wind: 1 shard vs 4 shards merged");
+    // the columns, per response row
+    let (speed, sub, tot, id) = (
+        ta.f64s("wind_speed_mps").unwrap(),
+        ta.f64s("impact_factor_sub").unwrap(),
+        ta.f64s("impact_factor_tot").unwrap(),
+        ta.u64s("sample_id").unwrap(),
+    );
+    let status = ta.strs("status").unwrap();
+    for r in 0..ta.n_rows() {
+        assert_eq!(speed[r], if id[r] < 6 { 20.0 } else { 35.0 });
+        if status[r] == "ok" {
+            assert!(sub[r].is_finite() && tot[r].is_finite());
+            for k in ["wind_mean", "wind_rms", "wind_peak"] {
+                assert!(ta.f64s(k).unwrap()[r].is_finite(), "{k}");
+            }
+            assert!(ta.f64s("wind_rms").unwrap()[r] > 0.0);
+        }
+    }
+    // sub-campaigns share the traffic: sample j and 6 + j have the same seed and window
+    let (seed, start) = (ta.u64s("seed").unwrap(), ta.f64s("window_start_s").unwrap());
+    for r in 0..36 {
+        assert_eq!((seed[r], start[r]), (seed[r + 36], start[r + 36]));
+    }
+    // fits per definition and speed
+    let f = read_parquet(&a.join("fits.parquet")).unwrap();
+    let (d, u) = (
+        f.strs("definition").unwrap(),
+        f.f64s("wind_speed_mps").unwrap(),
+    );
+    for def in ["sub", "tot"] {
+        for s in [20.0, 35.0] {
+            assert!(
+                (0..d.len()).any(|i| d[i] == def && u[i] == s),
+                "{def} at {s}"
+            );
+        }
+    }
+    assert_same_results(
+        &f,
+        &read_parquet(&c.join("fits.parquet")).unwrap(),
+        "wind fits",
+    );
+    let m = manifest(&a);
+    let w = &m["wind"];
+    assert_eq!(w["model"], "lu");
+    assert!(w["rfa_fit_error"].as_f64().unwrap() > 0.0);
+    // the stiff girder has no flutter onset below the search limit (600 m/s): null
+    assert!(
+        w["flutter_speed_mps"].as_f64().is_none_or(|u| u > 35.0),
+        "{w}"
+    );
+    assert!(w["divergence_speed_mps"].as_f64().unwrap() > 35.0);
+    assert!(w["derivative_source"]
+        .as_str()
+        .unwrap()
+        .contains("flat plate"));
+    assert_eq!(m["samples"], 12);
+    // the report plots per speed and definition
+    ok(wvb().arg("report").arg(&a));
+    assert!(a
+        .join("report")
+        .join("hist_2_mid2_displacement_U20_sub.png")
+        .exists());
+    // kill and resume
+    let (reference, killed) = (tmp("wind_ref40"), tmp("wind_killed"));
+    ok(&mut run_cmd(
+        &sc,
+        &reference,
+        &["--samples", "40", "--threads", "2"],
+    ));
+    start_and_kill(&sc, &killed);
+    ok(&mut run_cmd(
+        &sc,
+        &killed,
+        &["--samples", "40", "--threads", "2", "--resume"],
+    ));
+    assert_same_results(
+        &samples(&reference),
+        &samples(&killed),
+        "wind: uninterrupted vs killed and resumed",
+    );
+}
+
+/// An unstable configuration is refused before any sample runs, with the numbers.
+#[test]
+fn unstable_wind_campaigns_are_refused_before_any_sample() {
+    let dir = tmp_dir("wind_unstable");
+    let sc = scenario_variant(
+        WIND_SCENARIO,
+        &dir,
+        "unstable.toml",
+        &[
+            ("model = \"lu\"", "model = \"lqs\""),
+            ("admittance = \"sears\"\n", ""),
+            ("speeds = [20.0, 35.0]", "speeds = [20.0, 2500.0]"),
+        ],
+    );
+    let out = dir.join("out");
+    let (_, err) = fails(&mut run_cmd(&sc, &out, &[]));
+    assert!(
+        err.contains("U = 2500") && (err.contains("unstable") || err.contains("divergence")),
+        "{err}"
+    );
+    assert!(!out.join("parts").exists(), "no sample may run");
+}

@@ -106,7 +106,7 @@ mod tests {
 
     #[test]
     fn liepmann_and_sears_at_k_01() {
-        // aerodynamics.md §2: at k = 0.1 (K = 0.2) |Sears|² = 0.7012, Liepmann 0.6141.
+        // docs/wind.md, Reference numbers: at k = 0.1 (K = 0.2) |Sears|² = 0.7012, Liepmann 0.6141.
         assert!((Admittance::Sears.chi(0.2).norm_sqr() - 0.7012).abs() < 5e-5);
         assert!((Admittance::Liepmann.chi(0.2).norm_sqr() - 0.6141).abs() < 5e-5);
         assert_eq!(Admittance::None.chi(3.0), Complex64::new(1.0, 0.0));

@@ -13,7 +13,7 @@
 //! acting on the motion about the static state q̄ (the self-excited forces are the
 //! linearisation about it). With the rational fit (models `lu`, `mbm`), for T = diag(1/B, 1/B, 1)
 //! and S = diag(1, 1, B): K_a = qB Σ_j w_j Ψ_jᵀ S A₀ T Ψ_j, C_a = qB (B/U) Σ … A₁ …,
-//! M_a = qB (B/U)² Σ … A₂ …, E_l = qB Σ … A_{l+2} … and λ_l = d_l U/B (aerodynamics.md §3 A.5;
+//! M_a = qB (B/U)² Σ … A₂ …, E_l = qB Σ … A_{l+2} … and λ_l = d_l U/B (docs/wind.md, Physics and numerics;
 //! here qB is folded into E_l). `mqs`: column n of K_a and C_a from the exact Q(K_n), K_n = Bω_n/U
 //! (real part, and imaginary part over ω_n). `lqs` (and the linearisation of `qs`): the
 //! quasi-steady A₀, A₁ of [`Section::quasi_steady_matrices`] at each station's mean angle.
@@ -32,7 +32,7 @@ use super::rfa::{Rfa, RfaSpec};
 use super::section::{Mat3, Section};
 use super::thin_airfoil::Transfer;
 
-/// Seed 001's aerodynamic model set (aerodynamics.md §1.7) plus `buffeting`.
+/// Seed 001's aerodynamic model set (docs/wind.md, Model set) plus `buffeting`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Model {

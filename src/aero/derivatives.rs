@@ -1,5 +1,5 @@
 //! Flutter derivatives (Scanlan's 18: H₁*…H₆*, P₁*…P₆*, A₁*…A₆*) and the aerodynamic transfer
-//! matrix Q(K) they define, in wvb's normalisation ½ρU²B (aerodynamics.md §0):
+//! matrix Q(K) they define, in wvb's normalisation ½ρU²B (docs/wind.md, Conventions):
 //!
 //! ```text
 //! L = qB [K H₁* ḣ/U + K H₂* Bα̇/U + K² H₃* α + K² H₄* h/B + K H₅* ṗ/U + K² H₆* p/B]

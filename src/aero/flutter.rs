@@ -143,6 +143,30 @@ pub fn onset_speed(scan: &[f64], mut g: impl FnMut(f64) -> Result<f64>) -> Resul
     Ok(None)
 }
 
+/// The onset speed (m/s) of the scenario model's own time-domain system, linear about α₀: the
+/// rational state space for `lu`/`mbm`, the constant matrices for `lqs`/`qs`/`mqs` (any real
+/// part > 0 counts for those, as in [`analyse`]); None for models without self-excited forces
+/// or without an onset up to [`MAX_SEARCH_SPEED`]. The scan starts at `speeds` (m/s).
+pub fn flutter_speed(aero: &DeckAero, speeds: &[f64]) -> Result<Option<f64>> {
+    use super::deck::Model;
+    let model = aero.spec.model;
+    if matches!(model, Model::None | Model::Static | Model::Buffeting) {
+        return Ok(None);
+    }
+    let s = &aero.spec.section;
+    let stations = vec![s.coefficients_at(s.mean_angle); aero.grid.len()];
+    let omega_ref = aero.omega[0];
+    let oscillatory_only = model.uses_rfa();
+    onset_speed(&scan_speeds(speeds), |u| {
+        let ev = eigenvalues(&aero.omega, &aero.zeta, &aero.self_excited(u, &stations)?)?;
+        Ok(if oscillatory_only {
+            max_oscillatory_real(&ev, omega_ref)
+        } else {
+            ev.iter().map(|s| s.re).fold(f64::NEG_INFINITY, f64::max)
+        })
+    })
+}
+
 /// Speeds to scan for an onset: the given ones, then steps of 5 % above the last up to
 /// [`MAX_SEARCH_SPEED`].
 pub fn scan_speeds(speeds: &[f64]) -> Vec<f64> {

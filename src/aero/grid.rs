@@ -2,11 +2,11 @@
 //! evaluated, with trapezoidal weights, and the modal shape rows Ψ_j there.
 //!
 //! Ψ_j is the 3 × N matrix of the section motions per unit modal coordinate in Scanlan's axes
-//! (aerodynamics.md §0): h_n = −w_n (down), p_n = s_w v_n (downwind), α_n = −s_w θ_n (nose-up),
+//! (docs/wind.md, Conventions): h_n = −w_n (down), p_n = s_w v_n (downwind), α_n = −s_w θ_n (nose-up),
 //! with the wind blowing towards s_w·Y; w and v by the deck's Hermite interpolation, θ linear.
 //! A distributed force F(x) = (L, D, M) becomes the modal load Q = Σ_j w_j Ψ_jᵀ F_j.
 //!
-//! Spacing rule ("auto", aerodynamics.md §3 A.2): C·f_s·Δx/U ≤ 0.25 with C the larger Davenport
+//! Spacing rule ("auto", docs/wind.md, Physics and numerics): C·f_s·Δx/U ≤ 0.25 with C the larger Davenport
 //! constant and f_s the frequency up to which the point sampling must be unbiased: sampling the
 //! coherence at points overestimates the modal force spectrum by about (a/2)coth(a/2),
 //! a = C f Δx/U, i.e. ≤ 0.5 % at f_s.

@@ -6,7 +6,7 @@
 //! and produces plain data (modal matrices, modal load series, station-wise force evaluations);
 //! the glue that turns them into the solver's extras and loads is `scenario::wind`.
 //!
-//! Conventions (aerodynamics.md §0, stated once; `docs/wind.md`):
+//! Conventions (docs/wind.md, Conventions, stated once; `docs/wind.md`):
 //! - SI units; angles in rad inside, degrees only in keys named `_deg`.
 //! - Section axes (Scanlan): h down, p downwind, α nose-up; lift L down, drag D downwind,
 //!   moment M nose-up; static coefficients C_L up, C_D downwind, C_M nose-up, referenced to the

@@ -7,11 +7,11 @@
 //! with given poles d_l > 0 (in K units), fitted entry by entry by linear least squares on the
 //! real and imaginary parts at `points` reduced frequencies uniformly spaced over `fit_k`
 //! (unweighted). A₂ = 0 without added mass. In the time domain p ↔ (B/U) d/dt, so each lag
-//! becomes first-order states ψ̇_l = −(d_l U/B) ψ_l + A_{l+2} ẋ (physics.md §1.3).
+//! becomes first-order states ψ̇_l = −(d_l U/B) ψ_l + A_{l+2} ẋ (docs/wind.md, Reference numbers).
 //!
 //! The fit reports, per entry, max_K |Q_fit − Q| / max_K |Q| on its grid; above 5 % it warns.
 //! Defaults (2 lags d = 0.091, 0.6, added mass, K ∈ [0.05, 3], 120 points) reproduce the errors
-//! of aerodynamics.md §2 for the flat plate: 0.35, 1.83, 0.56, 2.32 % (Lh, Lα, Mh, Mα).
+//! of docs/wind.md, Reference numbers for the flat plate: 0.35, 1.83, 0.56, 2.32 % (Lh, Lα, Mh, Mα).
 
 use anyhow::{bail, Result};
 use faer::linalg::solvers::SolveLstsq;
@@ -38,7 +38,7 @@ pub struct RfaSpec {
     /// Fit range [K_min, K_max]; default [0.05, 3].
     pub fit_k: [f64; 2],
     /// Fit A₂ (added mass); default true. Without it U_F of the Great Belt section comes out
-    /// 6.8 % low (aerodynamics.md §2).
+    /// 6.8 % low (docs/wind.md, Reference numbers).
     pub added_mass: bool,
     /// Number of fit points; default 120.
     pub points: usize,

@@ -1,6 +1,6 @@
 //! The deck section per unit length: geometry, air density and the quasi-steady force laws in
 //! Scanlan's section axes (h down, p downwind, α nose-up; L down, D downwind, M nose-up;
-//! aerodynamics.md §0).
+//! docs/wind.md, Conventions).
 //!
 //! Linear laws are written as 3 × 3 real matrices X in the normalised form of
 //! [`super::derivatives`]: (L, D, M) = qB·S·X·(h/B, p/B, α) with S = diag(1, 1, B) and
@@ -91,7 +91,7 @@ impl Section {
         (Self::static_stiffness(c), a1)
     }
 
-    /// Quasi-steady buffeting gains β (aerodynamics.md §0, before admittance): per force
+    /// Quasi-steady buffeting gains β (docs/wind.md, Conventions, before admittance): per force
     /// (L, D, M) the factors of u and w, so that F = β_u u + β_w w per unit length, with
     /// L_b = −qB[2C_L u/U + (C_L′ + C_D) w/U], D_b = qB[2C_D u/U + (C_D′ − C_L) w/U],
     /// M_b = qB²[2C_M u/U + C_M′ w/U].

@@ -1,15 +1,15 @@
 //! Thin-airfoil (flat plate) unsteady aerodynamics: Theodorsen's circulation function C(k),
 //! Sears' gust function S(k) and the flat plate's aerodynamic transfer matrix Q(K).
 //!
-//! Time dependence e^{iωt}; k = bω/U = K/2 with b = B/2 the half chord (physics.md §1.3).
+//! Time dependence e^{iωt}; k = bω/U = K/2 with b = B/2 the half chord (docs/wind.md, Reference numbers).
 //! - C(k) = H₁⁽²⁾(k) / (H₁⁽²⁾(k) + i H₀⁽²⁾(k)), H_n⁽²⁾ = J_n − i Y_n.
 //! - S(k) = [J₀(k) − i J₁(k)] C(k) + i J₁(k) (gust referenced to the mid-chord).
 //! - Q(K) in the ½ρU²B normalisation of [`super::derivatives`], rows (L, D, M), columns
 //!   (h/B, p/B, α), with F = C(K/2):
 //!   Q_Lh = (π/2)K² − 2πiK·F,  Q_Lα = −2πF(1 + iK/4) − iπK/2,
 //!   Q_Mh = (iπK/2)F,          Q_Mα = (π/2)F(1 + iK/4) − iπK/8 + πK²/64,
-//!   the lateral row and column zero. These are Scanlan's flat-plate derivatives of physics.md
-//!   §1.3 (doubled for the B normalisation) written without the 1/K factors, so they hold down
+//!   the lateral row and column zero. These are Scanlan's flat-plate derivatives (docs/wind.md,
+//!   Reference numbers; doubled for the B normalisation) written without the 1/K factors, so they hold down
 //!   to K = 0: Q(0) = [[0, 0, −2π], [0, 0, 0], [0, 0, π/2]] (C_L′ = 2π, C_M′ = π/2).
 
 use rustfft::num_complex::Complex64;
@@ -61,7 +61,7 @@ mod tests {
 
     #[test]
     fn theodorsen_and_sears_reference_values() {
-        // physics.md §1.3: C(0.1) = 0.8319 − 0.1723i, C(0.5) = 0.5979 − 0.1507i,
+        // docs/wind.md, Reference numbers: C(0.1) = 0.8319 − 0.1723i, C(0.5) = 0.5979 − 0.1507i,
         // C(1) = 0.5394 − 0.1003i (4 decimals: tolerance half a unit of the last digit).
         for (k, re, im) in [
             (0.1, 0.8319, -0.1723),
@@ -74,7 +74,7 @@ mod tests {
                 "C({k}) = {c}"
             );
         }
-        // aerodynamics.md §2: |S(0.1)|² = 0.7012.
+        // docs/wind.md, Reference numbers: |S(0.1)|² = 0.7012.
         assert!((sears(0.1).norm_sqr() - 0.7012).abs() < 5e-5);
         // Limits: C → 1 and S → 1 as k → 0; C → ½ and |S| → 0 as k → ∞.
         assert!((theodorsen(1e-9) - 1.0).norm() < 1e-6);

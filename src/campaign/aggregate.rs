@@ -12,7 +12,10 @@ use anyhow::{anyhow, bail, Result};
 use serde::{Deserialize, Serialize};
 
 use super::store::{read_json, write_json, RunId, ShardInfo};
-use crate::output::samples::{groups, mean_axles_per_vehicle, status_counts, Group, SampleStatus};
+use crate::output::samples::{
+    groups, groups_of, has_column, mean_axles_per_vehicle, status_counts, wind_speeds, Group,
+    SampleStatus,
+};
 use crate::output::table::{Column, Table};
 use crate::scenario::{CampaignConfig, Scenario};
 use crate::stats::dist::ContinuousDistribution;
@@ -72,6 +75,29 @@ pub struct Manifest {
     pub span_lengths_m: BTreeMap<String, f64>,
     /// Plausibility warnings about the inputs and results.
     pub warnings: Vec<String>,
+    /// The deck wind of a wind-on campaign (absent without `[wind]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<WindFacts>,
+}
+
+/// What the manifest records about the wind of a wind-on campaign.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WindFacts {
+    /// `[wind.deck] model`.
+    pub model: String,
+    /// The flutter derivatives (flat plate or the table file).
+    pub derivative_source: String,
+    /// Largest per-entry error of the rational fit (max |Q_fit − Q| / max |Q|), models `lu`/`mbm`.
+    pub rfa_fit_error: Option<f64>,
+    /// Onset speed of the model's own system (m/s; the rational state space for `lu`/`mbm`).
+    pub flutter_speed_mps: Option<f64>,
+    /// Linear torsional divergence speed (m/s).
+    pub divergence_speed_mps: Option<f64>,
+    /// The mean speeds of the campaign (m/s).
+    pub speeds_mps: Vec<f64>,
+    /// `sub-campaigns` (`speeds`) or `random` (`distribution`).
+    pub speed_choice: String,
+    pub spin_up_s: f64,
 }
 
 /// What the campaign knows that the manifest records beyond the shard records.
@@ -86,6 +112,7 @@ pub struct CampaignFacts {
     pub f1_hz: Option<f64>,
     pub span_lengths_m: BTreeMap<String, f64>,
     pub warnings: Vec<String>,
+    pub wind: Option<WindFacts>,
 }
 
 impl Manifest {
@@ -155,6 +182,7 @@ impl Manifest {
             f1_hz: facts.f1_hz,
             span_lengths_m: facts.span_lengths_m,
             warnings: facts.warnings,
+            wind: facts.wind,
         })
     }
 
@@ -228,7 +256,11 @@ pub fn write_fits(
         n_boot: cfg.bootstrap,
         ..Default::default()
     };
-    let mut fits = fits_table(&groups, &opts)?;
+    let mut fits = if has_column(&pattern, "impact_factor_sub")? {
+        wind_fits_table(&pattern, cfg, &opts)?
+    } else {
+        fits_table(&groups, &opts)?
+    };
     fits.metadata = provenance.clone();
     fits.write_parquet(&dir.join("fits.parquet"))?;
     let axles = mean_axles_per_vehicle(&pattern)?;
@@ -245,6 +277,56 @@ pub fn excluded_text(g: &Group) -> String {
         .map(|(s, n)| format!("{n} {s}"))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// The fits of a wind-on campaign: per definition (`sub`: ext[R_wt − R_w]/ext[R_st], `tot`:
+/// ext[R_wt − R̄_w]/ext[R_st]) and per mean speed of a campaign with `speeds` (all samples
+/// together, `wind_speed_mps` NaN, for a random speed), the columns of [`fits_table`] after
+/// `definition` and `wind_speed_mps`.
+fn wind_fits_table(pattern: &str, cfg: &CampaignConfig, opts: &SummaryOptions) -> Result<Table> {
+    let random = cfg.wind.as_ref().is_some_and(|w| w.distribution.is_some());
+    let speeds: Vec<Option<f64>> = if random {
+        vec![None]
+    } else {
+        wind_speeds(pattern)?.into_iter().map(Some).collect()
+    };
+    let mut out: Option<Table> = None;
+    for (k, &speed) in speeds.iter().enumerate() {
+        for (d, definition) in ["sub", "tot"].into_iter().enumerate() {
+            let groups = groups_of(pattern, &format!("impact_factor_{definition}"), speed)?;
+            let o = SummaryOptions {
+                seed: opts.seed ^ ((2 * k + d) as u64) << 32,
+                ..opts.clone()
+            };
+            let t = fits_table(&groups, &o)?;
+            let n = t.n_rows();
+            let mut cols = vec![
+                (
+                    "definition".to_string(),
+                    Column::Cat(vec![definition.into(); n]),
+                ),
+                (
+                    "wind_speed_mps".to_string(),
+                    Column::F64(vec![speed.unwrap_or(f64::NAN); n]),
+                ),
+            ];
+            cols.extend(t.columns);
+            let t = Table {
+                columns: cols,
+                metadata: BTreeMap::new(),
+            };
+            out = Some(match out {
+                None => t,
+                Some(mut acc) => {
+                    for ((name, c), (_, more)) in acc.columns.iter_mut().zip(t.columns) {
+                        c.extend(name, more).map_err(|e| anyhow!("{e}"))?;
+                    }
+                    acc
+                }
+            });
+        }
+    }
+    out.ok_or_else(|| anyhow!("{pattern}: a wind-on table without speeds"))
 }
 
 fn fits_table(groups: &[Group], opts: &SummaryOptions) -> Result<Table> {

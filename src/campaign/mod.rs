@@ -12,6 +12,7 @@ pub mod lock;
 pub mod preflight;
 pub mod slurm;
 pub mod store;
+pub mod wind;
 
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
@@ -27,12 +28,13 @@ use crate::bridge::{ModalBasis, ModeDirection};
 use crate::field::roughness::RoughnessPlan;
 use crate::field::RoadProfile;
 use crate::output::samples::{
-    samples_table, Factor, ResponseLabel, RowPeaks, SampleRecord, SampleStatus,
+    samples_table, Factor, ResponseLabel, RowPeaks, SampleRecord, SampleStatus, SampleWind,
+    WindPeaks,
 };
 use crate::output::table::Table;
 use crate::scenario::{plausible, CampaignConfig, Scenario};
 use crate::shared::os::{process_cpu_seconds, thread_cpu_seconds};
-use crate::shared::seed::{derive, ROUGHNESS, SAMPLE};
+use crate::shared::seed::{derive, ROUGHNESS, SAMPLE, WIND};
 use crate::solver::{
     simulate_in, Event, ModalExtras, NoLoads, Placement, Scratch, SolverOptions, Status,
 };
@@ -94,6 +96,8 @@ pub struct Campaign {
     labels: Vec<ResponseLabel>,
     order: Vec<usize>,
     facts: CampaignFacts,
+    /// The wind of a wind-on campaign (`[wind]`), built once per mean speed.
+    wind: Option<wind::CampaignWindRuns>,
 }
 
 /// A campaign that finished but whose failed-sample share is above its limit.
@@ -159,11 +163,17 @@ impl Campaign {
             .with_context(|| format!("{origin}: [traffic]"))?;
         let basis = scenario.modal_basis()?;
         scenario.check_responses(&basis)?;
-        let rows = config.samples.saturating_mul(basis.responses.len() as u64);
+        let speeds = match (&scenario.wind, &config.wind) {
+            (Some(_), Some(cw)) => Some(cw.plan().map_err(|e| anyhow!("{origin}: {e}"))?),
+            _ => None,
+        };
+        let total = speeds
+            .as_ref()
+            .map_or(config.samples, |p| p.total_samples(config.samples));
+        let rows = total.saturating_mul(basis.responses.len() as u64);
         if rows > MAX_ROWS {
             bail!(
-                "{origin}: {} samples × {} responses = {rows} rows, more than the {MAX_ROWS} a campaign table can hold in memory: fewer samples or response points, or several campaigns",
-                config.samples,
+                "{origin}: {total} samples × {} responses = {rows} rows, more than the {MAX_ROWS} a campaign table can hold in memory: fewer samples or response points, or several campaigns",
                 basis.responses.len()
             );
         }
@@ -209,10 +219,10 @@ impl Campaign {
             })
             .map(|v| traffic.speed_mps.unwrap_or(v))
             .unwrap_or(1.0);
-        let steps = (traffic.length_s
-            + (deck_length + opts.approach + 60.0) / slowest
-            + opts.free_vibration)
-            / opts.dt;
+        let longest =
+            traffic.length_s + (deck_length + opts.approach + 60.0) / slowest + opts.free_vibration;
+        let spin_up = scenario.wind.as_ref().map_or(0.0, |w| w.spin_up_s);
+        let steps = (longest + spin_up) / opts.dt;
         if !(steps <= crate::scenario::MAX_STEPS) {
             bail!(
                 "{origin}: a sample would run {steps:.3e} time steps of {} s (limit {:e}): shorten traffic.length_s, or check solver.dt and the speeds",
@@ -220,6 +230,7 @@ impl Campaign {
                 crate::scenario::MAX_STEPS
             );
         }
+        let wind = wind::CampaignWindRuns::new(&scenario, &basis, &config, longest, opts.dt)?;
         let shard = ov.shard.unwrap_or(Shard::WHOLE);
         let canonical = toml::to_string(&scenario)
             .map_err(|e| anyhow!("cannot serialise the scenario: {e}"))?;
@@ -246,7 +257,7 @@ impl Campaign {
             traffic_hash: input.content_hash.clone(),
             wvb_version: env!("CARGO_PKG_VERSION").to_string(),
             seed: config.seed,
-            samples: config.samples,
+            samples: total,
             shard,
         };
         let out = ov
@@ -287,6 +298,7 @@ impl Campaign {
             f1_hz,
             span_lengths_m: scenario.bridge.span_lengths(),
             warnings,
+            wind: wind.as_ref().map(|w| w.facts()).transpose()?,
         };
         let roughness = scenario.roughness_plan(&basis)?;
         Ok(Self {
@@ -303,6 +315,7 @@ impl Campaign {
             labels,
             order,
             facts,
+            wind,
         })
     }
 
@@ -360,8 +373,16 @@ impl Campaign {
     /// Runs one sample (never panics on bad data: failures become the status and message).
     pub fn sample(&self, i: u64, scratch: &mut Scratch) -> SampleRecord {
         let cpu0 = thread_cpu_seconds();
-        let seed = derive(self.config.seed, SAMPLE, i);
-        let window = self.sampler.window(i, self.config.seed, self.deck_length);
+        // the speed of a wind-on sample, and the index its random streams are drawn from
+        let (speed, j) = match &self.wind {
+            Some(w) => {
+                let (k, j) = w.pick(self.config.seed, i, self.config.samples);
+                (Some(k), j)
+            }
+            None => (None, i),
+        };
+        let seed = derive(self.config.seed, SAMPLE, j);
+        let window = self.sampler.window(j, self.config.seed, self.deck_length);
         let n_vehicles = window.vehicles.len() as u32;
         let n_axles_total = window.vehicles.iter().map(|v| v.n_axles() as u32).sum();
         let mean_speed = if window.vehicles.is_empty() {
@@ -382,6 +403,10 @@ impl Campaign {
             mean_iterations: f64::NAN,
             max_body_acc_mps2: f64::NAN,
             peaks: vec![RowPeaks::default(); self.basis.responses.len()],
+            wind: speed.zip(self.wind.as_ref()).map(|(k, w)| SampleWind {
+                speed_mps: w.setups[k].speed,
+                rows: vec![WindPeaks::default(); self.basis.responses.len()],
+            }),
         };
         if window.vehicles.is_empty() {
             res.status = SampleStatus::Empty;
@@ -389,18 +414,45 @@ impl Campaign {
             let outcome = (|| -> Result<Status> {
                 let event = self.event(&window.vehicles)?;
                 let road = match &self.roughness {
-                    Some(plan) => plan.generate(derive(self.config.seed, ROUGHNESS, i)),
+                    Some(plan) => plan.generate(derive(self.config.seed, ROUGHNESS, j)),
                     None => RoadProfile::smooth(),
                 };
-                let r = simulate_in(
-                    scratch,
-                    &self.basis,
-                    &ModalExtras::default(),
-                    &event,
-                    &road,
-                    &self.opts,
-                    &mut NoLoads,
-                )?;
+                let r = match (speed, &self.wind) {
+                    (Some(k), Some(w)) => {
+                        let o = w.setups[k].run_event(
+                            scratch,
+                            &self.basis,
+                            &w.extras[k],
+                            &w.plans[k],
+                            derive(self.config.seed, WIND, j),
+                            &event,
+                            &road,
+                            &self.opts,
+                        )?;
+                        if let Some(sw) = res.wind.as_mut() {
+                            for (jr, row) in sw.rows.iter_mut().enumerate() {
+                                let st = o.stats[jr];
+                                *row = WindPeaks {
+                                    dynamic_peak_sub: o.coupled.peaks_sub[jr].dynamic_peak(),
+                                    dynamic_peak_tot: o.coupled.peaks_tot[jr].dynamic_peak(),
+                                    mean: st.mean,
+                                    rms: st.rms,
+                                    peak: st.peak,
+                                };
+                            }
+                        }
+                        o.coupled
+                    }
+                    _ => simulate_in(
+                        scratch,
+                        &self.basis,
+                        &ModalExtras::default(),
+                        &event,
+                        &road,
+                        &self.opts,
+                        &mut NoLoads,
+                    )?,
+                };
                 for (j, p) in r.peaks.iter().enumerate() {
                     res.peaks[j] = RowPeaks {
                         static_peak: p.static_peak(),
@@ -427,6 +479,41 @@ impl Campaign {
         }
         res.cpu_s = thread_cpu_seconds() - cpu0;
         res
+    }
+
+    /// Thread CPU seconds of sample i's deck wind: the field and its modal loads, and the
+    /// wind-only run on the sample's grid (what a wind-on sample adds besides the extras in the
+    /// coupled run); None for a windless campaign or an empty window. For `wvb bench --wind`.
+    pub fn wind_only_cpu(&self, i: u64, scratch: &mut Scratch) -> Result<Option<(f64, f64)>> {
+        let Some(w) = &self.wind else { return Ok(None) };
+        let (k, j) = w.pick(self.config.seed, i, self.config.samples);
+        let window = self.sampler.window(j, self.config.seed, self.deck_length);
+        if window.vehicles.is_empty() {
+            return Ok(None);
+        }
+        let event = self.event(&window.vehicles)?;
+        let setup = &w.setups[k];
+        let opts = setup.event_options(&self.basis, &event, &self.opts);
+        let c0 = thread_cpu_seconds();
+        let mut loads = setup.sample(
+            &w.plans[k],
+            derive(self.config.seed, WIND, j),
+            opts.t_start.unwrap_or(0.0),
+        )?;
+        let c1 = thread_cpu_seconds();
+        crate::solver::simulate_in(
+            scratch,
+            &self.basis,
+            &w.extras[k],
+            &Event::default(),
+            &RoadProfile::smooth(),
+            &crate::solver::SolverOptions {
+                record_responses: true,
+                ..opts
+            },
+            &mut loads,
+        )?;
+        Ok(Some((c1 - c0, thread_cpu_seconds() - c1)))
     }
 
     /// The vehicles of a window as an event (their models and deck lanes were checked before
@@ -511,6 +598,8 @@ struct ScenarioRecord {
     f1_hz: Option<f64>,
     span_lengths_m: BTreeMap<String, f64>,
     warnings: Vec<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    wind: Option<aggregate::WindFacts>,
 }
 
 impl ScenarioRecord {
@@ -525,6 +614,7 @@ impl ScenarioRecord {
             f1_hz: f.f1_hz,
             span_lengths_m: f.span_lengths_m.clone(),
             warnings: f.warnings.clone(),
+            wind: f.wind.clone(),
         }
     }
 
@@ -539,6 +629,7 @@ impl ScenarioRecord {
             f1_hz: self.f1_hz,
             span_lengths_m: self.span_lengths_m,
             warnings: self.warnings,
+            wind: self.wind,
         }
     }
 }
@@ -821,8 +912,14 @@ pub fn finalize(out: &Path, dirs: &[PathBuf], campaign: Option<&Campaign>) -> Re
         .map(|p| p.to_string_lossy().to_string())
         .unwrap_or(facts.scenario_dir);
     let mut manifest = Manifest::from_shards(&infos, facts, &table)?;
+    // a wind-on campaign's (1 + I) is the `sub` definition (the raw one holds the wind response)
+    let judged = if table.column("impact_factor_sub").is_some() {
+        "impact_factor_sub"
+    } else {
+        "impact_factor"
+    };
     let high = table
-        .f64s("impact_factor")?
+        .f64s(judged)?
         .iter()
         .filter(|v| **v > plausible::IMPACT)
         .count();

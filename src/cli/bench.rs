@@ -70,3 +70,62 @@ pub fn campaign(samples: Option<u64>) -> Result<()> {
     println!("scaling 1 -> 2 threads: {:.2}x", rates[1] / rates[0]);
     Ok(())
 }
+
+/// `wvb bench --wind`: samples of the Sutong day campaign (scenarios/sutong_day.toml) without
+/// wind and with seed 004's 49.8 m/s deck wind (scenarios/sutong_day_wind.toml, the same traffic
+/// and roughness), thread CPU seconds per sample and their ratio, and the cost of the deck wind
+/// alone (field and modal loads, wind-only run).
+pub fn wind(samples: Option<u64>) -> Result<()> {
+    use wvb::campaign::{Campaign, Overrides};
+    use wvb::scenario::Scenario;
+    use wvb::solver::Scratch;
+    let n = samples.unwrap_or(4).max(1);
+    let ov = Overrides {
+        quiet: true,
+        ..Default::default()
+    };
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let windless = Campaign::new(Scenario::load(&dir.join("sutong_day.toml"))?, &ov)?;
+    let windy = Campaign::new(Scenario::load(&dir.join("sutong_day_wind.toml"))?, &ov)?;
+    let mut scratch = Scratch::default();
+    let (mut c0, mut c1, mut field, mut run, mut counted) = (0.0, 0.0, 0.0, 0.0, 0u64);
+    println!(
+        "{:>6} {:>9} {:>12} {:>10} {:>8} {:>9} {:>13}",
+        "sample", "vehicles", "windless s", "windy s", "ratio", "field s", "wind-only s"
+    );
+    // the second sub-campaign (49.8 m/s): sample samples + i has the traffic of sample i
+    let offset = windy.config.samples;
+    for i in 0..n {
+        let a = windless.sample(i, &mut scratch);
+        let b = windy.sample(offset + i, &mut scratch);
+        if a.n_vehicles == 0 {
+            continue;
+        }
+        if b.status.is_failure() {
+            anyhow::bail!("windy sample {i} failed: {}", b.message);
+        }
+        let (f, w) = windy
+            .wind_only_cpu(offset + i, &mut scratch)?
+            .ok_or_else(|| anyhow::anyhow!("sample {i} has no wind"))?;
+        println!(
+            "{i:>6} {:>9} {:>12.3} {:>10.3} {:>8.3} {f:>9.3} {w:>13.3}",
+            a.n_vehicles,
+            a.cpu_s,
+            b.cpu_s,
+            b.cpu_s / a.cpu_s
+        );
+        (c0, c1, field, run) = (c0 + a.cpu_s, c1 + b.cpu_s, field + f, run + w);
+        counted += 1;
+    }
+    let k = counted.max(1) as f64;
+    println!(
+        "Sutong sample (thread CPU s, mean of {counted}): windless {:.3}, windy {:.3} (ratio {:.3}); deck wind field {:.3} + wind-only run {:.3} = {:.3}",
+        c0 / k,
+        c1 / k,
+        c1 / c0,
+        field / k,
+        run / k,
+        (field + run) / k
+    );
+    Ok(())
+}

@@ -3,11 +3,12 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use wvb::field::RoadProfile;
-use wvb::output::event::{histories_table, summary_json};
+use wvb::output::event::{add_wind_histories, histories_table, summary_json, WindRow};
 use wvb::output::table::provenance;
+use wvb::scenario::wind::{WindOutcome, WindSetup};
 use wvb::scenario::{Scenario, DEFAULT_SCENARIO};
 use wvb::shared::fsio::write_atomic;
-use wvb::solver::{simulate, ModalExtras, NoLoads, Status};
+use wvb::solver::{simulate, ModalExtras, NoLoads, Scratch, Status};
 
 #[derive(Debug, clap::Args)]
 pub struct SimulateArgs {
@@ -48,19 +49,41 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         Some(plan) => plan.generate(a.seed),
         None => RoadProfile::smooth(),
     };
+    let wind = WindSetup::new(&sc, &basis, None)?;
     let t0 = std::time::Instant::now();
-    let r = simulate(
-        &basis,
-        &ModalExtras::default(),
-        &event,
-        &road,
-        &opts,
-        &mut NoLoads,
-    )?;
+    let (r, windy) = match &wind {
+        None => (
+            simulate(
+                &basis,
+                &ModalExtras::default(),
+                &event,
+                &road,
+                &opts,
+                &mut NoLoads,
+            )?,
+            None,
+        ),
+        Some(w) => {
+            let plan = w.plan(w.run_length(&basis, &event, &opts))?;
+            let seed = wvb::shared::seed::derive(a.seed, wvb::shared::seed::WIND, 0);
+            let o = w.run_event(
+                &mut Scratch::default(),
+                &basis,
+                &w.extras(),
+                &plan,
+                seed,
+                &event,
+                &road,
+                &opts,
+            )?;
+            (o.coupled.clone(), Some(o))
+        }
+    };
     let elapsed = t0.elapsed().as_secs_f64();
     if r.status != Status::Ok {
         bail!("simulation failed: {}", r.status.label());
     }
+    let wind_rows = windy.as_ref().map(wind_rows);
     let out = a
         .out
         .unwrap_or_else(|| PathBuf::from("results").join(&sc.name));
@@ -71,14 +94,28 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         .ok_or_else(|| anyhow::anyhow!("the solver recorded no histories"))?;
     let name = |v: usize| sc.vehicle_name(v);
     let mut table = histories_table(&basis, h, &name);
-    table.metadata = provenance(&[
+    if let Some(o) = &windy {
+        let hw = o
+            .wind_only
+            .histories
+            .as_ref()
+            .ok_or_else(|| anyhow::anyhow!("the wind-only run recorded no histories"))?;
+        add_wind_histories(&mut table, &basis, hw);
+    }
+    let mut meta = vec![
         ("wvb_scenario_hash", scenario_hash(&sc)?),
         ("wvb_roughness_seed", a.seed.to_string()),
-    ]);
+    ];
+    if let Some(w) = &wind {
+        meta.push(("wvb_wind_seed", a.seed.to_string()));
+        meta.push(("wvb_wind_speed_mps", w.speed.to_string()));
+    }
+    table.metadata = provenance(&meta);
     table.write_parquet(&out.join("histories.parquet"))?;
     write_atomic(
         &out.join("summary.json"),
-        serde_json::to_string_pretty(&summary_json(&basis, &r, &name))?.as_bytes(),
+        serde_json::to_string_pretty(&summary_json(&basis, &r, wind_rows.as_deref(), &name))?
+            .as_bytes(),
     )?;
     println!(
         "{}: {} steps of {} s, {} modes, {:.3} s wall, {:.2} coupling iterations per step",
@@ -121,8 +158,45 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             );
         }
     }
+    if let (Some(w), Some(rows)) = (&wind, &wind_rows) {
+        println!(
+            "wind at U = {} m/s, {} s of wind only before the event:",
+            w.speed, w.spin_up_s
+        );
+        println!(
+            "{:<12} {:<13} {:>8} {:>8} {:>14} {:>14} {:>14}",
+            "point", "quantity", "1+I sub", "1+I tot", "wind mean", "wind rms", "wind peak"
+        );
+        for (s, row) in basis.responses.iter().zip(rows) {
+            println!(
+                "{:<12} {:<13} {:>8.4} {:>8.4} {:>14.6e} {:>14.6e} {:>14.6e}",
+                s.point,
+                s.quantity.as_str(),
+                row.impact_factor_sub,
+                row.impact_factor_tot,
+                row.mean,
+                row.rms,
+                row.peak
+            );
+        }
+    }
     println!("wrote {}/histories.parquet and summary.json", out.display());
     Ok(())
+}
+
+/// The wind-on rows of summary.json.
+fn wind_rows(o: &WindOutcome) -> Vec<WindRow> {
+    o.stats
+        .iter()
+        .enumerate()
+        .map(|(j, st)| WindRow {
+            impact_factor_sub: o.impact_factor_sub(j),
+            impact_factor_tot: o.impact_factor_tot(j),
+            mean: st.mean,
+            rms: st.rms,
+            peak: st.peak,
+        })
+        .collect()
 }
 
 /// The scenario's hash as campaigns record it (FNV-1a of its canonical TOML).

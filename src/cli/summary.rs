@@ -55,6 +55,31 @@ pub fn print(dir: &Path) -> Result<()> {
     for w in &m.warnings {
         println!("warning: {w}");
     }
+    if let Some(w) = &m.wind {
+        let opt = |v: Option<f64>| v.map_or("none".to_string(), |v| format!("{v:.2} m/s"));
+        println!(
+            "wind: model {}, {}, rational fit error {}, U_F {}, U_div {}, speeds {:?} m/s ({}), spin-up {} s",
+            w.model,
+            w.derivative_source,
+            w.rfa_fit_error
+                .map_or("–".to_string(), |e| format!("{:.2} %", 100.0 * e)),
+            opt(w.flutter_speed_mps),
+            opt(w.divergence_speed_mps),
+            w.speeds_mps,
+            w.speed_choice,
+            w.spin_up_s
+        );
+        println!("(1 + I) sub = ext[R_wt − R_w]/ext[R_st], tot = ext[R_wt − mean R_w]/ext[R_st]");
+    }
+    // a wind-on campaign's fits: per definition and mean speed (NaN: all speeds)
+    let wind_keys = match (fits.strs("definition"), fits.f64s("wind_speed_mps")) {
+        (Ok(d), Ok(u)) => Some((d, u)),
+        _ => None,
+    };
+    let wind_label = |i: usize| match wind_keys {
+        Some((d, u)) => format!("{:<4} {:>6} ", d[i], format!("{:.1}", u[i])),
+        None => String::new(),
+    };
     let (span, point, quantity, dist) = (
         fits.strs("span")?,
         fits.strs("point")?,
@@ -88,7 +113,8 @@ pub fn print(dir: &Path) -> Result<()> {
         .map(|c| codes.f64s(c))
         .collect::<Result<_, _>>()?;
     println!(
-        "{:<7} {:<9} {:<12} {:>5} {:>7} {:>7} {:>7} {:<10} {:>23}   {:>7} {:>7} {:>7} {:>7} {:>7}",
+        "{}{:<7} {:<9} {:<12} {:>5} {:>7} {:>7} {:>7} {:<10} {:>23}   {:>7} {:>7} {:>7} {:>7} {:>7}",
+        if wind_keys.is_some() { "def  U m/s  " } else { "" },
         "span",
         "point",
         "quantity",
@@ -116,7 +142,8 @@ pub fn print(dir: &Path) -> Result<()> {
             None => String::new(),
         };
         println!(
-            "{:<7} {:<9} {:<12} {:>5} {:>7.4} {:>7.4} {:>7.4} {:<10} {:>7.4} [{:.4}, {:.4}]   {codes_txt}",
+            "{}{:<7} {:<9} {:<12} {:>5} {:>7.4} {:>7.4} {:>7.4} {:<10} {:>7.4} [{:.4}, {:.4}]   {codes_txt}",
+            wind_label(i),
             span[i], point[i], quantity[i], n[i], mean[i], std[i], p95[i], dist[i], ch[i], lo[i], hi[i]
         );
     }

@@ -1,6 +1,7 @@
 //! Plots of a campaign (PNG and SVG): per span × point × quantity, the histogram of (1 + I) with
 //! the fitted densities, the empirical CDF with the fitted CDFs, and (1 + I) against the factors
-//! that vary between samples (vehicles, axles and mean speed in the window).
+//! that vary between samples (vehicles, axles and mean speed in the window). A wind-on campaign
+//! gets these plots per (1 + I) definition (`sub`, `tot`) and per mean wind speed.
 
 use std::path::{Path, PathBuf};
 
@@ -50,49 +51,97 @@ fn load(dir: &Path) -> Result<Vec<Group>> {
         .map(|k| f.f64s(&format!("param{k}")))
         .collect::<Result<_, _>>()?;
     let best = f.bools("best")?;
+    // a wind-on campaign: fits per definition and mean speed (NaN: all speeds together)
+    let wind = match (f.strs("definition"), f.f64s("wind_speed_mps")) {
+        (Ok(d), Ok(u)) => Some((d, u)),
+        _ => None,
+    };
+    let mut sets: Vec<(Option<(String, f64)>, Vec<samples::Group>)> = Vec::new();
+    match wind {
+        None => sets.push((None, samples::groups(&pattern)?)),
+        Some((d, u)) => {
+            let mut keys: Vec<(String, f64)> = Vec::new();
+            for i in 0..d.len() {
+                if !keys
+                    .iter()
+                    .any(|(a, b)| a == &d[i] && b.to_bits() == u[i].to_bits())
+                {
+                    keys.push((d[i].clone(), u[i]));
+                }
+            }
+            for (def, speed) in keys {
+                let g = samples::groups_of(
+                    &pattern,
+                    &format!("impact_factor_{def}"),
+                    speed.is_finite().then_some(speed),
+                )?;
+                sets.push((Some((def, speed)), g));
+            }
+        }
+    }
     let mut groups = Vec::new();
-    for g in samples::groups(&pattern)? {
-        let mut fits = Vec::new();
-        for i in (0..fspan.len())
-            .filter(|&i| fspan[i] == g.span && fpoint[i] == g.point && fq[i] == g.quantity)
-        {
-            let fam = Family::from_name(&fdist[i])
-                .ok_or_else(|| anyhow!("unknown distribution `{}` in fits.parquet", fdist[i]))?;
-            let p: Vec<f64> = (0..fam.n_params()).map(|k| params[k][i]).collect();
-            let dist = fam.from_params(&p).map_err(|e| anyhow!("{e}"))?;
-            fits.push(FitLine {
-                name: fdist[i].clone(),
-                dist,
-                best: best[i],
+    for (key, set) in sets {
+        for g in set {
+            let same_set = |i: usize| match (&key, &wind) {
+                (Some((def, speed)), Some((d, u))) => {
+                    &d[i] == def && u[i].to_bits() == speed.to_bits()
+                }
+                _ => true,
+            };
+            let mut fits = Vec::new();
+            for i in (0..fspan.len()).filter(|&i| {
+                fspan[i] == g.span && fpoint[i] == g.point && fq[i] == g.quantity && same_set(i)
+            }) {
+                let fam = Family::from_name(&fdist[i]).ok_or_else(|| {
+                    anyhow!("unknown distribution `{}` in fits.parquet", fdist[i])
+                })?;
+                let p: Vec<f64> = (0..fam.n_params()).map(|k| params[k][i]).collect();
+                let dist = fam.from_params(&p).map_err(|e| anyhow!("{e}"))?;
+                fits.push(FitLine {
+                    name: fdist[i].clone(),
+                    dist,
+                    best: best[i],
+                });
+            }
+            if fits.is_empty() {
+                continue;
+            }
+            // factors that vary between the samples (a constant speed is left out)
+            let factors = [
+                ("n_vehicles", g.n_vehicles),
+                ("n_axles_total", g.n_axles_total),
+                ("mean_speed_mps", g.mean_speed_mps),
+            ]
+            .into_iter()
+            .map(|(n, v)| (n.to_string(), v))
+            .filter(|(_, v)| {
+                let f: Vec<f64> = v.iter().cloned().filter(|x| x.is_finite()).collect();
+                f.iter()
+                    .any(|x| (x - f[0]).abs() > 1e-9 * f[0].abs().max(1.0))
+            })
+            .collect();
+            let (label_wind, stem_wind) = match &key {
+                None => (String::new(), String::new()),
+                Some((def, u)) if u.is_finite() => (
+                    format!(", U = {u} m/s, (1 + I) {def}"),
+                    format!("_U{u}_{def}"),
+                ),
+                Some((def, _)) => (format!(", all speeds, (1 + I) {def}"), format!("_{def}")),
+            };
+            groups.push(Group {
+                label: format!(
+                    "span {}, point {}, {}{label_wind}",
+                    g.span, g.point, g.quantity
+                ),
+                file_stem: format!("{}_{}_{}{stem_wind}", g.span, g.point, g.quantity).replace(
+                    |c: char| !c.is_ascii_alphanumeric() && c != '_' && c != '-',
+                    "_",
+                ),
+                values: g.values,
+                factors,
+                fits,
             });
         }
-        if fits.is_empty() {
-            continue;
-        }
-        // factors that vary between the samples (a constant speed is left out)
-        let factors = [
-            ("n_vehicles", g.n_vehicles),
-            ("n_axles_total", g.n_axles_total),
-            ("mean_speed_mps", g.mean_speed_mps),
-        ]
-        .into_iter()
-        .map(|(n, v)| (n.to_string(), v))
-        .filter(|(_, v)| {
-            let f: Vec<f64> = v.iter().cloned().filter(|x| x.is_finite()).collect();
-            f.iter()
-                .any(|x| (x - f[0]).abs() > 1e-9 * f[0].abs().max(1.0))
-        })
-        .collect();
-        groups.push(Group {
-            label: format!("span {}, point {}, {}", g.span, g.point, g.quantity),
-            file_stem: format!("{}_{}_{}", g.span, g.point, g.quantity).replace(
-                |c: char| !c.is_ascii_alphanumeric() && c != '_' && c != '-',
-                "_",
-            ),
-            values: g.values,
-            factors,
-            fits,
-        });
     }
     Ok(groups)
 }

@@ -112,6 +112,43 @@ pub struct SampleRecord {
     pub max_body_acc_mps2: f64,
     /// Peaks per response of the basis, in basis order.
     pub peaks: Vec<RowPeaks>,
+    /// The wind of a sample of a wind-on campaign (every sample of one has it).
+    pub wind: Option<SampleWind>,
+}
+
+/// The wind-on numbers of a sample (docs/wind.md, docs/campaign.md).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleWind {
+    /// Mean wind speed at the deck (m/s).
+    pub speed_mps: f64,
+    /// Per response of the basis, in basis order.
+    pub rows: Vec<WindPeaks>,
+}
+
+/// The wind-on peaks and wind-only statistics of one response of a sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindPeaks {
+    /// ext[R_wt − R_w] and ext[R_wt − R̄_w] on the side of the static peak.
+    pub dynamic_peak_sub: f64,
+    pub dynamic_peak_tot: f64,
+    /// The wind-only response R_w over the peak window: mean, standard deviation, and extreme on
+    /// the side of the static peak.
+    pub mean: f64,
+    pub rms: f64,
+    pub peak: f64,
+}
+
+impl Default for WindPeaks {
+    /// Nothing simulated: NaN.
+    fn default() -> Self {
+        Self {
+            dynamic_peak_sub: f64::NAN,
+            dynamic_peak_tot: f64::NAN,
+            mean: f64::NAN,
+            rms: f64::NAN,
+            peak: f64::NAN,
+        }
+    }
 }
 
 /// A response of the basis as the table labels it.
@@ -174,6 +211,8 @@ pub fn samples_table(
 ) -> Table {
     let n = samples.len() * order.len();
     let mut c = Rows::default();
+    let windy = samples.iter().any(|s| s.wind.is_some());
+    let mut w = WindRows::default();
     for s in samples {
         for &j in order {
             let r = &responses[j];
@@ -198,6 +237,22 @@ pub fn samples_table(
             c.cpu_s.push(s.cpu_s);
             c.mean_iterations.push(s.mean_iterations);
             c.max_body_acc.push(s.max_body_acc_mps2);
+            if windy {
+                let speed = s.wind.as_ref().map_or(f64::NAN, |x| x.speed_mps);
+                let r = s
+                    .wind
+                    .as_ref()
+                    .and_then(|x| x.rows.get(j).copied())
+                    .unwrap_or_default();
+                let ok = status == SampleStatus::Ok;
+                let ratio = |d: f64| if ok { d / p.static_peak } else { f64::NAN };
+                w.speed.push(speed);
+                w.sub.push(ratio(r.dynamic_peak_sub));
+                w.tot.push(ratio(r.dynamic_peak_tot));
+                w.mean.push(r.mean);
+                w.rms.push(r.rms);
+                w.peak.push(r.peak);
+            }
         }
     }
     let mut t = Table::new()
@@ -220,6 +275,18 @@ pub fn samples_table(
         .with("cpu_s", Column::F64(c.cpu_s))
         .with("mean_iterations", Column::F64(c.mean_iterations))
         .with("max_body_acc_mps2", Column::F64(c.max_body_acc));
+    if windy {
+        for (k, v) in [
+            ("wind_speed_mps", w.speed),
+            ("impact_factor_sub", w.sub),
+            ("impact_factor_tot", w.tot),
+            ("wind_mean", w.mean),
+            ("wind_rms", w.rms),
+            ("wind_peak", w.peak),
+        ] {
+            t.push(k, Column::F64(v));
+        }
+    }
     for (k, v) in factors {
         t.push(
             k,
@@ -253,6 +320,17 @@ struct Rows {
     cpu_s: Vec<f64>,
     mean_iterations: Vec<f64>,
     max_body_acc: Vec<f64>,
+}
+
+/// The wind-on columns (one value per row).
+#[derive(Default)]
+struct WindRows {
+    speed: Vec<f64>,
+    sub: Vec<f64>,
+    tot: Vec<f64>,
+    mean: Vec<f64>,
+    rms: Vec<f64>,
+    peak: Vec<f64>,
 }
 
 /// Per-sample status counts of a samples table (one count per sample: its worst row status).
@@ -319,12 +397,46 @@ fn scan(pattern: &str) -> Result<LazyFrame> {
 /// Reads the groups of a samples table (a file or a glob over part/shard files) with a polars
 /// lazy scan, sorted by (span, point, quantity).
 pub fn groups(pattern: &str) -> Result<Vec<Group>> {
+    groups_of(pattern, "impact_factor", None)
+}
+
+/// Whether a samples table has a column.
+pub fn has_column(pattern: &str, name: &str) -> Result<bool> {
+    let schema = LazyFrame::scan_parquet(PlRefPath::new(pattern), ScanArgsParquet::default())
+        .map_err(|e| anyhow!("scanning {pattern}: {e}"))?
+        .collect_schema()
+        .map_err(|e| anyhow!("reading the schema of {pattern}: {e}"))?;
+    Ok(schema.get(name).is_some())
+}
+
+/// The distinct `wind_speed_mps` of a wind-on samples table, increasing.
+pub fn wind_speeds(pattern: &str) -> Result<Vec<f64>> {
+    let df = scan(pattern)?
+        .select([col("wind_speed_mps").unique().sort(Default::default())])
+        .collect()
+        .map_err(|e| anyhow!("reading the wind speeds of {pattern}: {e}"))?;
+    Ok(df
+        .column("wind_speed_mps")?
+        .f64()?
+        .into_no_null_iter()
+        .filter(|v| v.is_finite())
+        .collect())
+}
+
+/// As [`groups`], with the values of column `value` (an impact factor: `impact_factor`,
+/// `impact_factor_sub`, `impact_factor_tot`) and, when `wind_speed` is given, only the rows at
+/// that `wind_speed_mps`.
+pub fn groups_of(pattern: &str, value: &str, wind_speed: Option<f64>) -> Result<Vec<Group>> {
     let ok = col("status").eq(lit(SampleStatus::Ok.as_str()));
     let keys = ["span", "point", "quantity"];
-    let df = scan(pattern)?
+    let subset = |lf: LazyFrame| match wind_speed {
+        Some(u) => lf.filter(col("wind_speed_mps").eq(lit(u))),
+        None => lf,
+    };
+    let df = subset(scan(pattern)?)
         .group_by(keys.map(col))
         .agg([
-            col("impact_factor").filter(ok.clone()).alias("values"),
+            col(value).filter(ok.clone()).alias("values"),
             col("n_vehicles")
                 .cast(DataType::Float64)
                 .filter(ok.clone())
@@ -338,7 +450,7 @@ pub fn groups(pattern: &str) -> Result<Vec<Group>> {
         .sort(keys, SortMultipleOptions::default())
         .collect()
         .map_err(|e| anyhow!("aggregating {pattern}: {e}"))?;
-    let excluded = scan(pattern)?
+    let excluded = subset(scan(pattern)?)
         .filter(ok.not())
         .group_by([col("span"), col("point"), col("quantity"), col("status")])
         .agg([col("sample_id").count().alias("n")])
@@ -444,6 +556,7 @@ mod tests {
             mean_iterations: 2.0,
             max_body_acc_mps2: 0.3,
             peaks,
+            wind: None,
         }
     }
 

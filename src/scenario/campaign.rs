@@ -77,6 +77,220 @@ pub struct CampaignConfig {
     /// Records the vehicle model cannot build: `refuse` (default) or `moving_force`.
     #[serde(default)]
     pub unbuildable: Unbuildable,
+    /// `[campaign.wind]`: the mean wind speed of the samples of a scenario with `[wind]`
+    /// (docs/campaign.md); without it every sample runs at `[wind] mean_speed_mps`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<CampaignWind>,
+}
+
+/// `[campaign.wind]`: fixed speeds (labelled sub-campaigns) or a random speed per sample.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CampaignWind {
+    /// Mean speeds at the deck (m/s): one sub-campaign of `samples` samples per speed, sample
+    /// ids k·samples + j for speed k, sample j of each drawing the same traffic, roughness and
+    /// wind streams (common random numbers across the speeds).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speeds: Option<Vec<f64>>,
+    /// A random mean speed per sample, drawn from `derive(seed, WIND_SPEED, i)`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub distribution: Option<SpeedDistribution>,
+}
+
+/// A random mean wind speed, on a finite set of speeds so that the aerodynamic matrices and the
+/// wind plans are built once per speed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum SpeedDistribution {
+    /// Weibull, P(U > u) = exp(−(u/scale_mps)^shape), restricted to [min_mps, max_mps] and
+    /// discretised into bins of `step_mps` (default 1 m/s), each speed its bin's centre with the
+    /// bin's probability.
+    Weibull {
+        scale_mps: f64,
+        shape: f64,
+        min_mps: f64,
+        max_mps: f64,
+        #[serde(default = "default_step")]
+        step_mps: f64,
+    },
+    /// Speeds with relative weights (normalised).
+    Table {
+        speeds_mps: Vec<f64>,
+        weights: Vec<f64>,
+    },
+}
+
+fn default_step() -> f64 {
+    1.0
+}
+
+/// The speeds of a wind-on campaign and how a sample picks one.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SpeedPlan {
+    /// Sub-campaign k of `samples` samples at speed k.
+    Fixed(Vec<f64>),
+    /// Speed k with cumulative probability `cumulative[k]` (the last is 1).
+    Random {
+        speeds: Vec<f64>,
+        cumulative: Vec<f64>,
+    },
+}
+
+impl SpeedPlan {
+    /// The distinct speeds (m/s).
+    pub fn speeds(&self) -> &[f64] {
+        match self {
+            SpeedPlan::Fixed(s) | SpeedPlan::Random { speeds: s, .. } => s,
+        }
+    }
+
+    /// Samples of the campaign: `samples` per fixed speed, `samples` in all for a random speed.
+    pub fn total_samples(&self, samples: u64) -> u64 {
+        match self {
+            SpeedPlan::Fixed(s) => samples.saturating_mul(s.len() as u64),
+            SpeedPlan::Random { .. } => samples,
+        }
+    }
+
+    /// (speed index, index of the sample's random streams) of sample `i`; `u` a uniform number
+    /// in [0, 1) drawn for it (used by the random plan only).
+    pub fn pick(&self, i: u64, samples: u64, u: f64) -> (usize, u64) {
+        match self {
+            SpeedPlan::Fixed(_) => ((i / samples) as usize, i % samples),
+            SpeedPlan::Random { cumulative, .. } => {
+                let k = cumulative.partition_point(|&c| c <= u);
+                (k.min(cumulative.len() - 1), i)
+            }
+        }
+    }
+}
+
+fn speed_ok(v: f64) -> bool {
+    v.is_finite() && v > 0.0
+}
+
+impl CampaignWind {
+    /// Checks the keys and returns the speed plan; messages name the key and the fix.
+    pub fn plan(&self) -> Result<SpeedPlan, crate::shared::error::KeyError> {
+        use crate::shared::error::KeyError;
+        match (&self.speeds, &self.distribution) {
+            (Some(_), Some(_)) | (None, None) => Err(KeyError::new(
+                "speeds",
+                "[campaign.wind] needs exactly one of `speeds = [20.0, 30.0]` (sub-campaigns) or \
+                 `distribution = { kind = \"weibull\", … }` (a random speed per sample)",
+            )),
+            (Some(s), None) => {
+                if s.is_empty() || !s.iter().all(|&v| speed_ok(v)) {
+                    return Err(KeyError::new(
+                        "speeds",
+                        format!(
+                            "[campaign.wind] `speeds` = {s:?} must be positive mean speeds in m/s"
+                        ),
+                    ));
+                }
+                let mut sorted = s.clone();
+                sorted.sort_by(f64::total_cmp);
+                if sorted.windows(2).any(|w| w[0] == w[1]) {
+                    return Err(KeyError::new(
+                        "speeds",
+                        format!("[campaign.wind] `speeds` = {s:?} repeats a speed: list each once"),
+                    ));
+                }
+                Ok(SpeedPlan::Fixed(s.clone()))
+            }
+            (
+                None,
+                Some(SpeedDistribution::Table {
+                    speeds_mps,
+                    weights,
+                }),
+            ) => {
+                if speeds_mps.is_empty()
+                    || speeds_mps.len() != weights.len()
+                    || !speeds_mps.iter().all(|&v| speed_ok(v))
+                    || !weights.iter().all(|&w| w.is_finite() && w >= 0.0)
+                    || !(weights.iter().sum::<f64>() > 0.0)
+                {
+                    return Err(KeyError::new(
+                        "distribution",
+                        "[campaign.wind] distribution = { kind = \"table\" } needs `speeds_mps` \
+                         (positive, m/s) and as many non-negative `weights`, not all zero",
+                    ));
+                }
+                Ok(random(speeds_mps.clone(), weights.clone()))
+            }
+            (
+                None,
+                Some(SpeedDistribution::Weibull {
+                    scale_mps,
+                    shape,
+                    min_mps,
+                    max_mps,
+                    step_mps,
+                }),
+            ) => {
+                let (a, b, k, c, st) = (*min_mps, *max_mps, *shape, *scale_mps, *step_mps);
+                if !(speed_ok(a)
+                    && speed_ok(c)
+                    && speed_ok(k)
+                    && speed_ok(st)
+                    && b > a
+                    && b.is_finite())
+                {
+                    return Err(KeyError::new(
+                        "distribution",
+                        format!(
+                            "[campaign.wind] Weibull: `scale_mps` = {c}, `shape` = {k} and \
+                             `step_mps` = {st} must be positive and 0 < `min_mps` = {a} < \
+                             `max_mps` = {b}"
+                        ),
+                    ));
+                }
+                let n = ((b - a) / st - 1e-9).ceil().max(1.0) as usize;
+                if n > 200 {
+                    return Err(KeyError::new(
+                        "distribution",
+                        format!("[campaign.wind] Weibull: {n} speed bins of `step_mps` = {st} m/s: use at most 200 (a larger step)"),
+                    ));
+                }
+                let cdf = |u: f64| 1.0 - (-(u / c).powf(k)).exp();
+                let (mut speeds, mut weights) = (Vec::new(), Vec::new());
+                for i in 0..n {
+                    let lo = a + i as f64 * st;
+                    let hi = (lo + st).min(b);
+                    speeds.push(0.5 * (lo + hi));
+                    weights.push(cdf(hi) - cdf(lo));
+                }
+                if !(weights.iter().sum::<f64>() > 0.0) {
+                    return Err(KeyError::new(
+                        "distribution",
+                        format!("[campaign.wind] Weibull: no probability between `min_mps` = {a} and `max_mps` = {b} m/s"),
+                    ));
+                }
+                Ok(random(speeds, weights))
+            }
+        }
+    }
+}
+
+/// The random plan of speeds with weights (zero-weight speeds dropped).
+fn random(speeds: Vec<f64>, weights: Vec<f64>) -> SpeedPlan {
+    let total: f64 = weights.iter().sum();
+    let (mut s, mut cumulative, mut acc) = (Vec::new(), Vec::new(), 0.0);
+    for (u, w) in speeds.into_iter().zip(weights) {
+        if w > 0.0 {
+            acc += w / total;
+            s.push(u);
+            cumulative.push(acc);
+        }
+    }
+    if let Some(last) = cumulative.last_mut() {
+        *last = 1.0;
+    }
+    SpeedPlan::Random {
+        speeds: s,
+        cumulative,
+    }
 }
 
 fn default_max_failed_share() -> f64 {

@@ -18,7 +18,9 @@ use crate::traffic::WindowConfig;
 use crate::vehicle::library::VehicleSpec;
 use crate::vehicle::VehicleModel;
 
-pub use campaign::{CampaignConfig, RecordModel, Unbuildable};
+pub use campaign::{
+    CampaignConfig, CampaignWind, RecordModel, SpeedDistribution, SpeedPlan, Unbuildable,
+};
 
 /// The `[solver]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -15,11 +15,17 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::aero::derivatives::{Abscissa, DerivativeTable, Normalisation, Source};
 use crate::aero::{
-    grid, Admittance, CoefficientTable, DeckAero, DeckSpec, DragReference, FlutterDerivatives,
-    LoadGrid, Model, RfaSpec, Section, StaticSolve,
+    grid, Admittance, AeroMatrices, CoefficientTable, DeckAero, DeckSpec, DragReference,
+    FlutterDerivatives, LoadGrid, Model, RfaSpec, Section, StaticSolve,
 };
 use crate::bridge::ModalBasis;
-use crate::field::WindConfig;
+use crate::field::{RoadProfile, WindConfig};
+use crate::linalg::DMat;
+use crate::solver::kinematics::Kinematics;
+use crate::solver::{
+    simulate_in, Baselines, Event, ExternalLoads, ModalExtras, ModalLag, Scratch, SimResult,
+    SolverOptions, Status,
+};
 
 use super::Scenario;
 
@@ -755,4 +761,195 @@ impl WindSample<'_> {
     pub fn setup(&self) -> &WindSetup {
         self.setup
     }
+}
+
+/// The solver's extra modal terms for self-excited terms Q_se = M_a q̈ + C_a q̇ + K_a q + Σ y_l:
+/// they move to the left of the modal equations, so m = −M_a, c = −C_a, k = −K_a; the lag
+/// states keep their decay and input (their force y_l stays on the right).
+pub fn solver_extras(se: &AeroMatrices, explicit: bool) -> ModalExtras {
+    let neg = |m: &Option<DMat>| {
+        m.as_ref().map(|m| {
+            let mut m = m.clone();
+            m.data.iter_mut().for_each(|v| *v = -*v);
+            m
+        })
+    };
+    ModalExtras {
+        m: neg(&se.m),
+        c: neg(&se.c),
+        k: neg(&se.k),
+        lags: se
+            .lags
+            .iter()
+            .map(|l| ModalLag {
+                decay: l.decay,
+                input: l.input.clone(),
+            })
+            .collect(),
+        explicit,
+    }
+}
+
+/// Statistics of the wind-only response of one response shape over the event's peak window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindStats {
+    /// Time mean of R_w (m or N·m).
+    pub mean: f64,
+    /// Standard deviation of R_w about its mean.
+    pub rms: f64,
+    /// Extreme of R_w on the side of the static traffic peak (its maximum when the static peak
+    /// is positive, its minimum otherwise), as the dynamic peaks are taken.
+    pub peak: f64,
+}
+
+/// One wind-on event: the coupled run (its `peaks_sub` = ext[R_wt − R_w], `peaks_tot` =
+/// ext[R_wt − R̄_w]), the wind-only run on the same grid and the wind-only statistics.
+#[derive(Debug, Clone)]
+pub struct WindOutcome {
+    pub coupled: SimResult,
+    pub wind_only: SimResult,
+    /// Per response shape of the basis.
+    pub stats: Vec<WindStats>,
+}
+
+impl WindOutcome {
+    /// ext[R_wt − R_w] / ext[R_st] per response shape (seed 004 §3.4).
+    pub fn impact_factor_sub(&self, j: usize) -> f64 {
+        self.coupled.peaks_sub[j].impact_factor()
+    }
+
+    /// ext[R_wt − R̄_w] / ext[R_st] per response shape.
+    pub fn impact_factor_tot(&self, j: usize) -> f64 {
+        self.coupled.peaks_tot[j].impact_factor()
+    }
+}
+
+impl WindSetup {
+    /// The solver extras of this setup: the self-excited terms of the model (implicit, or
+    /// explicit as seed 004); none for `qs`, whose forces are evaluated from the deck state in
+    /// the load hook.
+    pub fn extras(&self) -> ModalExtras {
+        if self.aero.spec.model == Model::Qs {
+            return ModalExtras::default();
+        }
+        solver_extras(&self.state.self_excited, self.explicit)
+    }
+
+    /// The options of a wind-on run of `event`: the windless run's span [t₀, t₁] (`base`'s
+    /// rules) preceded by ⌈spin_up_s/Δt⌉ steps of wind only, so the grid
+    /// t₀ − n·Δt + i·Δt passes through the windless grid; the deck starts at rest in the static
+    /// state q̄; peaks (and the response series) are taken over [t₀, t₁] only.
+    pub fn event_options(
+        &self,
+        basis: &ModalBasis,
+        event: &Event,
+        base: &SolverOptions,
+    ) -> SolverOptions {
+        let kin = Kinematics::new(basis, event, base);
+        let (t0, t1) = (kin.t_start, kin.t_end);
+        let n_spin = (self.spin_up_s / base.dt - 1e-9).ceil().max(0.0);
+        SolverOptions {
+            t_start: Some(t0 - n_spin * base.dt),
+            t_end: Some(t1),
+            initial: Some((self.state.q_static.clone(), vec![0.0; basis.n_modes()])),
+            peak_window: Some(base.peak_window.map_or((t0, t1), |(a, b)| (a.max(t0), b))),
+            ..base.clone()
+        }
+    }
+
+    /// The run length (s) of a wind-on run of `event`, spin-up included: what [`WindSetup::plan`]
+    /// must cover.
+    pub fn run_length(&self, basis: &ModalBasis, event: &Event, base: &SolverOptions) -> f64 {
+        let o = self.event_options(basis, event, base);
+        o.t_end.unwrap() - o.t_start.unwrap()
+    }
+
+    /// One wind-on event with the wind of seed `seed` (`plan` covering the run): the wind-only
+    /// run of the bridge, then the coupled run on the same grid and initial state with the
+    /// wind-only response and R̄_w as baselines. `extras` are [`WindSetup::extras`] (built once
+    /// per setup). Histories are recorded when `base.record_histories`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn run_event(
+        &self,
+        scratch: &mut Scratch,
+        basis: &ModalBasis,
+        extras: &ModalExtras,
+        plan: &DeckWindPlan,
+        seed: u64,
+        event: &Event,
+        road: &RoadProfile,
+        base: &SolverOptions,
+    ) -> Result<WindOutcome> {
+        let mut opts = self.event_options(basis, event, base);
+        let (ts, te) = (opts.t_start.unwrap(), opts.t_end.unwrap());
+        if te - ts > plan.duration + 1e-9 {
+            bail!(
+                "the deck wind record covers {:.1} s, the wind-on run lasts {:.1} s (spin-up \
+                 included): build the plan for the longest run",
+                plan.duration,
+                te - ts
+            );
+        }
+        let mut wind = self.sample(plan, seed, ts)?;
+        opts.record_responses = true;
+        let wind_only = simulate_in(
+            scratch,
+            basis,
+            extras,
+            &Event::default(),
+            &RoadProfile::smooth(),
+            &opts,
+            &mut wind,
+        )?;
+        if wind_only.status != Status::Ok {
+            bail!(
+                "the wind-only run at U = {} m/s failed: {}",
+                self.speed,
+                wind_only.status.label()
+            );
+        }
+        opts.record_responses = false;
+        opts.baselines = Baselines {
+            series: Some(wind_only.responses.clone()),
+            offset: Some(self.mean_response.clone()),
+        };
+        let coupled = simulate_in(scratch, basis, extras, event, road, &opts, &mut wind)?;
+        let stats = wind_only
+            .responses
+            .iter()
+            .zip(&coupled.peaks)
+            .map(|(r, p)| wind_stats(r, p.static_peak()))
+            .collect();
+        Ok(WindOutcome {
+            coupled,
+            wind_only,
+            stats,
+        })
+    }
+}
+
+/// Mean, standard deviation and the extreme on the side of `static_peak` of a response series.
+fn wind_stats(r: &[f64], static_peak: f64) -> WindStats {
+    let n = r.len().max(1) as f64;
+    let mean = r.iter().sum::<f64>() / n;
+    let var = r.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
+    let peak = if static_peak >= 0.0 {
+        r.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+    } else {
+        r.iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    WindStats {
+        mean,
+        rms: var.sqrt(),
+        peak,
+    }
+}
+
+impl ExternalLoads for WindSample<'_> {
+    fn modal(&mut self, t: f64, q: &[f64], qd: &[f64], q_force: &mut [f64]) {
+        self.add_modal(t, q, qd, q_force);
+    }
+
+    /// Wind on the vehicles is not modelled yet: the deck carries the wind alone.
+    fn vehicle(&mut self, _: f64, _: usize, _: f64, _: &mut [f64]) {}
 }

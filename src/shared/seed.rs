@@ -11,6 +11,7 @@
 //! - its traffic window from `derive(S, TRAFFIC, i)`,
 //! - its road roughness from `derive(S, ROUGHNESS, i)`,
 //! - its turbulent wind from `derive(S, WIND, i)`,
+//! - its random mean wind speed (`[campaign.wind] distribution`) from `derive(S, WIND_SPEED, i)`,
 //!
 //! so the streams of one sample never coincide, and every result is a function of (S, i) alone,
 //! whatever the thread count, the order or the sharding. Sub-streams of a derived seed (the lanes
@@ -27,6 +28,8 @@ pub const TRAFFIC: u64 = 0x5452_4146_4649_4300;
 pub const ROUGHNESS: u64 = 0x524f_5547_484e_4553;
 /// Purpose tag of a sample's turbulent wind ("WINDFLD\0" in ASCII).
 pub const WIND: u64 = 0x5749_4e44_464c_4400;
+/// Purpose tag of a sample's random mean wind speed ("WINDSPD\0" in ASCII).
+pub const WIND_SPEED: u64 = 0x5749_4e44_5350_4400;
 
 /// SplitMix64: one step of the generator started at `x` (a bijective 64-bit mix).
 #[inline]
@@ -66,6 +69,7 @@ mod tests {
             derive(s, TRAFFIC, 0),
             derive(s, ROUGHNESS, 0),
             derive(s, WIND, 0),
+            derive(s, WIND_SPEED, 0),
             derive(s, SAMPLE, 1),
         ];
         for i in 0..seeds.len() {
