@@ -1301,11 +1301,14 @@ fn free_vibration_decays_below_and_grows_above_the_flutter_speed() {
 }
 
 /// time domain against the frequency domain (Sears + flat-plate derivatives, 2 modes,
-/// Δx_w = 8 m) at 20 and 49.8 m/s: σ of heave and twist at mid-span from 24 records of 1843 s
-/// (one synthesis period of the 1800-s record, 9216 samples of 0.2 s) within 3 % of
+/// Δx_w = 8 m) at 20 and 49.8 m/s: σ of heave and twist at mid-span from records of 1843 s (one
+/// synthesis period of the 1800-s record, 9216 samples of 0.2 s) within 3 % of
 /// `spectral_response` on the same frequency cells. Statistics after 300 s (the response has
-/// forgotten the start from rest: heave decays in ~20 s, torsion in ≤ 60 s); the statistical
-/// standard error of σ over the 24 records is printed and is below 1.5 %.
+/// forgotten the start from rest: heave decays in ~20 s, torsion in ≤ 60 s). 64 records, not the
+/// 24 of the acceptance: the measured standard error of σ is 1.2 % with 24 records at 20 m/s, so
+/// a 3 % tolerance would be a 2.5-σ test; 64 records make it a 3.6-σ one or better (standard
+/// errors 0.5–0.82 %, asserted ≤ 1 %). docs/wind.md lists the 24-, 64- and 96-record results
+/// (`WVB_A9_RECORDS=N` runs N records).
 #[test]
 fn time_domain_buffeting_matches_the_frequency_domain() {
     let (mut sc, basis, _) = gb_scenario();
@@ -1335,7 +1338,7 @@ fn time_domain_buffeting_matches_the_frequency_domain() {
         let records: usize = std::env::var("WVB_A9_RECORDS")
             .ok()
             .and_then(|v| v.parse().ok())
-            .unwrap_or(24);
+            .unwrap_or(64);
         let mut per_record = vec![[0.0f64; 2]; records];
         for (rec, var) in per_record.iter_mut().enumerate() {
             let mut wind = setup.sample(&plan, 1000 + rec as u64, 0.0).unwrap();
@@ -1379,7 +1382,7 @@ fn time_domain_buffeting_matches_the_frequency_domain() {
                 mean_var.sqrt(),
                 fd.variance[r].sqrt()
             );
-            assert!(se < 1.5e-2, "the statistics are too short: {se}");
+            assert!(se < 1e-2, "the statistics are too short: {se}");
             assert!(err.abs() < 3e-2, "U = {u} {}: {err}", rows[r].quantity);
         }
     }

@@ -38,6 +38,9 @@ struct Group {
     fits: Vec<FitLine>,
 }
 
+/// A wind-on campaign's (definition, mean speed) of a set of fits (speed NaN: all speeds).
+type WindKey = (String, f64);
+
 fn load(dir: &Path) -> Result<Vec<Group>> {
     let pattern = dir.join("samples.parquet").to_string_lossy().to_string();
     let f = read_parquet(&dir.join("fits.parquet"))?;
@@ -56,7 +59,7 @@ fn load(dir: &Path) -> Result<Vec<Group>> {
         (Ok(d), Ok(u)) => Some((d, u)),
         _ => None,
     };
-    let mut sets: Vec<(Option<(String, f64)>, Vec<samples::Group>)> = Vec::new();
+    let mut sets: Vec<(Option<WindKey>, Vec<samples::Group>)> = Vec::new();
     match wind {
         None => sets.push((None, samples::groups(&pattern)?)),
         Some((d, u)) => {
