@@ -13,6 +13,7 @@
 //! Defaults (2 lags d = 0.091, 0.6, added mass, K ∈ [0.05, 3], 120 points) reproduce the errors
 //! of docs/wind.md, Reference numbers for the flat plate: 0.35, 1.83, 0.56, 2.32 % (Lh, Lα, Mh, Mα).
 
+use crate::shared::error::KeyError;
 use anyhow::{bail, Result};
 use faer::linalg::solvers::SolveLstsq;
 use faer::Mat;
@@ -57,32 +58,40 @@ impl Default for RfaSpec {
 
 impl RfaSpec {
     /// Checks the keys; messages name the key and the fix.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), KeyError> {
         for (i, d) in self.lags.iter().enumerate() {
             if !(d.is_finite() && *d > 0.0) {
-                return Err(format!(
-                    "`rfa.lags[{i}]` = {d} must be a positive pole (K units, e.g. 0.091)"
+                return Err(KeyError::new(
+                    "rfa",
+                    format!("`rfa.lags[{i}]` = {d} must be a positive pole (K units, e.g. 0.091)"),
                 ));
             }
             if self.lags[..i].iter().any(|e| (e - d).abs() <= 1e-9 * d) {
-                return Err(format!(
-                    "`rfa.lags` repeats the pole {d}: give distinct poles"
+                return Err(KeyError::new(
+                    "rfa",
+                    format!("`rfa.lags` repeats the pole {d}: give distinct poles"),
                 ));
             }
         }
         let [a, b] = self.fit_k;
         if !(a.is_finite() && b.is_finite() && a > 0.0 && b > a) {
-            return Err(format!(
-                "`rfa.fit_k` = [{a}, {b}] must be an increasing range of positive reduced \
-                 frequencies (e.g. [0.05, 3.0])"
+            return Err(KeyError::new(
+                "rfa",
+                format!(
+                    "`rfa.fit_k` = [{a}, {b}] must be an increasing range of positive reduced \
+                     frequencies (e.g. [0.05, 3.0])"
+                ),
             ));
         }
         let unknowns = self.unknowns();
         if self.points * 2 < unknowns + 1 || self.points < 2 {
-            return Err(format!(
-                "`rfa.points` = {} is too few for {unknowns} coefficients per entry; use ≥ {}",
-                self.points,
-                unknowns.max(2) * 4
+            return Err(KeyError::new(
+                "rfa",
+                format!(
+                    "`rfa.points` = {} is too few for {unknowns} coefficients per entry; use ≥ {}",
+                    self.points,
+                    unknowns.max(2) * 4
+                ),
             ));
         }
         Ok(())

@@ -172,8 +172,10 @@ fn flutter_cmd(a: FlutterArgs) -> Result<()> {
         "speeds_mps": r.speeds,
     });
     let js = out.join("flutter.json");
-    std::fs::write(&js, serde_json::to_string_pretty(&report)? + "\n")
-        .with_context(|| format!("cannot write {}", js.display()))?;
+    wvb::shared::fsio::write_atomic(
+        &js,
+        (serde_json::to_string_pretty(&report)? + "\n").as_bytes(),
+    )?;
     // print
     println!(
         "{}: model {model}, derivatives {}, {} modes, {} load points",
@@ -265,8 +267,10 @@ fn buffeting_cmd(a: BuffetingArgs) -> Result<()> {
         })
         .collect();
     let js = out.join("buffeting.json");
-    std::fs::write(&js, serde_json::to_string_pretty(&list)? + "\n")
-        .with_context(|| format!("cannot write {}", js.display()))?;
+    wvb::shared::fsio::write_atomic(
+        &js,
+        (serde_json::to_string_pretty(&list)? + "\n").as_bytes(),
+    )?;
     let nb = spec.frequency_hz.len();
     let mut t = Table::new();
     t.push(

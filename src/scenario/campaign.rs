@@ -306,3 +306,56 @@ fn default_fractile() -> f64 {
 fn default_bootstrap() -> usize {
     1000
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn wind(text: &str) -> CampaignWind {
+        toml::from_str(text).unwrap()
+    }
+
+    #[test]
+    fn wind_speed_plans() {
+        // sub-campaigns: sample i of 10 per speed runs at speed i / 10 with the streams of i % 10
+        let p = wind("speeds = [20.0, 30.0]").plan().unwrap();
+        assert_eq!(p.total_samples(10), 20);
+        assert_eq!(p.pick(13, 10, 0.0), (1, 3));
+        // a table: weights normalised, a zero weight dropped, u picks by the cumulative weights
+        let p = wind(
+            "distribution = { kind = \"table\", speeds_mps = [10.0, 20.0, 30.0], weights = [1.0, 0.0, 3.0] }",
+        )
+        .plan()
+        .unwrap();
+        assert_eq!(p.speeds(), &[10.0, 30.0]);
+        assert_eq!(p.total_samples(10), 10);
+        assert_eq!(p.pick(4, 10, 0.2), (0, 4));
+        assert_eq!(p.pick(4, 10, 0.3), (1, 4));
+        // Weibull on [10, 20] in 1 m/s bins: bin centres, probabilities of the truncated law
+        let p = wind(
+            "distribution = { kind = \"weibull\", scale_mps = 12.0, shape = 2.0, min_mps = 10.0, max_mps = 20.0 }",
+        )
+        .plan()
+        .unwrap();
+        let SpeedPlan::Random { speeds, cumulative } = &p else {
+            panic!("random")
+        };
+        assert_eq!(speeds.len(), 10);
+        assert_eq!((speeds[0], speeds[9]), (10.5, 19.5));
+        let f = |u: f64| 1.0 - (-(u / 12.0f64).powi(2)).exp();
+        let p0 = (f(11.0) - f(10.0)) / (f(20.0) - f(10.0));
+        assert!((cumulative[0] - p0).abs() < 1e-12);
+        assert_eq!(cumulative[9], 1.0);
+        // refusals name the key
+        for bad in [
+            "speeds = []",
+            "speeds = [20.0, 20.0]",
+            "",
+            "speeds = [20.0]\ndistribution = { kind = \"table\", speeds_mps = [1.0], weights = [1.0] }",
+            "distribution = { kind = \"weibull\", scale_mps = 12.0, shape = 2.0, min_mps = 20.0, max_mps = 10.0 }",
+        ] {
+            let e = wind(bad).plan().unwrap_err();
+            assert!(e.message.contains("[campaign.wind]"), "{bad}: {e}");
+        }
+    }
+}

@@ -9,7 +9,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{bail, Context, Result};
 use serde::de::Error as _;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
@@ -21,6 +21,7 @@ use crate::aero::{
 use crate::bridge::ModalBasis;
 use crate::field::{RoadProfile, WindConfig};
 use crate::linalg::DMat;
+use crate::shared::error::KeyError;
 use crate::solver::kinematics::Kinematics;
 use crate::solver::{
     simulate_in, Baselines, Event, ExternalLoads, ModalExtras, ModalLag, Scratch, SimResult,
@@ -419,20 +420,29 @@ impl Serialize for DerivativesConfig {
     }
 }
 
-fn positive(key: &str, v: f64, what: &str) -> Result<()> {
+fn positive(key: &'static str, v: f64, what: &str) -> Result<(), KeyError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        bail!("[wind.deck] `{key}` = {v} must be positive ({what})")
+        Err(KeyError::new(
+            key,
+            format!("[wind.deck] `{key}` = {v} must be positive ({what})"),
+        ))
     }
 }
 
 impl WindSection {
-    /// Checks the keys (file contents are checked when the deck is built).
-    pub fn validate(&self) -> Result<()> {
-        self.field.validate().map_err(|e| anyhow!("[wind]: {e}"))?;
+    /// Checks the keys (file contents are checked when the deck is built); the error names the
+    /// key and the fix.
+    pub fn validate(&self) -> Result<(), KeyError> {
+        self.field
+            .validate()
+            .map_err(|e| KeyError::new(e.key, format!("[wind]: {e}")))?;
         if !(self.spin_up_s.is_finite() && self.spin_up_s >= 0.0) {
-            bail!("[wind] `spin_up_s` = {} must be ≥ 0 s", self.spin_up_s);
+            return Err(KeyError::new(
+                "spin_up_s",
+                format!("[wind] `spin_up_s` = {} must be ≥ 0 s", self.spin_up_s),
+            ));
         }
         let Some(d) = &self.deck else { return Ok(()) };
         positive("width_m", d.width_m, "deck width B, m")?;
@@ -442,31 +452,45 @@ impl WindSection {
             positive("depth_m", h, "deck depth D, m")?;
         }
         if d.drag_reference == DragReference::D && d.depth_m.is_none() {
-            bail!("[wind.deck] drag_reference = \"D\" needs `depth_m` (the deck depth, m)");
+            return Err(KeyError::new(
+                "depth_m",
+                "[wind.deck] drag_reference = \"D\" needs `depth_m` (the deck depth, m)",
+            ));
         }
         if !(d.mean_angle_deg.is_finite() && d.mean_angle_deg.abs() < 45.0) {
-            bail!(
-                "[wind.deck] `mean_angle_deg` = {} must be a small angle in degrees",
-                d.mean_angle_deg
-            );
+            return Err(KeyError::new(
+                "mean_angle_deg",
+                format!(
+                    "[wind.deck] `mean_angle_deg` = {} must be a small angle in degrees",
+                    d.mean_angle_deg
+                ),
+            ));
         }
-        d.rfa.validate().map_err(|e| anyhow!("[wind.deck] {e}"))?;
+        d.rfa
+            .validate()
+            .map_err(|e| KeyError::new("rfa", format!("[wind.deck] {e}")))?;
         if d.model.is_quasi_steady() && d.admittance != AdmittanceConfig::None {
-            bail!(
-                "[wind.deck] `admittance` is not part of model \"{}\" (quasi-steady, χ = 1): \
-                 remove it, or use model = \"lu\"",
-                d.model.as_str()
-            );
+            return Err(KeyError::new(
+                "admittance",
+                format!(
+                    "[wind.deck] `admittance` is not part of model \"{}\" (quasi-steady, χ = 1): \
+                     remove it, or use model = \"lu\"",
+                    d.model.as_str()
+                ),
+            ));
         }
         if d.coupling == AeroCoupling::Explicit
             && !d.model.uses_rfa()
             && !matches!(d.model, Model::Mqs | Model::Lqs)
         {
-            bail!(
-                "[wind.deck] coupling = \"explicit\" applies to self-excited forces: model \
-                 \"{}\" has none to couple (use it with lu, mbm, mqs or lqs)",
-                d.model.as_str()
-            );
+            return Err(KeyError::new(
+                "coupling",
+                format!(
+                    "[wind.deck] coupling = \"explicit\" applies to self-excited forces: model \
+                     \"{}\" has none to couple (use it with lu, mbm, mqs or lqs)",
+                    d.model.as_str()
+                ),
+            ));
         }
         Ok(())
     }
