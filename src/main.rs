@@ -66,6 +66,11 @@ enum Cmd {
     /// Deck aerodynamics: flutter and buffeting analyses of a scenario's [wind.deck].
     #[command(subcommand)]
     Wind(cli::wind::WindCmd),
+    /// Vehicles in wind: quasi-static accident wind speeds of the [vehicle_wind] classes.
+    #[command(subcommand)]
+    Vehicle(cli::vehicle::VehicleCmd),
+    /// ISO 2631-1 weighted RMS, a_v, VDV and comfort level of an acceleration record.
+    Comfort(cli::comfort::ComfortArgs),
 }
 
 fn main() -> ExitCode {
@@ -103,6 +108,8 @@ fn main() -> ExitCode {
         Cmd::Field(c) => cli::field::run(c),
         Cmd::Traffic(c) => cli::traffic::run(c),
         Cmd::Wind(c) => cli::wind::run(c),
+        Cmd::Vehicle(c) => cli::vehicle::run(c),
+        Cmd::Comfort(a) => cli::comfort::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,6 +3,7 @@
 //! (see the crate documentation for axes and signs).
 
 pub mod campaign;
+pub mod vehicle_wind;
 pub mod wind;
 
 use std::path::{Path, PathBuf};
@@ -92,6 +93,9 @@ pub struct Scenario {
     /// Wind field and deck aerodynamics (`scenario::wind`, docs/wind.md); no wind when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wind: Option<wind::WindSection>,
+    /// Wind on vehicles: coefficient classes, lane factors (`scenario::vehicle_wind`, docs/vehicles.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vehicle_wind: Option<vehicle_wind::VehicleWindConfig>,
     /// Directory for relative paths (not a key: set on load).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -212,6 +216,12 @@ impl Scenario {
         }
         if let Some(w) = &self.wind {
             w.validate()?;
+        }
+        if let Some(w) = &self.vehicle_wind {
+            let names: Vec<String> = (0..self.vehicles.len())
+                .map(|i| self.vehicle_name(i))
+                .collect();
+            w.validate(&names)?;
         }
         let n_lanes = self.bridge.lane_count();
         for (i, v) in self.vehicles.iter().enumerate() {
