@@ -10,6 +10,7 @@
 pub mod accident;
 pub mod lateral;
 pub mod library;
+pub mod rail;
 pub mod wind;
 
 use crate::linalg::DMat;
