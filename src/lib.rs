@@ -15,7 +15,8 @@
 //!    seeding rule, text and CSV reading, atomic writes, key errors.
 //! 2. `linalg`, `stats`, `response`, `field`, `bridge` — small dense algebra; statistics;
 //!    response peaks; random fields; the FE model and its `ModalBasis` (built once).
-//! 3. `traffic`, `vehicle` — traffic records, fleet model and windows; vehicle models.
+//! 3. `traffic`, `vehicle`, `aero` — traffic records, fleet model and windows; vehicle models;
+//!    deck aerodynamics (wind loads as modal matrices and load series).
 //! 4. `solver` — Newmark integration and the vehicle–deck contact coupling.
 //! 5. `scenario`, `output`, `validate` — the scenario schema; the table schemas, Parquet and
 //!    plots; the benchmark suite.
@@ -25,6 +26,7 @@
 // Numerical kernels index several arrays in step, and `!(x > 0.0)` is used on purpose to reject NaN.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod aero;
 pub mod benchmarks;
 pub mod bridge;
 pub mod calibration;

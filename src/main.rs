@@ -48,7 +48,7 @@ enum Cmd {
         /// Measure the quickstart campaign's throughput and thread scaling instead.
         #[arg(long)]
         campaign: bool,
-        /// Samples of the campaign benchmark (default: the quickstart's).
+        /// Samples of the campaign benchmark (default: the quickstart's; with --wind 4).
         #[arg(long)]
         samples: Option<u64>,
         /// The data-path benchmark instead: a synthetic sharded campaign of this many sample
@@ -62,6 +62,9 @@ enum Cmd {
         /// removed afterwards).
         #[arg(long, requires = "data")]
         out: Option<std::path::PathBuf>,
+        /// Time Sutong samples without and with the 49.8 m/s deck wind instead.
+        #[arg(long)]
+        wind: bool,
     },
     /// Run the built-in validation suite (closed forms, published benchmarks, convergence).
     Validate,
@@ -71,6 +74,9 @@ enum Cmd {
     /// Traffic records: summaries, fleet fitting and generation.
     #[command(subcommand)]
     Traffic(cli::traffic::TrafficCmd),
+    /// Deck aerodynamics: flutter and buffeting analyses of a scenario's [wind.deck].
+    #[command(subcommand)]
+    Wind(cli::wind::WindCmd),
     /// Vehicles in wind: quasi-static accident wind speeds of the [vehicle_wind] classes.
     #[command(subcommand)]
     Vehicle(cli::vehicle::VehicleCmd),
@@ -105,6 +111,11 @@ fn main() -> ExitCode {
             ..
         } => cli::bench_data::run(rows, shards, out),
         Cmd::Bench {
+            wind: true,
+            samples,
+            ..
+        } => cli::bench::wind(samples),
+        Cmd::Bench {
             campaign: true,
             samples,
             ..
@@ -113,6 +124,7 @@ fn main() -> ExitCode {
         Cmd::Validate => cli::validate::run(),
         Cmd::Field(c) => cli::field::run(c),
         Cmd::Traffic(c) => cli::traffic::run(c),
+        Cmd::Wind(c) => cli::wind::run(c),
         Cmd::Vehicle(c) => cli::vehicle::run(c),
         Cmd::Comfort(a) => cli::comfort::run(a),
     };

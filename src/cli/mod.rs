@@ -13,3 +13,4 @@ pub mod sweep;
 pub mod traffic;
 pub mod validate;
 pub mod vehicle;
+pub mod wind;

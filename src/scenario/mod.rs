@@ -4,6 +4,7 @@
 
 pub mod campaign;
 pub mod vehicle_wind;
+pub mod wind;
 
 use std::path::{Path, PathBuf};
 
@@ -18,7 +19,9 @@ use crate::traffic::WindowConfig;
 use crate::vehicle::library::VehicleSpec;
 use crate::vehicle::VehicleModel;
 
-pub use campaign::{CampaignConfig, RecordModel, Unbuildable};
+pub use campaign::{
+    CampaignConfig, CampaignWind, RecordModel, SpeedDistribution, SpeedPlan, Unbuildable,
+};
 
 /// The `[solver]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -87,6 +90,9 @@ pub struct Scenario {
     pub traffic: Option<WindowConfig>,
     /// Monte Carlo campaign settings (`wvb run`).
     pub campaign: Option<CampaignConfig>,
+    /// Wind field and deck aerodynamics (`scenario::wind`, docs/wind.md); no wind when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<wind::WindSection>,
     /// Wind on vehicles: coefficient classes, lane factors (`scenario::vehicle_wind`, docs/vehicles.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub vehicle_wind: Option<vehicle_wind::VehicleWindConfig>,
@@ -207,6 +213,9 @@ impl Scenario {
         }
         if let Some(r) = &self.roughness {
             r.validate().map_err(|e| anyhow!("[roughness]: {e}"))?;
+        }
+        if let Some(w) = &self.wind {
+            w.validate()?;
         }
         if let Some(w) = &self.vehicle_wind {
             let names: Vec<String> = (0..self.vehicles.len())
