@@ -51,6 +51,9 @@ enum Cmd {
         /// Samples of the campaign benchmark (default: the quickstart's).
         #[arg(long)]
         samples: Option<u64>,
+        /// Time the Sutong rush-hour window (sutong_day_80, heaviest window) instead.
+        #[arg(long)]
+        sutong_rush: bool,
     },
     /// Run the built-in validation suite (closed forms, published benchmarks, convergence).
     Validate,
@@ -87,6 +90,11 @@ fn main() -> ExitCode {
             samples,
             ..
         } => cli::bench::campaign(samples),
+        Cmd::Bench {
+            sutong_rush: true,
+            repeats,
+            ..
+        } => cli::bench::sutong_rush(repeats),
         Cmd::Bench { repeats, .. } => cli::bench::run(repeats),
         Cmd::Validate => cli::validate::run(),
         Cmd::Field(c) => cli::field::run(c),

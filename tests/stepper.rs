@@ -18,7 +18,7 @@ use wvb::field::RoadProfile;
 use wvb::linalg::DMat;
 use wvb::solver::{
     simulate, simulate_bridge_only, Baselines, Coupling, Direction, Event, ExternalLoads,
-    ModalExtras, ModalLag, MonolithicStepper, NoLoads, PartitionedStepper, Placement,
+    Isa, ModalExtras, ModalLag, MonolithicStepper, NoLoads, PartitionedStepper, Placement,
     SolverOptions, State, Status, StepOutcome, Stepper,
 };
 use wvb::vehicle::library::{ModelKind, VehicleSpec};
@@ -779,6 +779,53 @@ fn steps_allocate_nothing() {
     }
     // the counter does count
     assert!(allocations(|| drop(std::hint::black_box(vec![0.0f64; 8]))) > 0);
+}
+
+#[test]
+fn every_build_of_the_partitioned_step_gives_the_same_bits() {
+    // the step is compiled for the x86-64 baseline and with AVX2; the kernels fix the order of
+    // every sum, so the states must agree bit for bit (on a CPU without AVX2 both run the
+    // baseline build and the test checks determinism only)
+    let omega = [
+        2.0 * PI * 2.2,
+        2.0 * PI * 8.1,
+        2.0 * PI * 1.6,
+        2.0 * PI * 3.4,
+    ];
+    let basis = sine_basis(4, 40.0, &omega, &[0.02; 4], true);
+    let ev = traffic_event();
+    let road = wvb::validate::synthetic_road(-20.0, 60.0, &[-2.65, -0.85, 0.85, 2.65]);
+    let opts = SolverOptions {
+        dt: 2e-3,
+        approach: 5.0,
+        ..Default::default()
+    };
+    let mut rng = Rng(31);
+    for ex in [
+        ModalExtras::default(),
+        extras(&mut rng, &omega, &[1.0, 3.0], false),
+    ] {
+        let run = |isa: Isa| {
+            let mut st = PartitionedStepper::new(&basis, &ex, &ev, &road, &opts)
+                .unwrap()
+                .with_isa(isa);
+            let mut s = st.zero_state(State::default());
+            for i in 1..=1500 {
+                let t = -0.25 + i as f64 * opts.dt;
+                assert!(matches!(
+                    st.step(&mut s, t, &mut NoLoads),
+                    StepOutcome::Converged { .. }
+                ));
+            }
+            s
+        };
+        let (a, b) = (run(Isa::Baseline), run(Isa::Avx2));
+        assert!(a.active.iter().any(|&x| x), "vehicles were on the deck");
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for (x, y) in [(&a.q, &b.q), (&a.qdd, &b.qdd), (&a.u, &b.u), (&a.p, &b.p), (&a.y, &b.y)] {
+            assert_eq!(bits(x), bits(y));
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

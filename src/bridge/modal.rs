@@ -247,7 +247,7 @@ impl DeckShapes {
     }
 
     /// Vertical surface displacement shapes φ_n(X, Y) = w_n + Y·θ_n and their X-derivatives.
-    #[inline]
+    #[inline(always)]
     pub fn vertical(&self, loc: DeckLocation, y: f64, phi: &mut [f64], dphi: &mut [f64]) {
         let DeckLocation { k, xi, h } = loc;
         let (h1, h2, h3, h4) = hermite(xi, h);
@@ -258,7 +258,18 @@ impl DeckShapes {
             self.comp(k + 1, WX),
             self.comp(k + 1, TH),
         );
-        for n in 0..self.n_modes {
+        let nm = self.n_modes;
+        // equal lengths up front, so the loop runs without bounds checks and vectorises
+        let (phi, dphi) = (&mut phi[..nm], &mut dphi[..nm]);
+        let (w0, s0, t0, w1, s1, t1) = (
+            &w0[..nm],
+            &s0[..nm],
+            &t0[..nm],
+            &w1[..nm],
+            &s1[..nm],
+            &t1[..nm],
+        );
+        for n in 0..nm {
             let w = h1 * w0[n] + h2 * s0[n] + h3 * w1[n] + h4 * s1[n];
             let wd = d1 * w0[n] + d2 * s0[n] + d3 * w1[n] + d4 * s1[n];
             let th = t0[n] + xi * (t1[n] - t0[n]);
@@ -267,8 +278,50 @@ impl DeckShapes {
         }
     }
 
+    /// [`DeckShapes::vertical`] at two lateral positions `ya`, `yb` of one X (the two wheels of
+    /// an axle) in one pass: the same values, sharing w, w' and θ.
+    #[inline(always)]
+    pub fn vertical_pair(
+        &self,
+        loc: DeckLocation,
+        (ya, yb): (f64, f64),
+        (phi_a, dphi_a): (&mut [f64], &mut [f64]),
+        (phi_b, dphi_b): (&mut [f64], &mut [f64]),
+    ) {
+        let DeckLocation { k, xi, h } = loc;
+        let (h1, h2, h3, h4) = hermite(xi, h);
+        let (d1, d2, d3, d4) = hermite_d(xi, h);
+        let nm = self.n_modes;
+        let (w0, s0, t0) = (
+            &self.comp(k, W)[..nm],
+            &self.comp(k, WX)[..nm],
+            &self.comp(k, TH)[..nm],
+        );
+        let (w1, s1, t1) = (
+            &self.comp(k + 1, W)[..nm],
+            &self.comp(k + 1, WX)[..nm],
+            &self.comp(k + 1, TH)[..nm],
+        );
+        let (phi_a, dphi_a, phi_b, dphi_b) = (
+            &mut phi_a[..nm],
+            &mut dphi_a[..nm],
+            &mut phi_b[..nm],
+            &mut dphi_b[..nm],
+        );
+        for n in 0..nm {
+            let w = h1 * w0[n] + h2 * s0[n] + h3 * w1[n] + h4 * s1[n];
+            let wd = d1 * w0[n] + d2 * s0[n] + d3 * w1[n] + d4 * s1[n];
+            let dt = t1[n] - t0[n];
+            let th = t0[n] + xi * dt;
+            phi_a[n] = w + ya * th;
+            dphi_a[n] = wd + ya * dt / h;
+            phi_b[n] = w + yb * th;
+            dphi_b[n] = wd + yb * dt / h;
+        }
+    }
+
     /// Lateral displacement shapes v_n(X).
-    #[inline]
+    #[inline(always)]
     pub fn lateral(&self, loc: DeckLocation, phi: &mut [f64]) {
         let DeckLocation { k, xi, h } = loc;
         let (h1, h2, h3, h4) = hermite(xi, h);
@@ -278,7 +331,9 @@ impl DeckShapes {
             self.comp(k + 1, V),
             self.comp(k + 1, VX),
         );
-        for n in 0..self.n_modes {
+        let nm = self.n_modes;
+        let (phi, v0, s0, v1, s1) = (&mut phi[..nm], &v0[..nm], &s0[..nm], &v1[..nm], &s1[..nm]);
+        for n in 0..nm {
             phi[n] = h1 * v0[n] + h2 * s0[n] + h3 * v1[n] + h4 * s1[n];
         }
     }

@@ -388,10 +388,7 @@ impl Campaign {
         } else {
             let outcome = (|| -> Result<Status> {
                 let event = self.event(&window.vehicles)?;
-                let road = match &self.roughness {
-                    Some(plan) => plan.generate(derive(self.config.seed, ROUGHNESS, i)),
-                    None => RoadProfile::smooth(),
-                };
+                let road = self.road(i);
                 let r = simulate_in(
                     scratch,
                     &self.basis,
@@ -427,6 +424,33 @@ impl Campaign {
         }
         res.cpu_s = thread_cpu_seconds() - cpu0;
         res
+    }
+
+    /// Sample i's road profile (its own roughness realisation, or smooth).
+    fn road(&self, i: u64) -> RoadProfile {
+        match &self.roughness {
+            Some(plan) => plan.generate(derive(self.config.seed, ROUGHNESS, i)),
+            None => RoadProfile::smooth(),
+        }
+    }
+
+    /// What sample i simulates — its event (None for an empty window) and road — for timing
+    /// the solver alone (`wvb bench --sutong-rush`); with [`Campaign::basis`] and
+    /// [`Campaign::solver_options`] it is exactly the sample's `simulate` call.
+    pub fn sample_inputs(&self, i: u64) -> Result<Option<(Event, RoadProfile)>> {
+        let window = self.sampler.window(i, self.config.seed, self.deck_length);
+        if window.vehicles.is_empty() {
+            return Ok(None);
+        }
+        Ok(Some((self.event(&window.vehicles)?, self.road(i))))
+    }
+
+    pub fn basis(&self) -> &ModalBasis {
+        &self.basis
+    }
+
+    pub fn solver_options(&self) -> &SolverOptions {
+        &self.opts
     }
 
     /// The vehicles of a window as an event (their models and deck lanes were checked before

@@ -1,4 +1,6 @@
-//! `wvb bench`: times the coupled reference problem (single thread) and prints the figure.
+//! `wvb bench`: times the coupled reference problem (single thread) and prints the figure;
+//! `--sutong-rush` the Sutong rush-hour window; `--campaign` the quickstart campaign.
+use std::path::Path;
 use std::time::Instant;
 
 use anyhow::Result;
@@ -37,6 +39,7 @@ pub fn run(repeats: usize) -> Result<()> {
         1e3 * times[0],
         times.len()
     );
+    print_flops(&r, times[0]);
     Ok(())
 }
 
@@ -69,4 +72,90 @@ pub fn campaign(samples: Option<u64>) -> Result<()> {
     }
     println!("scaling 1 -> 2 threads: {:.2}x", rates[1] / rates[0]);
     Ok(())
+}
+
+/// `wvb bench --sutong-rush`: the heaviest 100 s window of scenarios/sutong_day_80.toml (9–11 h,
+/// 80 km/h, 70 modes, Δt = 0.01 s) exactly as its campaign sample runs it, on one thread: user
+/// CPU seconds per run (best and median), steps and coupling iterations.
+pub fn sutong_rush(repeats: usize) -> Result<()> {
+    use wvb::campaign::{Campaign, Overrides};
+    use wvb::shared::os::thread_cpu_seconds;
+    use wvb::solver::{simulate_in, Scratch};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/sutong_day_80.toml");
+    let scenario = wvb::scenario::Scenario::load(&path)?;
+    let c = Campaign::new(scenario, &Overrides::default())?;
+    let samples = c.run.samples;
+    // the window with the most axles (the rush hour)
+    let mut best: Option<(usize, u64, wvb::solver::Event, RoadProfile)> = None;
+    for i in 0..samples {
+        if let Some((event, road)) = c.sample_inputs(i)? {
+            let axles: usize = event
+                .models
+                .iter()
+                .map(|m| m.contacts.iter().map(|c| c.axle + 1).max().unwrap_or(0))
+                .sum();
+            if best.as_ref().is_none_or(|(a, ..)| axles > *a) {
+                best = Some((axles, i, event, road));
+            }
+        }
+    }
+    let Some((axles, i, event, road)) = best else {
+        anyhow::bail!("{}: no window has vehicles", path.display());
+    };
+    let (basis, opts) = (c.basis(), c.solver_options());
+    let mut scratch = Scratch::default();
+    let mut cpu = Vec::new();
+    let mut wall = Vec::new();
+    let mut last = None;
+    for _ in 0..repeats.max(1) {
+        let (t, c0) = (Instant::now(), thread_cpu_seconds());
+        let r = simulate_in(
+            &mut scratch,
+            basis,
+            &ModalExtras::default(),
+            &event,
+            &road,
+            opts,
+            &mut NoLoads,
+        )?;
+        cpu.push(thread_cpu_seconds() - c0);
+        wall.push(t.elapsed().as_secs_f64());
+        last = Some(r);
+    }
+    let r = last.unwrap();
+    cpu.sort_by(f64::total_cmp);
+    wall.sort_by(f64::total_cmp);
+    println!(
+        "Sutong rush hour: sample {i} of sutong_day_80 (80 km/h), {} trucks, {axles} axles, {} modes, {} steps of {} s (single thread)",
+        event.placements.len(),
+        basis.n_modes(),
+        r.steps,
+        opts.dt
+    );
+    println!(
+        "  status {}, mean coupling iterations {:.2} per step (max {})",
+        r.status.label(),
+        r.mean_iterations,
+        r.max_iterations
+    );
+    println!(
+        "  CPU time: best {:.3} s, median {:.3} s; wall: best {:.3} s over {} runs",
+        cpu[0],
+        cpu[cpu.len() / 2],
+        wall[0],
+        cpu.len()
+    );
+    print_flops(&r, cpu[0]);
+    Ok(())
+}
+
+/// The run's flops by the model of docs/performance.md and the rate they imply in `seconds`
+/// (the whole run: kinematics, coupling and recording).
+fn print_flops(r: &wvb::solver::SimResult, seconds: f64) {
+    println!(
+        "  flop model: {:.3} GFLOP per run, {:.0} per step: {:.2} GFLOP/s in the best run",
+        1e-9 * r.flops,
+        r.flops / r.steps.max(1) as f64,
+        1e-9 * r.flops / seconds
+    );
 }

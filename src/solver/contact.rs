@@ -23,7 +23,9 @@
 //! c_z for a lifted tyre (an active-set iteration); slip-angle lateral forces replace the lateral
 //! spring by a law in the wheel's lateral velocity relative to the deck, here and nowhere else.
 
-use super::kinematics::{dot, ContactGeom, ContactShapes, Kinematics};
+use super::kernels::{dot, dots};
+use super::kinematics::{ContactGeom, ContactShapes, Kinematics};
+use super::newmark::Newmark;
 use crate::vehicle::{Contact, ContactSpring};
 
 /// Deck motion under one contact (m, m/s, m/s²).
@@ -48,25 +50,107 @@ impl DeckMotion {
         (q, qd, qdd): (&[f64], &[f64], &[f64]),
     ) -> Self {
         if !g.on_deck {
-            return Self {
-                z: g.r,
-                zd: g.vx * g.r_x,
-                ..Self::default()
-            };
+            return Self::off_deck(g);
         }
         let (phi, dphi) = (shapes.phi(ci), shapes.dphi(ci));
-        let (v, vd) = if lateral {
+        let [z, zd, zdd, slope] = dots([phi, phi, phi, dphi], [q, qd, qdd, q]);
+        let [v, vd] = if lateral {
             let psi = shapes.psi(ci);
-            (dot(psi, q), dot(psi, qd))
+            dots([psi, psi], [q, qd])
         } else {
-            (0.0, 0.0)
+            [0.0, 0.0]
         };
         Self {
-            z: dot(phi, q) + g.r,
-            zd: dot(phi, qd) + g.vx * (dot(dphi, q) + g.r_x),
-            zdd: dot(phi, qdd),
+            z: z + g.r,
+            zd: zd + g.vx * (slope + g.r_x),
+            zdd,
             v,
             vd,
+        }
+    }
+
+    /// The road alone (a contact off the deck).
+    #[inline]
+    fn off_deck(g: &ContactGeom) -> Self {
+        Self {
+            z: g.r,
+            zd: g.vx * g.r_x,
+            ..Self::default()
+        }
+    }
+
+    /// The motion at the end of a Newmark step from the end-of-step displacement's shape dots
+    /// `d` and the step's history dots `h`: with q̇₁ = a₁q₁ − h_c and q̈₁ = a₀q₁ − h_m,
+    /// φ·q̇₁ = a₁ φ·q₁ − φ·h_c and φ·q̈₁ = a₀ φ·q₁ − φ·h_m (the same motion as [`DeckMotion::under`]
+    /// of the updated state, to round-off, at three dot products per contact instead of six).
+    #[inline(always)]
+    pub fn in_step(g: &ContactGeom, d: &ShapeDots, h: &HistoryDots, nb: &Newmark) -> Self {
+        if !g.on_deck {
+            return Self::off_deck(g);
+        }
+        Self {
+            z: d.phi + g.r,
+            zd: nb.a1 * d.phi - h.phi_hc + g.vx * (d.dphi + g.r_x),
+            zdd: nb.a0 * d.phi - h.phi_hm,
+            v: d.psi,
+            vd: nb.a1 * d.psi - h.psi_hc,
+        }
+    }
+}
+
+/// φ·x, φ'·x and ψ·x at one contact for a modal vector x (ψ·x = 0 without a lateral spring).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ShapeDots {
+    pub phi: f64,
+    pub dphi: f64,
+    pub psi: f64,
+}
+
+impl ShapeDots {
+    #[inline(always)]
+    pub fn of(shapes: &ContactShapes, ci: usize, lateral: bool, x: &[f64]) -> Self {
+        let (phi, dphi) = (shapes.phi(ci), shapes.dphi(ci));
+        if lateral {
+            let [phi, dphi, psi] = dots([phi, dphi, shapes.psi(ci)], [x, x, x]);
+            Self { phi, dphi, psi }
+        } else {
+            let [phi, dphi] = dots([phi, dphi], [x, x]);
+            Self {
+                phi,
+                dphi,
+                psi: 0.0,
+            }
+        }
+    }
+}
+
+/// A step's history terms at one contact: φ·h_c, φ·h_m (moving masses only, else 0), ψ·h_c
+/// (lateral springs only, else 0), with h_m, h_c the modal Newmark history vectors.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct HistoryDots {
+    pub phi_hc: f64,
+    pub phi_hm: f64,
+    pub psi_hc: f64,
+}
+
+impl HistoryDots {
+    #[inline(always)]
+    pub fn of(shapes: &ContactShapes, ci: usize, tyre: &Tyre, hm: &[f64], hc: &[f64]) -> Self {
+        let phi = shapes.phi(ci);
+        let [phi_hc, phi_hm] = if tyre.mass != 0.0 {
+            dots([phi, phi], [hc, hm])
+        } else {
+            [dot(phi, hc), 0.0]
+        };
+        let psi_hc = if tyre.lateral.is_some() {
+            dot(shapes.psi(ci), hc)
+        } else {
+            0.0
+        };
+        Self {
+            phi_hc,
+            phi_hm,
+            psi_hc,
         }
     }
 }

@@ -61,6 +61,9 @@ pub struct Kinematics {
     pub phi: Vec<f64>,
     pub dphi: Vec<f64>,
     pub phil: Vec<f64>,
+    /// Contact ci leads a pair: contact ci + 1 is on the same vehicle at the same offset (the
+    /// other wheel of its axle), so both shapes come from one pass (`DeckShapes::vertical_pair`).
+    pub pair: Vec<bool>,
     pub n_vehicle_dofs: usize,
     /// The run's time span (s): `SolverOptions::t_start`/`t_end`, or the vehicles' defaults.
     pub t_end: f64,
@@ -105,6 +108,16 @@ impl Kinematics {
             .unwrap_or_else(|| instances.iter().map(|i| i.t_on).fold(0.0, f64::min));
         let t_last = instances.iter().map(|i| i.t_off).fold(t_start, f64::max);
         let nc = geom.len();
+        let pair = (0..nc)
+            .map(|ci| {
+                let Some(b) = geom.get(ci + 1) else {
+                    return false;
+                };
+                let a = &geom[ci];
+                let cs = &event.models[instances[a.instance].model].contacts;
+                a.instance == b.instance && cs[a.contact].offset == cs[b.contact].offset
+            })
+            .collect();
         Self {
             n_modes: n,
             instances,
@@ -112,6 +125,7 @@ impl Kinematics {
             phi: vec![0.0; nc * n],
             dphi: vec![0.0; nc * n],
             phil: vec![0.0; nc * n],
+            pair,
             n_vehicle_dofs: dofs,
             t_end: opts.t_end.unwrap_or(t_last + opts.free_vibration),
             t_start,
@@ -119,39 +133,71 @@ impl Kinematics {
     }
 
     /// Updates every contact for time t.
+    #[inline(always)]
     pub fn update(&mut self, basis: &ModalBasis, event: &Event, road: &RoadProfile, t: f64) {
         let n = self.n_modes;
         let smooth = road.is_smooth();
-        for (ci, g) in self.geom.iter_mut().enumerate() {
+        let nc = self.geom.len();
+        let mut ci = 0;
+        while ci < nc {
+            // a pair's second wheel shares the first's X, activity and location
+            let both = self.pair[ci];
+            let g = &self.geom[ci];
             let inst = &self.instances[g.instance];
-            g.active = inst.active(t);
-            if !g.active {
-                g.on_deck = false;
+            let active = inst.active(t);
+            let width = if both { 2 } else { 1 };
+            if !active {
+                for g in &mut self.geom[ci..ci + width] {
+                    g.active = false;
+                    g.on_deck = false;
+                }
+                ci += width;
                 continue;
             }
-            let c = &event.models[inst.model].contacts[g.contact];
-            g.x = inst.x_front(t) - inst.dir * c.offset;
-            g.y = inst.lane_y + inst.dir * c.lateral;
-            g.vx = inst.dir * inst.speed;
-            (g.r, g.r_x) = if smooth {
-                (0.0, 0.0)
-            } else {
-                road.eval(g.x, g.y)
-            };
-            let phi = &mut self.phi[ci * n..(ci + 1) * n];
-            let dphi = &mut self.dphi[ci * n..(ci + 1) * n];
-            match basis.deck.locate(g.x) {
-                Some(loc) => {
-                    g.on_deck = true;
-                    basis.deck.vertical(loc, g.y, phi, dphi);
-                    if c.lateral_spring.is_some() {
-                        basis
-                            .deck
-                            .lateral(loc, &mut self.phil[ci * n..(ci + 1) * n]);
+            let contacts = &event.models[inst.model].contacts;
+            let c = &contacts[g.contact];
+            let x = inst.x_front(t) - inst.dir * c.offset;
+            let loc = basis.deck.locate(x);
+            let lateral = c.lateral_spring.is_some();
+            for g in &mut self.geom[ci..ci + width] {
+                let c = &contacts[g.contact];
+                g.active = true;
+                g.x = x;
+                g.y = inst.lane_y + inst.dir * c.lateral;
+                g.vx = inst.dir * inst.speed;
+                (g.r, g.r_x) = if smooth {
+                    (0.0, 0.0)
+                } else {
+                    road.eval(g.x, g.y)
+                };
+                g.on_deck = loc.is_some();
+            }
+            if let Some(loc) = loc {
+                let span = ci * n..(ci + width) * n;
+                let (phi, dphi) = (&mut self.phi[span.clone()], &mut self.dphi[span.clone()]);
+                let psi = &mut self.phil[span];
+                if both {
+                    let (pa, pb) = phi.split_at_mut(n);
+                    let (da, db) = dphi.split_at_mut(n);
+                    let ys = (self.geom[ci].y, self.geom[ci + 1].y);
+                    basis.deck.vertical_pair(loc, ys, (pa, da), (pb, db));
+                } else {
+                    basis.deck.vertical(loc, self.geom[ci].y, phi, dphi);
+                }
+                if lateral {
+                    basis.deck.lateral(loc, &mut psi[..n]);
+                }
+                let second = contacts[self.geom[ci + width - 1].contact].lateral_spring;
+                if both && second.is_some() {
+                    let (a, b) = psi.split_at_mut(n);
+                    if lateral {
+                        b.copy_from_slice(a);
+                    } else {
+                        basis.deck.lateral(loc, b);
                     }
                 }
-                None => g.on_deck = false,
             }
+            ci += width;
         }
     }
 
@@ -208,9 +254,4 @@ impl<'k> ContactShapes<'k> {
     pub fn psi(&self, ci: usize) -> &'k [f64] {
         &self.psi[ci * self.n..(ci + 1) * self.n]
     }
-}
-
-#[inline]
-pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }

@@ -16,6 +16,7 @@
 //! time loop ([`stepper::drive`]) is a short driver that feeds the [`record::Recorder`].
 
 pub mod contact;
+pub mod kernels;
 pub mod kinematics;
 pub mod modes;
 pub mod monolithic;
@@ -36,7 +37,7 @@ use crate::vehicle::VehicleModel;
 
 pub use crate::shared::Direction;
 pub use monolithic::MonolithicStepper;
-pub use partitioned::PartitionedStepper;
+pub use partitioned::{Isa, PartitionedStepper};
 pub use state::State;
 pub use stepper::{StepOutcome, Stepper};
 
@@ -243,6 +244,9 @@ pub struct SimResult {
     pub max_iterations: usize,
     /// Smallest contact force seen (N): negative means a wheel would have lifted off.
     pub min_contact_force: f64,
+    /// Floating-point operations of the coupled steps by the flop model of
+    /// docs/performance.md (partitioned coupling; 0 for the monolithic check).
+    pub flops: f64,
 }
 
 /// Working memory kept between runs: a worker running many samples reuses the allocations of

@@ -241,28 +241,11 @@ impl<'a> Modal<'a> {
     }
 }
 
-/// y += A x with four partial sums per row, so the N² products of the extras path vectorise.
-/// (`DMat::mul_vec_add` sums in order; the windless vehicle path keeps that order for
-/// bit-identical results, the extras path has no such history.)
+/// y += A x ([`kernels::mul_add`](super::kernels::mul_add): eight partial sums per row, so the
+/// N² products of the extras path vectorise).
 #[inline]
 pub fn mul_add(a: &DMat, x: &[f64], y: &mut [f64]) {
-    let n = a.n_cols;
-    let x = &x[..n];
-    for (yi, row) in y.iter_mut().zip(a.data.chunks_exact(n)) {
-        let mut s = [0.0f64; 4];
-        let (head, tail) = row.split_at(n - n % 4);
-        let (xh, xt) = x.split_at(n - n % 4);
-        for (r, v) in head.chunks_exact(4).zip(xh.chunks_exact(4)) {
-            for k in 0..4 {
-                s[k] += r[k] * v[k];
-            }
-        }
-        let mut t = (s[0] + s[1]) + (s[2] + s[3]);
-        for (r, v) in tail.iter().zip(xt) {
-            t += r * v;
-        }
-        *yi += t;
-    }
+    super::kernels::mul_add(&a.data, &x[..a.n_cols], &mut y[..a.n_rows]);
 }
 
 /// I, diag(2ζω), diag(ω²).

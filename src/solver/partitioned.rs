@@ -4,10 +4,19 @@
 //! converged forces linearly (a contact entering the simulation starts from its static load).
 //! A step that does not converge in `max_iterations` returns `StepOutcome::NotConverged`.
 //! A step allocates nothing.
+//!
+//! Cost (docs/performance.md): per step the contact shapes (kinematics), the step's history
+//! dots φ·h_c, ψ·h_c per contact and the vehicles' history products; per iteration the force
+//! projection Σ P φ, the bridge solve, three shape dots φ·q₁, φ'·q₁, ψ·q₁ per contact (the
+//! deck velocity and acceleration follow from them and the history dots, [`DeckMotion::in_step`])
+//! and one product with each vehicle's inverted effective matrix. The whole step is compiled
+//! twice, for the x86-64 baseline and for AVX2 ([`Isa`]); the kernels fix the order of every
+//! sum, so both give the same bits, and the AVX2 one runs when the CPU has it.
 
 use anyhow::Result;
 
-use super::contact::{DeckMotion, Tyre};
+use super::contact::{DeckMotion, HistoryDots, ShapeDots, Tyre};
+use super::kernels;
 use super::modes::{mul_add, Modal};
 use super::state::{zero, State};
 use super::stepper::{Problem, StepOutcome, Stepper};
@@ -70,6 +79,7 @@ impl BridgeSolve {
     }
 
     /// Prepares the history terms of the step from the state at its start.
+    #[inline(always)]
     fn history(&mut self, modal: &Modal, s: &State) {
         for i in 0..modal.n {
             (self.mpart[i], self.cpart[i]) = modal.nb.history(s.q[i], s.qd[i], s.qdd[i]);
@@ -99,8 +109,8 @@ impl BridgeSolve {
     }
 
     /// Solves for the end-of-step displacement under modal loads `f`.
-    #[inline]
-    fn solve(&mut self, modal: &Modal, f: &[f64], q1: &mut [f64]) {
+    #[inline(always)]
+    fn solve(&self, modal: &Modal, f: &[f64], q1: &mut [f64]) {
         match &self.inverse {
             None => {
                 let (mpart, cpart, inv_k) = (&self.mpart[..], &self.cpart[..], &self.inv_k[..]);
@@ -132,12 +142,11 @@ pub struct Work {
     u1: Vec<f64>,
     ud1: Vec<f64>,
     udd1: Vec<f64>,
+    /// Per vehicle DOF: the step's constant right-hand side (history terms and external forces).
     ghist: Vec<f64>,
-    fext: Vec<f64>,
     tmp_m: Vec<f64>,
     tmp_c: Vec<f64>,
     rhs: Vec<f64>,
-    work: Vec<f64>,
     /// The contact-force iterate, the forces implied by it, residuals.
     p: Vec<f64>,
     pn: Vec<f64>,
@@ -147,6 +156,7 @@ pub struct Work {
     p_prev: Vec<f64>,
     active: Vec<bool>,
     deck: Vec<DeckMotion>,
+    hdots: Vec<HistoryDots>,
 }
 
 /// The working vectors as slices for one step (so the hot loops keep their pointers in
@@ -161,11 +171,9 @@ struct Slices<'w> {
     ud1: &'w mut [f64],
     udd1: &'w mut [f64],
     ghist: &'w mut [f64],
-    fext: &'w mut [f64],
     tmp_m: &'w mut [f64],
     tmp_c: &'w mut [f64],
     rhs: &'w mut [f64],
-    work: &'w mut [f64],
     p: &'w mut [f64],
     pn: &'w mut [f64],
     res: &'w mut [f64],
@@ -173,9 +181,11 @@ struct Slices<'w> {
     p_prev: &'w mut [f64],
     active: &'w mut [bool],
     deck: &'w mut [DeckMotion],
+    hdots: &'w mut [HistoryDots],
 }
 
 impl Work {
+    #[inline(always)]
     fn slices(&mut self) -> Slices<'_> {
         Slices {
             q1: &mut self.q1,
@@ -187,11 +197,9 @@ impl Work {
             ud1: &mut self.ud1,
             udd1: &mut self.udd1,
             ghist: &mut self.ghist,
-            fext: &mut self.fext,
             tmp_m: &mut self.tmp_m,
             tmp_c: &mut self.tmp_c,
             rhs: &mut self.rhs,
-            work: &mut self.work,
             p: &mut self.p,
             pn: &mut self.pn,
             res: &mut self.res,
@@ -199,6 +207,7 @@ impl Work {
             p_prev: &mut self.p_prev,
             active: &mut self.active,
             deck: &mut self.deck,
+            hdots: &mut self.hdots,
         }
     }
 }
@@ -207,12 +216,18 @@ impl Work {
 pub struct PartitionedStepper<'a> {
     pb: Problem<'a>,
     bridge: BridgeSolve,
-    /// Effective matrices of each vehicle model, factored once.
-    vlu: Vec<Option<Lu>>,
+    /// Inverse of each vehicle model's Newmark effective matrix K + a₀M + a₁C (row-major n×n),
+    /// from its LU factors once per run: a vehicle solve is one vectorised matrix–vector
+    /// product. Empty for models without DOFs.
+    vinv: Vec<Vec<f64>>,
     /// Largest static contact load (N, at least 1) and the absolute force tolerance.
     w_max: f64,
     tol: f64,
     max_iterations: usize,
+    /// The build of the step to run (the widest the CPU has).
+    isa: Isa,
+    /// Floating-point operations of the steps so far, by the flop model of docs/performance.md.
+    flops: f64,
     w: Work,
 }
 
@@ -239,17 +254,31 @@ impl<'a> PartitionedStepper<'a> {
         let pb = Problem::new(basis, extras, event, road, opts);
         let nb = pb.modal.nb;
         let bridge = BridgeSolve::new(basis, &pb.modal)?;
-        let vlu = event
+        let vinv = event
             .models
             .iter()
             .map(|m| {
-                if m.n_dof() == 0 {
-                    return Ok(None);
+                let n = m.n_dof();
+                if n == 0 {
+                    return Ok(Vec::new());
                 }
                 let mut a = m.k.clone();
                 a.add_scaled(nb.a0, &m.m);
                 a.add_scaled(nb.a1, &m.c);
-                Lu::new(&a).map(Some)
+                let lu = Lu::new(&a).map_err(|e| {
+                    anyhow::anyhow!("vehicle `{}`: the Newmark effective matrix: {e}", m.name)
+                })?;
+                let mut inv = vec![0.0; n * n];
+                let (mut col, mut work) = (vec![0.0; n], vec![0.0; n]);
+                for j in 0..n {
+                    col.iter_mut().for_each(|v| *v = 0.0);
+                    col[j] = 1.0;
+                    lu.solve_in_place(&mut col, &mut work);
+                    for i in 0..n {
+                        inv[i * n + j] = col[i];
+                    }
+                }
+                Ok(inv)
             })
             .collect::<Result<_>>()?;
         let w_max = event
@@ -270,11 +299,9 @@ impl<'a> PartitionedStepper<'a> {
             (&mut w.ud1, nd),
             (&mut w.udd1, nd),
             (&mut w.ghist, nd),
-            (&mut w.fext, nd),
             (&mut w.tmp_m, max_dof),
             (&mut w.tmp_c, max_dof),
             (&mut w.rhs, max_dof),
-            (&mut w.work, max_dof),
             (&mut w.p, 2 * nc),
             (&mut w.pn, 2 * nc),
             (&mut w.res, 2 * nc),
@@ -287,13 +314,17 @@ impl<'a> PartitionedStepper<'a> {
         w.active.resize(nc, false);
         w.deck.clear();
         w.deck.resize(nc, DeckMotion::default());
+        w.hdots.clear();
+        w.hdots.resize(nc, HistoryDots::default());
         Ok(Self {
             pb,
             bridge,
-            vlu,
+            vinv,
             w_max,
             tol: opts.tolerance * w_max,
             max_iterations: opts.max_iterations,
+            isa: Isa::detect(),
+            flops: 0.0,
             w,
         })
     }
@@ -302,18 +333,34 @@ impl<'a> PartitionedStepper<'a> {
     pub fn into_work(self) -> Work {
         self.w
     }
-}
 
-impl<'a> Stepper<'a> for PartitionedStepper<'a> {
-    fn problem(&self) -> &Problem<'a> {
-        &self.pb
+    /// Runs the given build of the step, if the CPU has it (to check that every build gives
+    /// the same bits); the baseline build always runs.
+    pub fn with_isa(mut self, isa: Isa) -> Self {
+        if isa <= Isa::detect() {
+            self.isa = isa;
+        }
+        self
     }
 
-    fn problem_mut(&mut self) -> &mut Problem<'a> {
-        &mut self.pb
+    /// The step compiled with AVX2 enabled.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn advance_avx2(
+        &mut self,
+        s: &mut State,
+        t1: f64,
+        loads: &mut dyn ExternalLoads,
+    ) -> StepOutcome {
+        self.advance(s, t1, loads)
     }
 
-    fn step(&mut self, s: &mut State, t1: f64, loads: &mut dyn ExternalLoads) -> StepOutcome {
+    /// One step (see the module comment); inlined into both builds.
+    #[inline(always)]
+    fn advance(&mut self, s: &mut State, t1: f64, loads: &mut dyn ExternalLoads) -> StepOutcome {
         self.pb.update(t1);
         let Problem {
             event,
@@ -339,11 +386,9 @@ impl<'a> Stepper<'a> for PartitionedStepper<'a> {
             ud1,
             udd1,
             ghist,
-            fext,
             tmp_m,
             tmp_c,
             rhs,
-            work,
             p,
             pn,
             res,
@@ -351,6 +396,7 @@ impl<'a> Stepper<'a> for PartitionedStepper<'a> {
             p_prev,
             active,
             deck,
+            hdots,
         } = self.w.slices();
         let (q, qd, qdd) = (&s.q[..], &s.qd[..], &s.qdd[..]);
         let (u, ud, udd) = (&s.u[..], &s.ud[..], &s.udd[..]);
@@ -358,7 +404,11 @@ impl<'a> Stepper<'a> for PartitionedStepper<'a> {
         loads.modal(t1, q, qd, qext);
         modal.add_explicit_load((q, qd, qdd), &s.y, qf, qext);
         bridge.history(modal, s);
-        // vehicle history terms and external forces
+        let bridge = &*bridge;
+        let (hm, hc) = (&bridge.mpart[..], &bridge.cpart[..]);
+        // the flop model's counts of this step (docs/performance.md)
+        let mut count = Counts::default();
+        // vehicle history terms and external forces: the constant part of each right-hand side
         for (ii, inst) in instances.iter().enumerate() {
             let m = &event.models[inst.model];
             let n = m.n_dof();
@@ -369,13 +419,17 @@ impl<'a> Stepper<'a> for PartitionedStepper<'a> {
             for i in 0..n {
                 (tmp_m[i], tmp_c[i]) = nbk.history(u[o + i], ud[o + i], udd[o + i]);
             }
-            m.m.mul_vec(&tmp_m[..n], &mut ghist[o..o + n]);
-            m.c.mul_vec_add(&tmp_c[..n], &mut ghist[o..o + n]);
-            fext[o..o + n].iter_mut().for_each(|v| *v = 0.0);
-            loads.vehicle(t1, ii, inst.x_front(t1), &mut fext[o..o + n]);
+            let g = &mut ghist[o..o + n];
+            g.iter_mut().for_each(|v| *v = 0.0);
+            loads.vehicle(t1, ii, inst.x_front(t1), g);
+            kernels::mul_add(&m.m.data, &tmp_m[..n], g);
+            kernels::mul_add(&m.c.data, &tmp_c[..n], g);
+            count.dofs += n;
+            count.dofs2 += n * n;
         }
         // predictor: linear extrapolation of converged forces; static load for new contacts
-        // (whose "previous" force is then the static load too); the next state's p_prev
+        // (whose "previous" force is then the static load too); the next state's p_prev;
+        // the step's history dots of the contacts on the deck
         for (ci, g) in geom.iter().enumerate() {
             active[ci] = g.active;
             if !g.active {
@@ -392,6 +446,16 @@ impl<'a> Stepper<'a> for PartitionedStepper<'a> {
                     p_prev[k] = s.p[k];
                 }
             }
+            if g.on_deck {
+                let t = &tyres[ci];
+                hdots[ci] = HistoryDots::of(&shapes, ci, t, hm, hc);
+                let follower = ci > 0 && kin.pair[ci - 1];
+                count.deck += 1;
+                count.pairs += kin.pair[ci] as usize;
+                count.lateral += t.lateral.is_some() as usize;
+                count.lateral_shapes += (t.lateral.is_some() && !follower) as usize;
+                count.mass += (t.mass != 0.0) as usize;
+            }
         }
         let mut omega_relax = 1.0;
         let mut converged = false;
@@ -405,27 +469,29 @@ impl<'a> Stepper<'a> for PartitionedStepper<'a> {
                 if !g.on_deck {
                     continue;
                 }
-                let phi = shapes.phi(ci);
                 let (pv, pl) = (p[ci], p[nc + ci]);
-                for i in 0..nm {
-                    qf[i] -= pv * phi[i];
-                }
+                let phi = shapes.phi(ci);
                 if pl != 0.0 {
                     let psi = shapes.psi(ci);
-                    for i in 0..nm {
-                        qf[i] += pl * psi[i];
+                    for ((f, a), b) in qf.iter_mut().zip(phi).zip(psi) {
+                        *f += pl * b - pv * a;
+                    }
+                } else {
+                    for (f, a) in qf.iter_mut().zip(phi) {
+                        *f -= pv * a;
                     }
                 }
             }
             bridge.solve(modal, qf, q1);
-            for i in 0..nm {
-                (qd1[i], qdd1[i]) = nbk.update(q[i], qd[i], qdd[i], q1[i]);
-            }
             // deck motion under each contact
             for (ci, g) in geom.iter().enumerate() {
                 if g.active {
-                    let lateral = tyres[ci].lateral.is_some();
-                    deck[ci] = DeckMotion::under(g, &shapes, ci, lateral, (q1, qd1, qdd1));
+                    let d = if g.on_deck {
+                        ShapeDots::of(&shapes, ci, tyres[ci].lateral.is_some(), q1)
+                    } else {
+                        ShapeDots::default()
+                    };
+                    deck[ci] = DeckMotion::in_step(g, &d, &hdots[ci], &nbk);
                 }
             }
             // vehicles under the deck motion
@@ -436,20 +502,15 @@ impl<'a> Stepper<'a> for PartitionedStepper<'a> {
                     continue;
                 }
                 let o = inst.first_dof;
-                for i in 0..n {
-                    rhs[i] = ghist[o + i] + fext[o + i];
-                }
+                let rhs = &mut rhs[..n];
+                rhs.copy_from_slice(&ghist[o..o + n]);
                 for k in 0..m.contacts.len() {
                     let ci = inst.first_contact + k;
-                    tyres[ci].load_vehicle(&deck[ci], &mut rhs[..n]);
+                    tyres[ci].load_vehicle(&deck[ci], rhs);
                 }
-                self.vlu[inst.model]
-                    .as_ref()
-                    .unwrap()
-                    .solve_in_place(&mut rhs[..n], &mut work[..n]);
-                for i in 0..n {
-                    u1[o + i] = rhs[i];
-                    (ud1[o + i], udd1[o + i]) = nbk.update(u[o + i], ud[o + i], udd[o + i], rhs[i]);
+                kernels::mul(&self.vinv[inst.model], rhs, &mut u1[o..o + n]);
+                for i in o..o + n {
+                    (ud1[i], udd1[i]) = nbk.update(u[i], ud[i], udd[i], u1[i]);
                 }
             }
             // contact forces implied by the new states, and the residual
@@ -494,6 +555,7 @@ impl<'a> Stepper<'a> for PartitionedStepper<'a> {
                 res_old[k] = res[k];
             }
         }
+        self.flops += count.flops(nm, iters);
         if !converged {
             return StepOutcome::NotConverged {
                 residual: last_res / self.w_max,
@@ -502,7 +564,11 @@ impl<'a> Stepper<'a> for PartitionedStepper<'a> {
         if !q1.iter().chain(u1.iter()).all(|v| v.is_finite()) {
             return StepOutcome::Diverged;
         }
-        // commit: lag states (from q̇₀ and q̇₁), bridge, active vehicles, contact forces
+        // commit: bridge velocities and accelerations, lag states (from q̇₀ and q̇₁), bridge,
+        // active vehicles, contact forces
+        for i in 0..nm {
+            (qd1[i], qdd1[i]) = nbk.update(q[i], qd[i], qdd[i], q1[i]);
+        }
         modal.advance_lags(&mut s.y, &s.qd, qd1, qf);
         for inst in instances {
             let n = event.models[inst.model].n_dof();
@@ -522,5 +588,87 @@ impl<'a> Stepper<'a> for PartitionedStepper<'a> {
         std::mem::swap(&mut s.qdd, &mut w.qdd1);
         s.t = t1;
         StepOutcome::Converged { iterations: iters }
+    }
+}
+
+/// The builds of the partitioned step: the same source compiled for the x86-64 baseline (SSE2)
+/// and with AVX2 (wider vectors only, no fused multiply–add: the same bits). An AVX-512F build
+/// was measured slower on the development machine (docs/performance.md) and is not kept.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Isa {
+    Baseline,
+    Avx2,
+}
+
+impl Isa {
+    /// The widest build this CPU runs.
+    pub fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return Isa::Avx2;
+        }
+        Isa::Baseline
+    }
+}
+
+/// What one step did, for the flop model (docs/performance.md): contacts on the deck, of them
+/// pairs (two wheels of an axle, shapes in one pass), with a lateral spring, lateral shapes
+/// evaluated (a pair's second wheel copies the first's), with a moving mass; the active
+/// vehicles' DOFs n and n².
+#[derive(Debug, Default, Clone, Copy)]
+struct Counts {
+    deck: usize,
+    pairs: usize,
+    lateral: usize,
+    lateral_shapes: usize,
+    mass: usize,
+    dofs: usize,
+    dofs2: usize,
+}
+
+impl Counts {
+    /// Flops of the step with N modes and `iters` coupling iterations. Per step: shapes φ, φ'
+    /// 23N per single deck contact and 27N per pair, ψ 7N per evaluation; history dots 2N per
+    /// deck contact,
+    /// + 2N per lateral, + 2N per moving mass; the recorder's static modal load 2N per deck
+    /// contact; the bridge history and update 16N; per vehicle 4n² + 12n (history products
+    /// and terms). Per iteration: projection 2N per deck contact + 3N per lateral one; the
+    /// bridge solve 4N; shape dots 4N per deck contact + 2N per lateral one; per vehicle
+    /// 2n² + 10n (product and Newmark update).
+    fn flops(&self, n_modes: usize, iters: usize) -> f64 {
+        let nm = n_modes as f64;
+        let (d, l, m) = (self.deck as f64, self.lateral as f64, self.mass as f64);
+        let (pairs, ls) = (self.pairs as f64, self.lateral_shapes as f64);
+        let (v, v2) = (self.dofs as f64, self.dofs2 as f64);
+        let shapes = 23.0 * (d - 2.0 * pairs) + 27.0 * pairs + 7.0 * ls;
+        let step = nm * (shapes + 2.0 * d + 2.0 * l + 2.0 * m + 2.0 * d + 16.0)
+            + 4.0 * v2
+            + 12.0 * v;
+        let iteration = nm * (2.0 * d + 3.0 * l + 4.0 + 4.0 * d + 2.0 * l) + 2.0 * v2 + 10.0 * v;
+        step + iters as f64 * iteration
+    }
+}
+
+impl<'a> Stepper<'a> for PartitionedStepper<'a> {
+    fn problem(&self) -> &Problem<'a> {
+        &self.pb
+    }
+
+    fn problem_mut(&mut self) -> &mut Problem<'a> {
+        &mut self.pb
+    }
+
+    fn step(&mut self, s: &mut State, t1: f64, loads: &mut dyn ExternalLoads) -> StepOutcome {
+        #[cfg(target_arch = "x86_64")]
+        match self.isa {
+            // SAFETY: `isa` is never wider than `Isa::detect()` reports for this CPU.
+            Isa::Avx2 => return unsafe { self.advance_avx2(s, t1, loads) },
+            Isa::Baseline => {}
+        }
+        self.advance(s, t1, loads)
+    }
+
+    fn flops(&self) -> f64 {
+        self.flops
     }
 }

@@ -3,7 +3,8 @@
 
 use anyhow::{bail, Result};
 
-use super::kinematics::{dot, Kinematics};
+use super::kernels::dot;
+use super::kinematics::Kinematics;
 use super::state::State;
 use super::stepper::Grid;
 use super::{Event, SimResult, SolverOptions, Status};
@@ -184,6 +185,7 @@ impl<'o> Recorder<'o> {
             } else {
                 0.0
             },
+            flops: 0.0,
         }
     }
 }

@@ -67,6 +67,7 @@ impl<'a> Problem<'a> {
     }
 
     /// Contact geometry at time t.
+    #[inline(always)]
     pub fn update(&mut self, t: f64) {
         self.kin.update(self.basis, self.event, self.road, t);
     }
@@ -139,6 +140,12 @@ pub trait Stepper<'a> {
     /// for); on anything but `Converged` the state is left as it was.
     fn step(&mut self, state: &mut State, t1: f64, loads: &mut dyn ExternalLoads) -> StepOutcome;
 
+    /// Floating-point operations of the steps taken so far by the flop model of
+    /// docs/performance.md (0 for a stepper without one).
+    fn flops(&self) -> f64 {
+        0.0
+    }
+
     /// A zero state at the start of the run, built on the allocations of `reuse`.
     fn zero_state(&self, reuse: State) -> State {
         let pb = self.problem();
@@ -210,5 +217,7 @@ pub fn drive<'a, S: Stepper<'a>>(
             }
         }
     }
-    (Ok(rec.finish(status)), state)
+    let mut r = rec.finish(status);
+    r.flops = stepper.flops();
+    (Ok(r), state)
 }

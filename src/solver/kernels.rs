@@ -1,0 +1,78 @@
+//! Dense kernels of the coupled step: dot products and matrix–vector products over the modes
+//! (N ≈ 20–200) with eight partial sums, so that the loops vectorise and do not wait on one
+//! chain of dependent additions. The order of the additions is fixed by the source (lane
+//! l = i mod 8, then a fixed tree), and no multiply–add is fused, so a result is the same on
+//! every x86-64 CPU whichever build of the step runs (baseline or AVX2, `partitioned::Isa`;
+//! tests/stepper.rs); it differs from a sequential sum by round-off only.
+
+const LANES: usize = 8;
+
+/// The fixed reduction tree of eight partial sums.
+#[inline(always)]
+fn reduce(s: &[f64; LANES]) -> f64 {
+    ((s[0] + s[4]) + (s[1] + s[5])) + ((s[2] + s[6]) + (s[3] + s[7]))
+}
+
+/// Σ a_i b_i (a and b of equal length).
+#[inline(always)]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len();
+    let (a, b) = (&a[..n], &b[..n]);
+    let m = n - n % LANES;
+    let mut s = [0.0f64; LANES];
+    for (x, y) in a[..m].chunks_exact(LANES).zip(b[..m].chunks_exact(LANES)) {
+        for l in 0..LANES {
+            s[l] += x[l] * y[l];
+        }
+    }
+    // the tail into the first lanes (independent additions, not a chain)
+    for (l, (x, y)) in a[m..].iter().zip(&b[m..]).enumerate() {
+        s[l] += x * y;
+    }
+    reduce(&s)
+}
+
+/// K dot products a_k · b_k, each as [`dot`].
+#[inline(always)]
+pub fn dots<const K: usize>(a: [&[f64]; K], b: [&[f64]; K]) -> [f64; K] {
+    std::array::from_fn(|k| dot(a[k], b[k]))
+}
+
+/// y += A x for a row-major A (rows of length x.len()), one [`dot`] per row.
+#[inline(always)]
+pub fn mul_add(a: &[f64], x: &[f64], y: &mut [f64]) {
+    let n = x.len();
+    for (yi, row) in y.iter_mut().zip(a.chunks_exact(n)) {
+        *yi += dot(row, x);
+    }
+}
+
+/// y = A x for a row-major A (rows of length x.len()).
+#[inline(always)]
+pub fn mul(a: &[f64], x: &[f64], y: &mut [f64]) {
+    let n = x.len();
+    for (yi, row) in y.iter_mut().zip(a.chunks_exact(n)) {
+        *yi = dot(row, x);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dots_match_sequential_sums_to_round_off() {
+        for n in [1usize, 7, 8, 9, 20, 70, 71] {
+            let a: Vec<f64> = (0..n).map(|i| (0.3 * i as f64).sin()).collect();
+            let b: Vec<f64> = (0..n).map(|i| (0.7 * i as f64 + 0.1).cos()).collect();
+            let c: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+            let seq = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>();
+            let [d1, d2] = dots([&a, &c], [&b, &b]);
+            let scale: f64 = c.iter().zip(&b).map(|(p, q)| (p * q).abs()).sum();
+            // reassociation of n terms: at most n ulps of the sum of magnitudes
+            assert!((d1 - seq(&a, &b)).abs() <= n as f64 * f64::EPSILON * scale, "{n}");
+            assert!((d2 - seq(&c, &b)).abs() <= n as f64 * f64::EPSILON * scale, "{n}");
+            assert_eq!(dot(&a, &b), d1);
+        }
+    }
+}
