@@ -17,8 +17,8 @@ use wvb::bridge::{ModalBasis, ModeDirection, Quantity, Symmetry};
 use wvb::field::RoadProfile;
 use wvb::linalg::DMat;
 use wvb::solver::{
-    simulate, simulate_bridge_only, Baselines, Coupling, Direction, Event, ExternalLoads,
-    Isa, ModalExtras, ModalLag, MonolithicStepper, NoLoads, PartitionedStepper, Placement,
+    simulate, simulate_bridge_only, Baselines, Coupling, Direction, Event, ExternalLoads, Isa,
+    ModalExtras, ModalLag, MonolithicStepper, NoLoads, PartitionedStepper, Placement,
     SolverOptions, State, Status, StepOutcome, Stepper,
 };
 use wvb::vehicle::library::{ModelKind, VehicleSpec};
@@ -822,7 +822,13 @@ fn every_build_of_the_partitioned_step_gives_the_same_bits() {
         let (a, b) = (run(Isa::Baseline), run(Isa::Avx2));
         assert!(a.active.iter().any(|&x| x), "vehicles were on the deck");
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        for (x, y) in [(&a.q, &b.q), (&a.qdd, &b.qdd), (&a.u, &b.u), (&a.p, &b.p), (&a.y, &b.y)] {
+        for (x, y) in [
+            (&a.q, &b.q),
+            (&a.qdd, &b.qdd),
+            (&a.u, &b.u),
+            (&a.p, &b.p),
+            (&a.y, &b.y),
+        ] {
             assert_eq!(bits(x), bits(y));
         }
     }

@@ -35,7 +35,11 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// K dot products a_k · b_k, each as [`dot`].
 #[inline(always)]
 pub fn dots<const K: usize>(a: [&[f64]; K], b: [&[f64]; K]) -> [f64; K] {
-    std::array::from_fn(|k| dot(a[k], b[k]))
+    let mut out = [0.0; K];
+    for k in 0..K {
+        out[k] = dot(a[k], b[k]);
+    }
+    out
 }
 
 /// y += A x for a row-major A (rows of length x.len()), one [`dot`] per row.
@@ -70,8 +74,14 @@ mod tests {
             let [d1, d2] = dots([&a, &c], [&b, &b]);
             let scale: f64 = c.iter().zip(&b).map(|(p, q)| (p * q).abs()).sum();
             // reassociation of n terms: at most n ulps of the sum of magnitudes
-            assert!((d1 - seq(&a, &b)).abs() <= n as f64 * f64::EPSILON * scale, "{n}");
-            assert!((d2 - seq(&c, &b)).abs() <= n as f64 * f64::EPSILON * scale, "{n}");
+            assert!(
+                (d1 - seq(&a, &b)).abs() <= n as f64 * f64::EPSILON * scale,
+                "{n}"
+            );
+            assert!(
+                (d2 - seq(&c, &b)).abs() <= n as f64 * f64::EPSILON * scale,
+                "{n}"
+            );
             assert_eq!(dot(&a, &b), d1);
         }
     }

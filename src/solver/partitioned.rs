@@ -627,24 +627,23 @@ struct Counts {
 }
 
 impl Counts {
-    /// Flops of the step with N modes and `iters` coupling iterations. Per step: shapes φ, φ'
-    /// 23N per single deck contact and 27N per pair, ψ 7N per evaluation; history dots 2N per
-    /// deck contact,
-    /// + 2N per lateral, + 2N per moving mass; the recorder's static modal load 2N per deck
-    /// contact; the bridge history and update 16N; per vehicle 4n² + 12n (history products
-    /// and terms). Per iteration: projection 2N per deck contact + 3N per lateral one; the
-    /// bridge solve 4N; shape dots 4N per deck contact + 2N per lateral one; per vehicle
-    /// 2n² + 10n (product and Newmark update).
+    /// Flops of the step with N modes and `iters` coupling iterations (the table of
+    /// docs/performance.md). Per step: shapes φ, φ' (23N per single deck contact, 27N per
+    /// pair) and ψ (7N per evaluation); history dots (2N per deck contact, another 2N each for
+    /// a lateral spring and a moving mass); the recorder's static modal load (2N per deck
+    /// contact); the bridge history and update (16N); per vehicle of n DOFs 4n² and 12n (history
+    /// products and terms). Per iteration: the projection (2N per deck contact, another 2N per
+    /// lateral spring); the bridge solve (4N); shape dots (4N per deck contact, another 2N per
+    /// lateral spring); per vehicle 2n² and 10n (product and Newmark update).
     fn flops(&self, n_modes: usize, iters: usize) -> f64 {
         let nm = n_modes as f64;
         let (d, l, m) = (self.deck as f64, self.lateral as f64, self.mass as f64);
         let (pairs, ls) = (self.pairs as f64, self.lateral_shapes as f64);
         let (v, v2) = (self.dofs as f64, self.dofs2 as f64);
         let shapes = 23.0 * (d - 2.0 * pairs) + 27.0 * pairs + 7.0 * ls;
-        let step = nm * (shapes + 2.0 * d + 2.0 * l + 2.0 * m + 2.0 * d + 16.0)
-            + 4.0 * v2
-            + 12.0 * v;
-        let iteration = nm * (2.0 * d + 3.0 * l + 4.0 + 4.0 * d + 2.0 * l) + 2.0 * v2 + 10.0 * v;
+        let step =
+            nm * (shapes + 2.0 * d + 2.0 * l + 2.0 * m + 2.0 * d + 16.0) + 4.0 * v2 + 12.0 * v;
+        let iteration = nm * (2.0 * d + 2.0 * l + 4.0 + 4.0 * d + 2.0 * l) + 2.0 * v2 + 10.0 * v;
         step + iters as f64 * iteration
     }
 }
