@@ -65,6 +65,9 @@ enum Cmd {
         /// Time Sutong samples without and with the 49.8 m/s deck wind instead.
         #[arg(long)]
         wind: bool,
+        /// Time the Sutong rush-hour window (sutong_day_80, heaviest window) instead.
+        #[arg(long)]
+        sutong_rush: bool,
     },
     /// Run the built-in validation suite (closed forms, published benchmarks, convergence).
     Validate,
@@ -120,6 +123,11 @@ fn main() -> ExitCode {
             samples,
             ..
         } => cli::bench::campaign(samples),
+        Cmd::Bench {
+            sutong_rush: true,
+            repeats,
+            ..
+        } => cli::bench::sutong_rush(repeats),
         Cmd::Bench { repeats, .. } => cli::bench::run(repeats),
         Cmd::Validate => cli::validate::run(),
         Cmd::Field(c) => cli::field::run(c),

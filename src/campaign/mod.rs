@@ -414,10 +414,7 @@ impl Campaign {
         } else {
             let outcome = (|| -> Result<Status> {
                 let event = self.event(&window.vehicles)?;
-                let road = match &self.roughness {
-                    Some(plan) => plan.generate(derive(self.config.seed, ROUGHNESS, j)),
-                    None => RoadProfile::smooth(),
-                };
+                let road = self.road(j);
                 let r = match (speed, &self.wind) {
                     (Some(k), Some(w)) => {
                         let o = w.setups[k].run_event(
@@ -515,6 +512,40 @@ impl Campaign {
             &mut loads,
         )?;
         Ok(Some((c1 - c0, thread_cpu_seconds() - c1)))
+    }
+
+    /// Sample i's road profile (its own roughness realisation, or smooth).
+    fn road(&self, i: u64) -> RoadProfile {
+        match &self.roughness {
+            Some(plan) => plan.generate(derive(self.config.seed, ROUGHNESS, i)),
+            None => RoadProfile::smooth(),
+        }
+    }
+
+    /// What sample i simulates — its event (None for an empty window) and road — for timing
+    /// the solver alone (`wvb bench --sutong-rush`); with [`Campaign::basis`] and
+    /// [`Campaign::solver_options`] it is exactly the sample's `simulate` call.
+    /// (For a wind-on campaign: the traffic and road of the index the sample draws them from.)
+    pub fn sample_inputs(&self, i: u64) -> Result<Option<(Event, RoadProfile)>> {
+        let j = match &self.wind {
+            Some(w) => w.pick(self.config.seed, i, self.config.samples).1,
+            None => i,
+        };
+        let window = self.sampler.window(j, self.config.seed, self.deck_length);
+        if window.vehicles.is_empty() {
+            return Ok(None);
+        }
+        Ok(Some((self.event(&window.vehicles)?, self.road(j))))
+    }
+
+    /// The campaign's modal basis (shared by every sample).
+    pub fn basis(&self) -> &ModalBasis {
+        &self.basis
+    }
+
+    /// The solver options of a windless sample.
+    pub fn solver_options(&self) -> &SolverOptions {
+        &self.opts
     }
 
     /// The vehicles of a window as an event (their models and deck lanes were checked before
