@@ -813,11 +813,14 @@ pub fn run(campaign: &Campaign, ov: &Overrides) -> Result<RunSummary> {
     })?;
     let merged = campaign.run.shard.count == 1;
     let manifest = if merged {
-        Some(finalize(
-            &campaign.out,
-            std::slice::from_ref(&campaign.out),
-            Some(campaign),
-        )?)
+        // the fits (parallel bootstrap) run on the campaign's pool too: `--threads N` holds
+        Some(pool.install(|| {
+            finalize(
+                &campaign.out,
+                std::slice::from_ref(&campaign.out),
+                Some(campaign),
+            )
+        })?)
     } else {
         None
     };
