@@ -611,7 +611,7 @@ fn explicit_extras_follow_the_previous_step_recurrence() {
 // partitioned vs monolithic with extras and vehicles on a rough road
 
 fn traffic_event() -> Event {
-    let axle = (10_000.0 + 800.0) * 9.81;
+    let axle = (10_000.0 + 800.0) * wvb::shared::GRAVITY;
     let half = VehicleSpec {
         axle_weights: vec![axle, axle],
         axle_spacings: vec![5.0],
@@ -651,27 +651,30 @@ fn traffic_event() -> Event {
     }
 }
 
+/// The four-mode 40 m deck (vertical, lateral and torsional shapes, 2 % damping), its modal
+/// circular frequencies, the three-vehicle event, a rough road with four wheel paths and the
+/// base solver options (Δt = 2 ms, 5 m approach) shared by the traffic tests below.
+fn traffic_case() -> ([f64; 4], ModalBasis, Event, RoadProfile, SolverOptions) {
+    let omega = [2.2, 8.1, 1.6, 3.4].map(|f| 2.0 * PI * f);
+    let basis = sine_basis(4, 40.0, &omega, &[0.02; 4], true);
+    let road = wvb::validate::synthetic_road(-20.0, 60.0, &[-2.65, -0.85, 0.85, 2.65]);
+    let opts = SolverOptions {
+        dt: 2e-3,
+        approach: 5.0,
+        ..Default::default()
+    };
+    (omega, basis, traffic_event(), road, opts)
+}
+
 #[test]
 fn partitioned_and_monolithic_agree_with_extras_and_vehicles() {
     let mut rng = Rng(13);
-    let omega = [
-        2.0 * PI * 2.2,
-        2.0 * PI * 8.1,
-        2.0 * PI * 1.6,
-        2.0 * PI * 3.4,
-    ];
-    let zeta = [0.02; 4];
-    let l = 40.0;
-    let basis = sine_basis(4, l, &omega, &zeta, true);
+    let (omega, basis, ev, road, base) = traffic_case();
     let ex = extras(&mut rng, &omega, &[1.2, 4.0], false);
-    let ev = traffic_event();
-    let road = wvb::validate::synthetic_road(-20.0, l + 20.0, &[-2.65, -0.85, 0.85, 2.65]);
     let opts = SolverOptions {
-        dt: 2e-3,
         free_vibration: 0.5,
-        approach: 5.0,
         record_histories: true,
-        ..Default::default()
+        ..base
     };
     let rp = simulate(&basis, &ex, &ev, &road, &opts, &mut NoLoads).unwrap();
     let rm = simulate(
@@ -735,20 +738,7 @@ fn partitioned_and_monolithic_agree_with_extras_and_vehicles() {
 
 #[test]
 fn steps_allocate_nothing() {
-    let omega = [
-        2.0 * PI * 2.2,
-        2.0 * PI * 8.1,
-        2.0 * PI * 1.6,
-        2.0 * PI * 3.4,
-    ];
-    let basis = sine_basis(4, 40.0, &omega, &[0.02; 4], true);
-    let ev = traffic_event();
-    let road = wvb::validate::synthetic_road(-20.0, 60.0, &[-2.65, -0.85, 0.85, 2.65]);
-    let opts = SolverOptions {
-        dt: 2e-3,
-        approach: 5.0,
-        ..Default::default()
-    };
+    let (omega, basis, ev, road, opts) = traffic_case();
     let mut rng = Rng(29);
     for ex in [
         ModalExtras::default(),
@@ -786,20 +776,7 @@ fn every_build_of_the_partitioned_step_gives_the_same_bits() {
     // the step is compiled for the x86-64 baseline and with AVX2; the kernels fix the order of
     // every sum, so the states must agree bit for bit (on a CPU without AVX2 both run the
     // baseline build and the test checks determinism only)
-    let omega = [
-        2.0 * PI * 2.2,
-        2.0 * PI * 8.1,
-        2.0 * PI * 1.6,
-        2.0 * PI * 3.4,
-    ];
-    let basis = sine_basis(4, 40.0, &omega, &[0.02; 4], true);
-    let ev = traffic_event();
-    let road = wvb::validate::synthetic_road(-20.0, 60.0, &[-2.65, -0.85, 0.85, 2.65]);
-    let opts = SolverOptions {
-        dt: 2e-3,
-        approach: 5.0,
-        ..Default::default()
-    };
+    let (omega, basis, ev, road, opts) = traffic_case();
     let mut rng = Rng(31);
     for ex in [
         ModalExtras::default(),
@@ -888,25 +865,15 @@ fn initial_state_gives_the_free_vibration_with_the_newmark_phase() {
 
 #[test]
 fn bridge_only_run_matches_the_coupled_run_before_the_traffic() {
-    let omega = [
-        2.0 * PI * 2.2,
-        2.0 * PI * 8.1,
-        2.0 * PI * 1.6,
-        2.0 * PI * 3.4,
-    ];
-    let basis = sine_basis(4, 40.0, &omega, &[0.02; 4], true);
+    let (omega, basis, ev, road, base) = traffic_case();
     let ex = extras(&mut Rng(17), &omega, &[1.5], false);
-    let ev = traffic_event();
-    let road = wvb::validate::synthetic_road(-20.0, 60.0, &[-2.65, -0.85, 0.85, 2.65]);
     let opts = SolverOptions {
-        dt: 2e-3,
-        approach: 5.0,
         t_start: Some(-2.0),
         t_end: Some(3.0),
         initial: Some((vec![1e-3, 0.0, 5e-4, -2e-4], vec![0.0, 0.0, 1e-3, 0.0])),
         record_histories: true,
         record_responses: true,
-        ..Default::default()
+        ..base
     };
     let wind = || Harmonic::new(vec![0.3, 0.1, 0.2, 0.05], vec![0.4, 1.1, 0.7, 1.9]);
     let coupled = simulate(&basis, &ex, &ev, &road, &opts, &mut wind()).unwrap();
