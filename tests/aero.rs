@@ -1498,6 +1498,77 @@ fn moving_forces_with_wind_superpose_on_the_wind_only_run() {
     }
 }
 
+/// The hand-over of the spin-up (`WindSetup::run_event`): the coupled run resumed from the
+/// wind-only run's state one step before the event (q, q̇, q̈ and the lag states) equals, bit
+/// for bit, the coupled run that spins up itself on the same grid with the full wind-only run
+/// as its baseline: before the first vehicle starts the coupled step adds exact zeros. Checked
+/// for a moving force and a sprung mass (coupling iterations), implicit and explicit
+/// self-excited forces.
+#[test]
+fn the_handed_over_spin_up_gives_the_bits_of_a_coupled_spin_up() {
+    let sprung = "[[vehicles]]\nname = \"sprung\"\nspeed = 25.0\n[vehicles.model]\nkind = \"sprung_mass\"\nmass = 20e3\nk = 2e6\n";
+    for (vehicle, explicit) in [(None, false), (Some(sprung), false), (None, true)] {
+        let mut sc = gb_with_traffic(8.0);
+        if let Some(v) = vehicle {
+            let mut other = parse(v).unwrap();
+            other.base_dir = sc.base_dir.clone();
+            other.wind = sc.wind.clone();
+            sc = other;
+        }
+        sc.wind.as_mut().unwrap().spin_up_s = 20.0;
+        if explicit {
+            sc.wind.as_mut().unwrap().deck.as_mut().unwrap().coupling =
+                wvb::scenario::wind::AeroCoupling::Explicit;
+        }
+        let basis = sc.modal_basis().unwrap();
+        let event = sc.event().unwrap();
+        let base = sc.solver_options(&basis, &event.models).unwrap();
+        let road = RoadProfile::smooth();
+        let setup = WindSetup::new(&sc, &basis, None).unwrap().unwrap();
+        let extras = setup.extras();
+        assert!(!extras.lags.is_empty() && setup.spin_up_steps(base.dt) > 2);
+        let plan = setup.plan(setup.run_length(&basis, &event, &base)).unwrap();
+        let o = setup
+            .run_event(
+                &mut Scratch::default(),
+                &basis,
+                &extras,
+                &plan,
+                7,
+                &event,
+                &road,
+                &base,
+            )
+            .unwrap();
+        // the same event without the hand-over: both runs over the whole spin-up
+        let mut opts = setup.event_options(&basis, &event, &base);
+        opts.record_responses = true;
+        let mut wind = setup.sample(&plan, 7, opts.t_start.unwrap()).unwrap();
+        let wind_only =
+            wvb::solver::simulate_bridge_only(&basis, &extras, &opts, &mut wind).unwrap();
+        opts.record_responses = false;
+        opts.baselines = wvb::solver::Baselines {
+            series: Some(wind_only.responses.clone()),
+            offset: Some(setup.mean_response.clone()),
+        };
+        let coupled = simulate(&basis, &extras, &event, &road, &opts, &mut wind).unwrap();
+        assert_eq!(o.wind_only.responses, wind_only.responses);
+        assert_eq!(o.coupled.peaks, coupled.peaks);
+        assert_eq!(o.coupled.peaks_sub, coupled.peaks_sub);
+        assert_eq!(o.coupled.peaks_tot, coupled.peaks_tot);
+        assert_eq!(
+            o.coupled.max_vehicle_acceleration,
+            coupled.max_vehicle_acceleration
+        );
+        assert_eq!(o.coupled.min_contact_force, coupled.min_contact_force);
+        assert!(
+            o.coupled.steps < coupled.steps,
+            "the hand-over must save the spin-up steps"
+        );
+        assert!(o.stats[0].rms > 0.0);
+    }
+}
+
 /// `wvb simulate` with `[wind]`: summary rows carry the wind-on impact factors and wind-only
 /// statistics, the histories the wind-only response.
 #[test]

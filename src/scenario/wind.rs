@@ -871,7 +871,7 @@ impl WindSetup {
     ) -> SolverOptions {
         let kin = Kinematics::new(basis, event, base);
         let (t0, t1) = (kin.t_start, kin.t_end);
-        let n_spin = (self.spin_up_s / base.dt - 1e-9).ceil().max(0.0);
+        let n_spin = self.spin_up_steps(base.dt) as f64;
         SolverOptions {
             t_start: Some(t0 - n_spin * base.dt),
             t_end: Some(t1),
@@ -889,9 +889,16 @@ impl WindSetup {
     }
 
     /// One wind-on event with the wind of seed `seed` (`plan` covering the run): the wind-only
-    /// run of the bridge, then the coupled run on the same grid and initial state with the
-    /// wind-only response and R̄_w as baselines. `extras` are [`WindSetup::extras`] (built once
-    /// per setup). Histories are recorded when `base.record_histories`.
+    /// run of the bridge, then the coupled run on the same grid with the wind-only response and
+    /// R̄_w as baselines. `extras` are [`WindSetup::extras`] (built once per setup). Histories
+    /// are recorded when `base.record_histories`.
+    ///
+    /// The spin-up is run once: the wind-only run stops one step before the event's start t₀
+    /// and hands its state (q, q̇, q̈ and the lag states) over to both its own continuation and
+    /// the coupled run ([`SolverOptions::resume`]). No vehicle is on the deck before t₀, so the
+    /// coupled run that spins up itself takes the same steps with exact zeros for the contact
+    /// forces: the hand-over gives the same bits (tests/aero.rs). Responses, peaks and
+    /// histories cover the steps after the hand-over, [t₀, t₁].
     #[allow(clippy::too_many_arguments)]
     pub fn run_event(
         &self,
@@ -915,23 +922,43 @@ impl WindSetup {
             );
         }
         let mut wind = self.sample(plan, seed, ts)?;
-        opts.record_responses = true;
-        let wind_only = simulate_in(
-            scratch,
-            basis,
-            extras,
-            &Event::default(),
-            &RoadProfile::smooth(),
-            &opts,
-            &mut wind,
-        )?;
-        if wind_only.status != Status::Ok {
-            bail!(
-                "the wind-only run at U = {} m/s failed: {}",
-                self.speed,
-                wind_only.status.label()
-            );
+        let failed = |r: &SimResult| -> Result<()> {
+            if r.status != Status::Ok {
+                bail!(
+                    "the wind-only run at U = {} m/s failed: {}",
+                    self.speed,
+                    r.status.label()
+                );
+            }
+            Ok(())
+        };
+        let bridge_only = |scratch: &mut Scratch, opts: &SolverOptions, wind: &mut WindSample| {
+            simulate_in(
+                scratch,
+                basis,
+                extras,
+                &Event::default(),
+                &RoadProfile::smooth(),
+                opts,
+                wind,
+            )
+        };
+        // the spin-up, wind only, to the step before t₀ (a spin-up of one step has nothing to hand over)
+        let handover = self.spin_up_steps(base.dt);
+        if handover >= 2 {
+            let spin = SolverOptions {
+                stop_after_step: Some(handover - 1),
+                record_histories: false,
+                record_responses: false,
+                ..opts.clone()
+            };
+            failed(&bridge_only(scratch, &spin, &mut wind)?)?;
+            opts.resume = Some(scratch.state().clone());
+            opts.initial = None;
         }
+        opts.record_responses = true;
+        let wind_only = bridge_only(scratch, &opts, &mut wind)?;
+        failed(&wind_only)?;
         opts.record_responses = false;
         opts.baselines = Baselines {
             series: Some(wind_only.responses.clone()),
@@ -949,6 +976,11 @@ impl WindSetup {
             wind_only,
             stats,
         })
+    }
+
+    /// Steps of wind only before an event's start: ⌈spin_up_s/Δt⌉.
+    pub fn spin_up_steps(&self, dt: f64) -> usize {
+        (self.spin_up_s / dt - 1e-9).ceil().max(0.0) as usize
     }
 }
 

@@ -116,6 +116,16 @@ pub struct SolverOptions {
     /// (`SimResult::responses`), e.g. to serve as the baseline of another run.
     pub record_responses: bool,
     pub baselines: Baselines,
+    /// Continue from a state of a run on the same grid (same `dt` and `t_start`) instead of
+    /// starting at `t_start`: the hand-over of the wind-only run to the coupled run. Its time
+    /// must be a grid time t_start + k·Δt (as that run's steps set it) and the run takes steps
+    /// k + 1, …; the bridge part (q, q̇, q̈ and the lag states y) is taken exactly, so the run
+    /// continues bit for bit as the run it came from would have; every vehicle must start after
+    /// it (they start at rest in equilibrium, as in a run from `t_start`). Excludes `initial`.
+    pub resume: Option<State>,
+    /// Stop after grid step k (t_start + k·Δt) instead of at `t_end`: the first piece of a run
+    /// that is handed over (`resume`). None: run to `t_end`.
+    pub stop_after_step: Option<usize>,
 }
 
 impl Default for SolverOptions {
@@ -134,6 +144,8 @@ impl Default for SolverOptions {
             initial: None,
             record_responses: false,
             baselines: Baselines::default(),
+            resume: None,
+            stop_after_step: None,
         }
     }
 }
@@ -255,6 +267,13 @@ pub struct SimResult {
 pub struct Scratch {
     state: State,
     work: partitioned::Work,
+}
+
+impl Scratch {
+    /// The final state of the last run (the state to hand over with `SolverOptions::resume`).
+    pub fn state(&self) -> &State {
+        &self.state
+    }
 }
 
 /// Runs one event with the chosen coupling.
@@ -411,6 +430,31 @@ fn check(
         }
         if !q.iter().chain(qd).all(|v| v.is_finite()) {
             bail!("initial state has non-finite values");
+        }
+    }
+    if let Some(r) = &opts.resume {
+        if opts.initial.is_some() {
+            bail!("solver options `initial` and `resume` exclude each other: a resumed run continues from the resumed state");
+        }
+        let ny = extras.lags.len() * n;
+        if r.q.len() != n || r.qd.len() != n || r.qdd.len() != n || r.y.len() != ny {
+            bail!(
+                "the resumed state has {}, {}, {} modal values and {} lag values, the run has {n} modes and {ny} lag values: resume a run of the same basis and extras",
+                r.q.len(),
+                r.qd.len(),
+                r.qdd.len(),
+                r.y.len()
+            );
+        }
+        let all = [&r.q, &r.qd, &r.qdd, &r.y];
+        if !(r.t.is_finite() && all.iter().all(|v| v.iter().all(|x| x.is_finite()))) {
+            bail!("the resumed state has non-finite values");
+        }
+        for (i, p) in event.placements.iter().enumerate() {
+            let t_on = p.entry_time - opts.approach / p.speed;
+            if t_on <= r.t {
+                bail!("vehicle {i} starts at t = {t_on} s, not after the resumed state's t = {} s: hand over earlier", r.t);
+            }
         }
     }
     let n_resp = basis.responses.len();

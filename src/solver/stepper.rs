@@ -153,31 +153,64 @@ pub trait Stepper<'a> {
     }
 }
 
-/// The run's time grid: t_i = t_start + i·Δt, i = 1 … n_steps.
+/// The run's time grid: t_i = t_start + (first + i)·Δt, i = 1 … n_steps. A run from `t_start`
+/// has `first` = 0; a resumed run (`SolverOptions::resume`) continues at grid step `first`, so
+/// its times are the same floating-point numbers as those of the run it was handed over from.
 #[derive(Debug, Clone, Copy)]
 pub struct Grid {
     pub t_start: f64,
     pub dt: f64,
+    pub first: usize,
     pub n_steps: usize,
 }
 
 impl Grid {
+    /// The whole grid of a run from `t_start` to `t_end`.
     pub fn of(kin: &Kinematics, dt: f64) -> Self {
         Self {
             t_start: kin.t_start,
             dt,
+            first: 0,
             n_steps: ((kin.t_end - kin.t_start) / dt).ceil() as usize,
         }
     }
 
+    /// The part of the grid after the step whose time is `t` (a resumed state's time; an error
+    /// when `t` is not a grid time) up to `stop` (a grid step; None: the end).
+    pub fn part(self, t: Option<f64>, stop: Option<usize>) -> Result<Self> {
+        let first = match t {
+            None => 0,
+            Some(t) => {
+                let k = ((t - self.t_start) / self.dt).round();
+                if !(k >= 0.0) || self.t_start + k * self.dt != t {
+                    bail!(
+                        "the resumed state's t = {t} s is not a time t_start + k·Δt of this run's grid (t_start = {} s, Δt = {} s)",
+                        self.t_start,
+                        self.dt
+                    );
+                }
+                k as usize
+            }
+        };
+        let last = stop.map_or(self.n_steps, |s| s.min(self.n_steps));
+        if last < first {
+            bail!("the run would stop at grid step {last}, before its start at step {first}");
+        }
+        Ok(Self {
+            first,
+            n_steps: last - first,
+            ..self
+        })
+    }
+
     #[inline]
     pub fn time(&self, step: usize) -> f64 {
-        self.t_start + step as f64 * self.dt
+        self.t_start + (self.first + step) as f64 * self.dt
     }
 }
 
-/// The time loop: the initial state (from `opts.initial`), then steps and records until the end
-/// of the grid or a failed step. Returns the result and the state (whose allocations the caller
+/// The time loop: the initial state (from `opts.initial`, or the bridge part of `opts.resume`),
+/// then steps and records until the end of the grid (or `opts.stop_after_step`) or a failed step. Returns the result and the state (whose allocations the caller
 /// may keep).
 pub fn drive<'a, S: Stepper<'a>>(
     stepper: &mut S,
@@ -194,7 +227,23 @@ pub fn drive<'a, S: Stepper<'a>>(
         }
     }
     let pb = stepper.problem();
-    let grid = Grid::of(&pb.kin, opts.dt);
+    let grid = match Grid::of(&pb.kin, opts.dt)
+        .part(opts.resume.as_ref().map(|r| r.t), opts.stop_after_step)
+    {
+        Ok(g) => g,
+        Err(e) => return (Err(e), state),
+    };
+    if let Some(r) = &opts.resume {
+        state.t = r.t;
+        for (to, from) in [
+            (&mut state.q, &r.q),
+            (&mut state.qd, &r.qd),
+            (&mut state.qdd, &r.qdd),
+            (&mut state.y, &r.y),
+        ] {
+            to.copy_from_slice(from);
+        }
+    }
     let mut rec = match Recorder::new(pb.basis, &pb.kin, pb.event, opts, &grid) {
         Ok(r) => r,
         Err(e) => return (Err(e), state),
