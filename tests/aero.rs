@@ -1431,6 +1431,7 @@ fn moving_forces_with_wind_superpose_on_the_wind_only_run() {
             &event,
             &road,
             &base,
+            None,
         )
         .unwrap();
     // the traffic alone with the same matrices, on the same grid, from rest
@@ -1474,6 +1475,7 @@ fn moving_forces_with_wind_superpose_on_the_wind_only_run() {
                 &event,
                 &road,
                 &base,
+                None,
             )
             .unwrap();
         let still_air = windless(&ModalExtras {
@@ -1538,6 +1540,7 @@ fn the_handed_over_spin_up_gives_the_bits_of_a_coupled_spin_up() {
                 &event,
                 &road,
                 &base,
+                None,
             )
             .unwrap();
         // the same event without the hand-over: both runs over the whole spin-up
@@ -1566,6 +1569,88 @@ fn the_handed_over_spin_up_gives_the_bits_of_a_coupled_spin_up() {
             "the hand-over must save the spin-up steps"
         );
         assert!(o.stats[0].rms > 0.0);
+    }
+}
+
+/// Issue 12, turbulent wind at the vehicle: a 3-D truck with the T1 class on the Great Belt deck
+/// reads the deck's own record. In a steady uniform record (u = w = 0) its body loads are bit
+/// for bit those of `SteadyVehicleWind` at the record's mean speed; in a record linear in X and t
+/// (which the bilinear interpolation reproduces exactly) the loads at a fixed point and time are
+/// those of the hand-evaluated relative wind U + u, w there.
+#[test]
+fn vehicles_read_the_deck_wind_record_at_their_position() {
+    use wvb::scenario::vehicle_wind::SteadyVehicleWind;
+    use wvb::scenario::wind::{point_wind, VehicleWind};
+    use wvb::solver::ExternalLoads;
+    use wvb::vehicle::wind::{BodyDofs, RelativeWind};
+    let base = std::fs::read_to_string(GB)
+        .unwrap()
+        .replace("dt = 0.05", "dt = 0.02");
+    let mut sc = Scenario::parse(&format!("{base}\n{}",
+        "[[vehicles]]\nname = \"truck\"\nspeed = 20.0\ndirection = \"decreasing\"\n[vehicles.model]\nkind = \"truck3d\"\naxle_weights = [60e3, 120e3]\naxle_spacings = [5.0]\ntrack_width = 1.8\n[vehicle_wind]\n[vehicle_wind.classes.t1]\ncoefficients = \"T1\"\nvehicles = [\"truck\"]\n"), "test.toml")
+    .unwrap();
+    sc.base_dir = Path::new(GB).parent().unwrap().to_path_buf();
+    sc.wind
+        .as_mut()
+        .unwrap()
+        .deck
+        .as_mut()
+        .unwrap()
+        .load_spacing_m = Spacing::Metres(50.0);
+    let basis = sc.modal_basis().unwrap();
+    let event = sc.event().unwrap();
+    let opts = sc.solver_options(&basis, &event.models).unwrap();
+    let setup = WindSetup::new(&sc, &basis, None).unwrap().unwrap();
+    let plan = setup.plan(setup.run_length(&basis, &event, &opts)).unwrap();
+    let t0 = -30.0;
+    let mut wind = setup.sample(&plan, 3, t0).unwrap();
+    wind.vehicles = VehicleWind::for_scenario(&sc, &event).unwrap();
+    let n = event.models[0].n_dof();
+    let (s_w, mean) = (setup.aero.grid.s_w, wind.field.mean);
+    // steady and uniform: u = w = 0 everywhere
+    wind.field.u.iter_mut().for_each(|v| *v = 0.0);
+    wind.field.w.iter_mut().for_each(|v| *v = 0.0);
+    let mut steady = SteadyVehicleWind::for_scenario(&sc, &event, mean, s_w).unwrap();
+    for (t, x) in [(0.0, 800.0), (13.37, 1624.0), (40.0, -20.0)] {
+        let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+        wind.vehicle(t, 0, x, &mut a);
+        steady.vehicle(t, 0, x, &mut b);
+        assert_eq!(a, b);
+        assert!(a.iter().any(|v| *v != 0.0));
+    }
+    // a record linear in X and t: u = 2 + 0.003 X − 0.05 t', w = −1 + 0.001 X + 0.02 t'
+    // (t' = t − t0, the record's own time)
+    let (nt, dt) = (wind.field.n_t, wind.field.dt);
+    let xs = wind.field.x.clone();
+    let uf = |x: f64, tr: f64| 2.0 + 0.003 * x - 0.05 * tr;
+    let wf = |x: f64, tr: f64| -1.0 + 0.001 * x + 0.02 * tr;
+    for (j, &x) in xs.iter().enumerate() {
+        for i in 0..nt {
+            wind.field.u[j * nt + i] = uf(x, i as f64 * dt);
+            wind.field.w[j * nt + i] = wf(x, i as f64 * dt);
+        }
+    }
+    let half_base = 2.5; // half the 5 m wheelbase: the wind is read there
+    let (t, x_front) = (17.3, 911.0);
+    let x = x_front + half_base; // travelling towards −X: the middle of the wheelbase is behind, at larger X
+    let (u, w) = point_wind(&wind.field, t0, t, x);
+    let (uh, wh) = (uf(x, t - t0), wf(x, t - t0));
+    assert!(
+        (u - uh).abs() < 1e-12 && (w - wh).abs() < 1e-12,
+        "{u} {uh} {w} {wh}"
+    );
+    let mut got = vec![0.0; n];
+    wind.vehicle(t, 0, x_front, &mut got);
+    let p = wind.vehicles.as_ref().unwrap().placed[0].clone().unwrap();
+    let rw = RelativeWind::crosswind(20.0, -1.0, s_w, mean + uh, wh, 0.0, 0.0);
+    // the hand relative wind: V from the front, the crosswind (U + u) towards s_w·Y seen in the
+    // axes of a vehicle heading −X (its +y is −Y), w up
+    assert_eq!((rw.ux, rw.uy), (20.0, -s_w * (mean + uh)));
+    let mut want = vec![0.0; n];
+    BodyDofs::of(&event.models[0], sc.vehicles[0].model.suspension.cg_height)
+        .add(&p.aero.loads(&rw), &mut want);
+    for (a, b) in got.iter().zip(&want) {
+        assert!((a - b).abs() <= 1e-9 * b.abs().max(1.0), "{got:?} {want:?}");
     }
 }
 

@@ -426,6 +426,7 @@ impl Campaign {
                             &event,
                             &road,
                             &self.opts,
+                            None,
                         )?;
                         if let Some(sw) = res.wind.as_mut() {
                             for (jr, row) in sw.rows.iter_mut().enumerate() {

@@ -66,6 +66,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         Some(w) => {
             let plan = w.plan(w.run_length(&basis, &event, &opts))?;
             let seed = wvb::shared::seed::derive(a.seed, wvb::shared::seed::WIND, 0);
+            let vehicles = wvb::scenario::wind::VehicleWind::for_scenario(&sc, &event)?;
             let o = w.run_event(
                 &mut Scratch::default(),
                 &basis,
@@ -75,6 +76,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                 &event,
                 &road,
                 &opts,
+                vehicles,
             )?;
             (o.coupled.clone(), Some(o))
         }

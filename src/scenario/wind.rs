@@ -28,7 +28,9 @@ use crate::solver::{
     SolverOptions, Status,
 };
 
+use super::vehicle_wind::PlacedWind;
 use super::Scenario;
+use crate::vehicle::wind::RelativeWind;
 
 /// The `[wind]` table.
 #[derive(Debug, Clone, PartialEq)]
@@ -715,6 +717,87 @@ pub struct WindSample<'a> {
     /// (the self-excited forces act on the motion about q̄), 0 for `qs` (its forces include the
     /// mean load).
     hold: Vec<f64>,
+    /// The wind on the vehicles (`[vehicle_wind]`); None: the deck carries the wind alone.
+    pub vehicles: Option<VehicleWind>,
+}
+
+/// The wind on the vehicles of a wind-on event, read from the deck's own wind record
+/// (docs/vehicles.md, "Turbulent wind at the vehicle"): each vehicle with a class feels the mean
+/// speed of the record's line (the deck height) plus the record's u and w at the middle of its
+/// wheelbase, interpolated linearly in X between the load-grid points (the end points' wind
+/// holds off the deck, on the approach) and linearly in time between the record's samples, as
+/// the deck's buffeting series are. Quasi-static: the body velocities are not subtracted (the
+/// solver's vehicle hook does not see the vehicle state). Yaw angle, vertical angle and the body
+/// loads follow `vehicle::wind` (seed 000 eq. 1–3).
+#[derive(Debug, Clone, Default)]
+pub struct VehicleWind {
+    /// One entry per placement of the event (None: no class, no wind).
+    pub placed: Vec<Option<PlacedWind>>,
+    /// Half the wheelbase per placement (m): the point behind the front axle where the wind is read.
+    half_base: Vec<f64>,
+}
+
+impl VehicleWind {
+    /// The classes of `event`'s placements, as
+    /// [`SteadyVehicleWind::for_event`](super::vehicle_wind::SteadyVehicleWind::for_event)
+    /// builds them.
+    pub fn new(event: &Event, placed: Vec<Option<PlacedWind>>) -> Result<Self> {
+        if placed.len() != event.placements.len() {
+            bail!(
+                "vehicle wind given for {} placements, the event has {}",
+                placed.len(),
+                event.placements.len()
+            );
+        }
+        let half_base = event
+            .placements
+            .iter()
+            .map(|p| 0.5 * event.models[p.model].wheelbase())
+            .collect();
+        Ok(Self { placed, half_base })
+    }
+
+    /// The wind on a scenario's `[[vehicles]]` event (`Scenario::event`) from its
+    /// `[vehicle_wind]` classes and lane factors; None without `[vehicle_wind]`.
+    pub fn for_scenario(sc: &Scenario, event: &Event) -> Result<Option<Self>> {
+        if sc.vehicle_wind.is_none() {
+            return Ok(None);
+        }
+        let placed =
+            super::vehicle_wind::SteadyVehicleWind::for_scenario(sc, event, 0.0, 1.0)?.placed;
+        Self::new(event, placed).map(Some)
+    }
+}
+
+/// The along-wind and vertical fluctuations (u, w) of `field` at X = x and time t (its sample i
+/// at t0 + i·dt): linear in X between the line's points (the end points hold outside) and linear
+/// in time (the end samples hold outside).
+pub fn point_wind(field: &crate::field::WindField, t0: f64, t: f64, x: f64) -> (f64, f64) {
+    let xs = &field.x;
+    let np = xs.len();
+    let (j, fx) = if np < 2 || x <= xs[0] {
+        (0, 0.0)
+    } else if x >= xs[np - 1] {
+        (np - 2, 1.0)
+    } else {
+        let j = xs.partition_point(|&v| v <= x).clamp(1, np - 1) - 1;
+        (j, (x - xs[j]) / (xs[j + 1] - xs[j]))
+    };
+    let nt = field.n_t;
+    let s = ((t - t0) / field.dt).clamp(0.0, (nt - 1) as f64);
+    let i = (s.floor() as usize).min(nt.saturating_sub(2));
+    let ft = s - i as f64;
+    let i1 = (i + 1).min(nt - 1);
+    let j1 = (j + 1).min(np - 1);
+    let at = |v: &[f64], j: usize| {
+        let (a, b) = (v[j * nt + i], v[j * nt + i1]);
+        a + ft * (b - a)
+    };
+    let both = |v: &[f64]| {
+        let (a, b) = (at(v, j), at(v, j1));
+        a + fx * (b - a)
+    };
+    (both(&field.u), both(&field.w))
 }
 
 impl WindSetup {
@@ -762,6 +845,7 @@ impl WindSetup {
             series,
             qs,
             hold,
+            vehicles: None,
         })
     }
 }
@@ -891,7 +975,8 @@ impl WindSetup {
     /// One wind-on event with the wind of seed `seed` (`plan` covering the run): the wind-only
     /// run of the bridge, then the coupled run on the same grid with the wind-only response and
     /// R̄_w as baselines. `extras` are [`WindSetup::extras`] (built once per setup). Histories
-    /// are recorded when `base.record_histories`.
+    /// are recorded when `base.record_histories`. `vehicles`: the wind on the vehicles of the
+    /// coupled run (None: the deck carries the wind alone).
     ///
     /// The spin-up is run once: the wind-only run stops one step before the event's start t₀
     /// and hands its state (q, q̇, q̈ and the lag states) over to both its own continuation and
@@ -910,6 +995,7 @@ impl WindSetup {
         event: &Event,
         road: &RoadProfile,
         base: &SolverOptions,
+        vehicles: Option<VehicleWind>,
     ) -> Result<WindOutcome> {
         let mut opts = self.event_options(basis, event, base);
         let (ts, te) = (opts.t_start.unwrap(), opts.t_end.unwrap());
@@ -964,6 +1050,7 @@ impl WindSetup {
             series: Some(wind_only.responses.clone()),
             offset: Some(self.mean_response.clone()),
         };
+        wind.vehicles = vehicles;
         let coupled = simulate_in(scratch, basis, extras, event, road, &opts, &mut wind)?;
         let stats = wind_only
             .responses
@@ -1006,6 +1093,16 @@ impl ExternalLoads for WindSample<'_> {
         self.add_modal(t, q, qd, q_force);
     }
 
-    /// Wind on the vehicles is not modelled yet: the deck carries the wind alone.
-    fn vehicle(&mut self, _: f64, _: usize, _: f64, _: &mut [f64]) {}
+    /// The quasi-steady loads of [`VehicleWind`] on a vehicle with a class (none without).
+    fn vehicle(&mut self, t: f64, instance: usize, x_front: f64, force: &mut [f64]) {
+        let Some(vw) = &self.vehicles else { return };
+        let Some(Some(p)) = vw.placed.get(instance) else {
+            return;
+        };
+        let x = x_front - p.dir * vw.half_base[instance];
+        let (u, w) = point_wind(&self.field, self.t0, t, x);
+        let s_w = self.setup.aero.grid.s_w;
+        let rw = RelativeWind::crosswind(p.speed, p.dir, s_w, self.field.mean + u, w, 0.0, 0.0);
+        p.dofs.add(&p.aero.loads(&rw), force);
+    }
 }

@@ -51,6 +51,30 @@ pub fn mul_add(a: &[f64], x: &[f64], y: &mut [f64]) {
     }
 }
 
+/// y += A x as [`mul_add`], in a build with AVX2 enabled when the CPU has it: the N² products of
+/// the aeroelastic extras (`modes`), which run outside the partitioned step's AVX2 build. The
+/// kernel fixes the order of the additions and fuses no multiply–add, so both builds give the
+/// same bits (tested below); the check is one cached feature test per call.
+#[inline]
+pub fn mul_add_wide(a: &[f64], x: &[f64], y: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2.
+        return unsafe { mul_add_avx2(a, x, y) };
+    }
+    mul_add(a, x, y)
+}
+
+/// [`mul_add`] compiled with AVX2.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn mul_add_avx2(a: &[f64], x: &[f64], y: &mut [f64]) {
+    mul_add(a, x, y)
+}
+
 /// y = A x for a row-major A (rows of length x.len()).
 #[inline(always)]
 pub fn mul(a: &[f64], x: &[f64], y: &mut [f64]) {
@@ -83,6 +107,18 @@ mod tests {
                 "{n}"
             );
             assert_eq!(dot(&a, &b), d1);
+        }
+    }
+
+    #[test]
+    fn the_wide_product_gives_the_bits_of_the_baseline_one() {
+        for n in [1usize, 7, 8, 9, 20, 70, 71] {
+            let a: Vec<f64> = (0..n * n).map(|i| (0.37 * i as f64).sin() * 1e3).collect();
+            let x: Vec<f64> = (0..n).map(|i| (0.7 * i as f64 + 0.1).cos()).collect();
+            let (mut y0, mut y1) = (vec![0.5; n], vec![0.5; n]);
+            mul_add(&a, &x, &mut y0);
+            mul_add_wide(&a, &x, &mut y1);
+            assert_eq!(y0, y1, "{n}");
         }
     }
 }

@@ -241,11 +241,12 @@ impl<'a> Modal<'a> {
     }
 }
 
-/// y += A x ([`kernels::mul_add`](super::kernels::mul_add): eight partial sums per row, so the
-/// N² products of the extras path vectorise).
+/// y += A x ([`kernels::mul_add_wide`](super::kernels::mul_add_wide): eight partial sums per
+/// row, in the AVX2 build when the CPU has it, so the N² products of the extras path
+/// vectorise wherever they are called from).
 #[inline]
 pub fn mul_add(a: &DMat, x: &[f64], y: &mut [f64]) {
-    super::kernels::mul_add(&a.data, &x[..a.n_cols], &mut y[..a.n_rows]);
+    super::kernels::mul_add_wide(&a.data, &x[..a.n_cols], &mut y[..a.n_rows]);
 }
 
 /// I, diag(2ζω), diag(ω²).
