@@ -166,6 +166,8 @@ pub fn sutong_rush(repeats: usize) -> Result<()> {
     let mut cpu = Vec::new();
     let mut wall = Vec::new();
     let mut last = None;
+    let mut vehicle_wind = rush_vehicle_wind(&event)?;
+    let mut cpu_wind = Vec::new();
     for _ in 0..repeats.max(1) {
         let (t, c0) = (Instant::now(), thread_cpu_seconds());
         let r = simulate_in(
@@ -180,10 +182,22 @@ pub fn sutong_rush(repeats: usize) -> Result<()> {
         cpu.push(thread_cpu_seconds() - c0);
         wall.push(t.elapsed().as_secs_f64());
         last = Some(r);
+        let c0 = thread_cpu_seconds();
+        simulate_in(
+            &mut scratch,
+            basis,
+            &ModalExtras::default(),
+            &event,
+            &road,
+            opts,
+            &mut vehicle_wind,
+        )?;
+        cpu_wind.push(thread_cpu_seconds() - c0);
     }
     let r = last.unwrap();
     cpu.sort_by(f64::total_cmp);
     wall.sort_by(f64::total_cmp);
+    cpu_wind.sort_by(f64::total_cmp);
     println!(
         "Sutong rush hour: sample {i} of sutong_day_80 (80 km/h), {} trucks, {axles} axles, {} modes, {} steps of {} s (single thread)",
         event.placements.len(),
@@ -205,7 +219,29 @@ pub fn sutong_rush(repeats: usize) -> Result<()> {
         cpu.len()
     );
     print_flops(&r, cpu[0]);
+    println!(
+        "  with vehicle wind (T1 placeholder class on every vehicle, steady 20 m/s crosswind): CPU best {:.3} s, median {:.3} s: +{:.1} % (best against best)",
+        cpu_wind[0],
+        cpu_wind[cpu_wind.len() / 2],
+        100.0 * (cpu_wind[0] / cpu[0] - 1.0)
+    );
     Ok(())
+}
+
+/// The vehicle-wind loads of the rush-hour bench: the T1 placeholder class (docs/vehicles.md)
+/// on every placement, lane factor 1, a steady 20 m/s crosswind towards +Y, quasi-static. Per
+/// vehicle and step it does what the deck-record wind of `scenario::wind::VehicleWind` does but
+/// for the record's bilinear interpolation (a binary search and six products).
+fn rush_vehicle_wind(
+    event: &wvb::solver::Event,
+) -> Result<wvb::scenario::vehicle_wind::SteadyVehicleWind> {
+    use wvb::scenario::vehicle_wind::{SteadyVehicleWind, VehicleWindConfig};
+    let cfg: VehicleWindConfig = toml::from_str("[classes.t1]\ncoefficients = \"T1\"\n")?;
+    let n = event.placements.len();
+    let classes = vec![Some("t1".to_string()); n];
+    // the library trucks' centre-of-gravity height (m); the cost does not depend on it
+    let cg = vec![1.5; event.models.len()];
+    SteadyVehicleWind::for_event(&cfg, event, &classes, &vec![None; n], &cg, 20.0, 1.0)
 }
 
 /// The run's flops by the model of docs/performance.md and the rate they imply in `seconds`

@@ -65,14 +65,63 @@ pub fn mul_add_wide(a: &[f64], x: &[f64], y: &mut [f64]) {
     mul_add(a, x, y)
 }
 
-/// [`mul_add`] compiled with AVX2.
+/// [`mul_add`] with AVX2 intrinsics: four rows at a time (independent chains, so the adds do
+/// not wait on each other), each row's eight partial sums in two 4-wide registers, lane l
+/// taking the products i ≡ l (mod 8) in order, the tail into the first lanes, then the fixed
+/// tree of [`reduce`]: the additions and products of [`dot`], so the same bits.
 ///
 /// # Safety
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn mul_add_avx2(a: &[f64], x: &[f64], y: &mut [f64]) {
-    mul_add(a, x, y)
+    use std::arch::x86_64::*;
+    const ROWS: usize = 4;
+    let n = x.len();
+    if n == 0 {
+        return;
+    }
+    let rows = y.len().min(a.len() / n);
+    let m = n - n % LANES;
+    let finish = |lo: __m256d, hi: __m256d, row: &[f64]| -> f64 {
+        let mut s = [0.0f64; LANES];
+        // SAFETY: s has eight lanes; unaligned stores.
+        unsafe {
+            _mm256_storeu_pd(s.as_mut_ptr(), lo);
+            _mm256_storeu_pd(s.as_mut_ptr().add(4), hi);
+        }
+        for (l, (p, q)) in row[m..].iter().zip(&x[m..]).enumerate() {
+            s[l] += p * q;
+        }
+        reduce(&s)
+    };
+    let (ap, xp) = (a.as_ptr(), x.as_ptr());
+    let mut r = 0;
+    while r + ROWS <= rows {
+        let mut lo = [_mm256_setzero_pd(); ROWS];
+        let mut hi = [_mm256_setzero_pd(); ROWS];
+        let mut c = 0;
+        while c < m {
+            // SAFETY: c + 8 ≤ m ≤ n and row r + k < rows ≤ a.len() / n.
+            unsafe {
+                let xl = _mm256_loadu_pd(xp.add(c));
+                let xh = _mm256_loadu_pd(xp.add(c + 4));
+                for k in 0..ROWS {
+                    let row = ap.add((r + k) * n + c);
+                    lo[k] = _mm256_add_pd(lo[k], _mm256_mul_pd(_mm256_loadu_pd(row), xl));
+                    hi[k] = _mm256_add_pd(hi[k], _mm256_mul_pd(_mm256_loadu_pd(row.add(4)), xh));
+                }
+            }
+            c += LANES;
+        }
+        for k in 0..ROWS {
+            y[r + k] += finish(lo[k], hi[k], &a[(r + k) * n..(r + k + 1) * n]);
+        }
+        r += ROWS;
+    }
+    for (yi, row) in y[r..rows].iter_mut().zip(a[r * n..].chunks_exact(n)) {
+        *yi += dot(row, x);
+    }
 }
 
 /// y = A x for a row-major A (rows of length x.len()).
@@ -112,7 +161,7 @@ mod tests {
 
     #[test]
     fn the_wide_product_gives_the_bits_of_the_baseline_one() {
-        for n in [1usize, 7, 8, 9, 20, 70, 71] {
+        for n in [1usize, 3, 4, 7, 8, 9, 20, 70, 71] {
             let a: Vec<f64> = (0..n * n).map(|i| (0.37 * i as f64).sin() * 1e3).collect();
             let x: Vec<f64> = (0..n).map(|i| (0.7 * i as f64 + 0.1).cos()).collect();
             let (mut y0, mut y1) = (vec![0.5; n], vec![0.5; n]);
