@@ -1652,6 +1652,29 @@ fn vehicles_read_the_deck_wind_record_at_their_position() {
     for (a, b) in got.iter().zip(&want) {
         assert!((a - b).abs() <= 1e-9 * b.abs().max(1.0), "{got:?} {want:?}");
     }
+    // the wind-on event carries it into the coupled run only: the wind-only run is unchanged,
+    // the truck's wheels feel the crosswind
+    let run = |vehicles: Option<VehicleWind>| {
+        setup
+            .run_event(
+                &mut Scratch::default(),
+                &basis,
+                &setup.extras(),
+                &plan,
+                3,
+                &event,
+                &RoadProfile::smooth(),
+                &opts,
+                vehicles,
+            )
+            .unwrap()
+    };
+    let (calm, windy) = (
+        run(None),
+        run(VehicleWind::for_scenario(&sc, &event).unwrap()),
+    );
+    assert_eq!(calm.wind_only.responses, windy.wind_only.responses);
+    assert!(windy.coupled.min_contact_force < calm.coupled.min_contact_force - 1e3);
 }
 
 /// `wvb simulate` with `[wind]`: summary rows carry the wind-on impact factors and wind-only

@@ -135,7 +135,8 @@ pub fn wind(samples: Option<u64>) -> Result<()> {
 
 /// `wvb bench --sutong-rush`: the heaviest 100 s window of scenarios/sutong_day_80.toml (9–11 h,
 /// 80 km/h, 70 modes, Δt = 0.01 s) exactly as its campaign sample runs it, on one thread: user
-/// CPU seconds per run (best and median), steps and coupling iterations.
+/// CPU seconds per run (best and median), steps and coupling iterations; then the same with
+/// vehicle wind on every truck (issue 12's ≤ 20 % budget).
 pub fn sutong_rush(repeats: usize) -> Result<()> {
     use wvb::campaign::{Campaign, Overrides};
     use wvb::shared::os::thread_cpu_seconds;
