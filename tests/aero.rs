@@ -1572,6 +1572,84 @@ fn the_handed_over_spin_up_gives_the_bits_of_a_coupled_spin_up() {
     }
 }
 
+/// `SolverOptions::resume` refuses what it cannot continue, naming the problem: a state off the
+/// grid, `initial` given as well, a vehicle that starts before the handed-over state.
+#[test]
+fn resume_refuses_states_it_cannot_continue() {
+    let sc = gb_with_traffic(8.0);
+    let basis = sc.modal_basis().unwrap();
+    let event = sc.event().unwrap();
+    let base = sc.solver_options(&basis, &event.models).unwrap();
+    let setup = WindSetup::new(&sc, &basis, None).unwrap().unwrap();
+    let extras = setup.extras();
+    let opts = setup.event_options(&basis, &event, &base);
+    let plan = setup.plan(setup.run_length(&basis, &event, &base)).unwrap();
+    let mut wind = setup.sample(&plan, 7, opts.t_start.unwrap()).unwrap();
+    let mut scratch = Scratch::default();
+    let piece = SolverOptions {
+        stop_after_step: Some(10),
+        ..opts.clone()
+    };
+    wvb::solver::simulate_in(
+        &mut scratch,
+        &basis,
+        &extras,
+        &Event::default(),
+        &RoadProfile::smooth(),
+        &piece,
+        &mut wind,
+    )
+    .unwrap();
+    let handed = scratch.state().clone();
+    assert_eq!(handed.t, opts.t_start.unwrap() + 10.0 * opts.dt);
+    let err = |o: SolverOptions, ev: &Event| {
+        wvb::solver::simulate(
+            &basis,
+            &extras,
+            ev,
+            &RoadProfile::smooth(),
+            &o,
+            &mut wind.clone(),
+        )
+        .unwrap_err()
+        .to_string()
+    };
+    let mut off = handed.clone();
+    off.t += 0.3 * opts.dt;
+    let bridge = Event::default();
+    let e = err(
+        SolverOptions {
+            resume: Some(off),
+            initial: None,
+            ..opts.clone()
+        },
+        &bridge,
+    );
+    assert!(e.contains("not a time t_start + k·Δt"), "{e}");
+    let e = err(
+        SolverOptions {
+            resume: Some(handed.clone()),
+            ..opts.clone()
+        },
+        &bridge,
+    );
+    assert!(
+        e.contains("`initial` and `resume` exclude each other"),
+        "{e}"
+    );
+    let mut late = handed.clone();
+    late.t = opts.t_start.unwrap() + 1e4 * opts.dt;
+    let e = err(
+        SolverOptions {
+            resume: Some(late),
+            initial: None,
+            ..opts.clone()
+        },
+        &event,
+    );
+    assert!(e.contains("not after the resumed state"), "{e}");
+}
+
 /// Issue 12, turbulent wind at the vehicle: a 3-D truck with the T1 class on the Great Belt deck
 /// reads the deck's own record. In a steady uniform record (u = w = 0) its body loads are bit
 /// for bit those of `SteadyVehicleWind` at the record's mean speed; in a record linear in X and t
