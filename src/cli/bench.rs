@@ -169,30 +169,18 @@ pub fn sutong_rush(repeats: usize) -> Result<()> {
     let mut last = None;
     let mut vehicle_wind = rush_vehicle_wind(&event)?;
     let mut cpu_wind = Vec::new();
+    let mut run = |loads: &mut dyn wvb::solver::ExternalLoads| {
+        let extras = ModalExtras::default();
+        simulate_in(&mut scratch, basis, &extras, &event, &road, opts, loads)
+    };
     for _ in 0..repeats.max(1) {
         let (t, c0) = (Instant::now(), thread_cpu_seconds());
-        let r = simulate_in(
-            &mut scratch,
-            basis,
-            &ModalExtras::default(),
-            &event,
-            &road,
-            opts,
-            &mut NoLoads,
-        )?;
+        let r = run(&mut NoLoads)?;
         cpu.push(thread_cpu_seconds() - c0);
         wall.push(t.elapsed().as_secs_f64());
         last = Some(r);
         let c0 = thread_cpu_seconds();
-        simulate_in(
-            &mut scratch,
-            basis,
-            &ModalExtras::default(),
-            &event,
-            &road,
-            opts,
-            &mut vehicle_wind,
-        )?;
+        run(&mut vehicle_wind)?;
         cpu_wind.push(thread_cpu_seconds() - c0);
     }
     let r = last.unwrap();
