@@ -1526,7 +1526,11 @@ fn the_handed_over_spin_up_gives_the_bits_of_a_coupled_spin_up() {
         let event = sc.event().unwrap();
         let base = sc.solver_options(&basis, &event.models).unwrap();
         let road = RoadProfile::smooth();
-        let setup = WindSetup::new(&sc, &basis, None).unwrap().unwrap();
+        // the Newmark wind-only path (the recurrence is checked against it below)
+        let setup = WindSetup::new(&sc, &basis, None)
+            .unwrap()
+            .unwrap()
+            .newmark_wind_only();
         let extras = setup.extras();
         assert!(!extras.lags.is_empty() && setup.spin_up_steps(base.dt) > 2);
         let plan = setup.plan(setup.run_length(&basis, &event, &base)).unwrap();
@@ -1569,6 +1573,80 @@ fn the_handed_over_spin_up_gives_the_bits_of_a_coupled_spin_up() {
             "the hand-over must save the spin-up steps"
         );
         assert!(o.stats[0].rms > 0.0);
+    }
+}
+
+/// The wind-only run as the diagonalised recurrence (`solver::diagonal`) against the Newmark
+/// step it is built from: the same linear map, so the wind-only response and the handed-over
+/// state agree to round-off, and so do the coupled run's peaks (resumed from either state).
+/// Checked for a moving force and a sprung mass. The bound: the two paths differ by the
+/// round-off of the decomposition (κ₁(V)·ε of the state, κ₁(V) ≈ 15 here) and of the
+/// steps (a few ε per step of a stable map, summed over the run's ~10³ steps): 1e-9 of the
+/// wind response's RMS leaves over two orders of margin over the measured 2e-12 and fails at
+/// any wrong term (a lost load step or a misplaced lag is O(1)).
+#[test]
+fn the_diagonal_wind_only_run_matches_the_newmark_one_to_round_off() {
+    let sprung = "[[vehicles]]\nname = \"sprung\"\nspeed = 25.0\n[vehicles.model]\nkind = \"sprung_mass\"\nmass = 20e3\nk = 2e6\n";
+    for vehicle in [None, Some(sprung)] {
+        let mut sc = gb_with_traffic(8.0);
+        if let Some(v) = vehicle {
+            let mut other = parse(v).unwrap();
+            other.base_dir = sc.base_dir.clone();
+            other.wind = sc.wind.clone();
+            sc = other;
+        }
+        sc.wind.as_mut().unwrap().spin_up_s = 20.0;
+        let basis = sc.modal_basis().unwrap();
+        let event = sc.event().unwrap();
+        let base = sc.solver_options(&basis, &event.models).unwrap();
+        let road = RoadProfile::smooth();
+        let setup = WindSetup::new(&sc, &basis, None).unwrap().unwrap();
+        let extras = setup.extras();
+        let d = setup
+            .wind_only_recurrence(&basis, &extras, base.dt)
+            .expect("the recurrence is accepted here");
+        let plan = setup.plan(setup.run_length(&basis, &event, &base)).unwrap();
+        let run = |s: &WindSetup| {
+            s.run_event(
+                &mut Scratch::default(),
+                &basis,
+                &extras,
+                &plan,
+                7,
+                &event,
+                &road,
+                &base,
+                None,
+            )
+            .unwrap()
+        };
+        let fast = run(&setup);
+        let reference = run(&setup.clone().newmark_wind_only());
+        for j in 0..basis.responses.len() {
+            let (a, b) = (
+                &fast.wind_only.responses[j],
+                &reference.wind_only.responses[j],
+            );
+            assert_eq!(a.len(), b.len());
+            let rms = reference.stats[j].rms;
+            let diff = a
+                .iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            let (pf, pr) = (fast.coupled.peaks_sub[j], reference.coupled.peaks_sub[j]);
+            let dpeak = (pf.dynamic_peak() - pr.dynamic_peak()).abs();
+            eprintln!(
+                "response {j}: κ₁(V) = {:.2e}, max |R_w(diagonal) − R_w(Newmark)| = {:.2e} of the wind RMS, coupled ext[R_wt − R_w] differs by {:.2e} of it",
+                d.condition,
+                diff / rms,
+                dpeak / rms
+            );
+            assert!(rms > 0.0 && diff < 1e-9 * rms && dpeak < 1e-9 * rms);
+            assert!((fast.stats[j].mean - reference.stats[j].mean).abs() < 1e-9 * rms);
+            assert!((fast.stats[j].rms - rms).abs() < 1e-9 * rms);
+        }
+        assert!(fast.wind_only.histories.is_none());
     }
 }
 

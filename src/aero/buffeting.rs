@@ -81,13 +81,20 @@ impl ModalSeries {
         &self.data[i * self.n_modes..(i + 1) * self.n_modes]
     }
 
-    /// Adds the forces at time t (linear interpolation; the end samples hold outside).
+    /// The samples (i, i₁) and the weight f of time t: the forces there are
+    /// s_i + f·(s_{i₁} − s_i) (linear interpolation; the end samples hold outside).
     #[inline]
-    pub fn add_at(&self, t: f64, out: &mut [f64]) {
+    pub fn weights(&self, t: f64) -> (usize, usize, f64) {
         let s = ((t - self.t0) / self.dt).clamp(0.0, (self.n_t - 1) as f64);
         let i = (s.floor() as usize).min(self.n_t.saturating_sub(2));
-        let f = s - i as f64;
-        let (a, b) = (self.sample(i), self.sample((i + 1).min(self.n_t - 1)));
+        (i, (i + 1).min(self.n_t - 1), s - i as f64)
+    }
+
+    /// Adds the forces at time t ([`ModalSeries::weights`]).
+    #[inline]
+    pub fn add_at(&self, t: f64, out: &mut [f64]) {
+        let (i, i1, f) = self.weights(t);
+        let (a, b) = (self.sample(i), self.sample(i1));
         for ((o, x), y) in out.iter_mut().zip(a).zip(b) {
             *o += x + f * (y - x);
         }

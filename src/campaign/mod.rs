@@ -480,6 +480,11 @@ impl Campaign {
         res
     }
 
+    /// The wind runs shared by the wind-on samples (None for a windless campaign).
+    pub fn wind_runs(&self) -> Option<&wind::CampaignWindRuns> {
+        self.wind.as_ref()
+    }
+
     /// Thread CPU seconds of sample i's deck wind: the field and its modal loads, and the
     /// wind-only run on the sample's grid (what a wind-on sample adds besides the extras in the
     /// coupled run); None for a windless campaign or an empty window. For `wvb bench --wind`.
@@ -500,18 +505,7 @@ impl Campaign {
             opts.t_start.unwrap_or(0.0),
         )?;
         let c1 = thread_cpu_seconds();
-        crate::solver::simulate_in(
-            scratch,
-            &self.basis,
-            &w.extras[k],
-            &Event::default(),
-            &RoadProfile::smooth(),
-            &crate::solver::SolverOptions {
-                record_responses: true,
-                ..opts
-            },
-            &mut loads,
-        )?;
+        setup.wind_only_run(scratch, &self.basis, &w.extras[k], &opts, &mut loads)?;
         Ok(Some((c1 - c0, thread_cpu_seconds() - c1)))
     }
 

@@ -66,7 +66,10 @@ impl CampaignWindRuns {
                 s.plan(spin + longest_s)
                     .with_context(|| format!("{origin}: the deck wind plan at U = {u} m/s"))?,
             );
-            extras.push(s.extras());
+            let e = s.extras();
+            // the wind-only recurrence, built here once per speed rather than by a sample
+            s.wind_only_recurrence(basis, &e, dt);
+            extras.push(e);
             setups.push(s);
         }
         Ok(Some(Self {

@@ -77,7 +77,8 @@ pub fn campaign(samples: Option<u64>) -> Result<()> {
 /// `wvb bench --wind`: samples of the Sutong day campaign (scenarios/sutong_day.toml) without
 /// wind and with seed 004's 49.8 m/s deck wind (scenarios/sutong_day_wind.toml, the same traffic
 /// and roughness), thread CPU seconds per sample and their ratio, and the cost of the deck wind
-/// alone (field and modal loads, wind-only run).
+/// alone (field and modal loads, wind-only run: the diagonal recurrence where it applies, with
+/// the condition number of its eigenvectors printed per speed).
 pub fn wind(samples: Option<u64>) -> Result<()> {
     use wvb::campaign::{Campaign, Overrides};
     use wvb::scenario::Scenario;
@@ -90,6 +91,17 @@ pub fn wind(samples: Option<u64>) -> Result<()> {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
     let windless = Campaign::new(Scenario::load(&dir.join("sutong_day.toml"))?, &ov)?;
     let windy = Campaign::new(Scenario::load(&dir.join("sutong_day_wind.toml"))?, &ov)?;
+    if let Some(w) = windy.wind_runs() {
+        for s in &w.setups {
+            match s.built_recurrence() {
+                Some(d) => println!(
+                    "U = {} m/s: wind-only run as the diagonal recurrence, κ₁(V) = {:.2e}",
+                    s.speed, d.condition
+                ),
+                None => println!("U = {} m/s: wind-only run on the Newmark step", s.speed),
+            }
+        }
+    }
     let mut scratch = Scratch::default();
     let (mut c0, mut c1, mut field, mut run, mut counted) = (0.0, 0.0, 0.0, 0.0, 0u64);
     println!(

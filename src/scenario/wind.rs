@@ -8,6 +8,7 @@
 //! is the deck height), so the deck's mean speed U is `mean_speed_mps`.
 
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, OnceLock};
 
 use anyhow::{bail, Context, Result};
 use serde::de::Error as _;
@@ -22,10 +23,11 @@ use crate::bridge::ModalBasis;
 use crate::field::{RoadProfile, WindConfig};
 use crate::linalg::DMat;
 use crate::shared::error::KeyError;
+use crate::solver::diagonal::DiagonalBridge;
 use crate::solver::kinematics::Kinematics;
 use crate::solver::{
-    simulate_in, Baselines, Event, ExternalLoads, ModalExtras, ModalLag, Scratch, SimResult,
-    SolverOptions, Status,
+    simulate_in, Baselines, Coupling, Event, ExternalLoads, ModalExtras, ModalLag, Scratch,
+    SimResult, SolverOptions, State, Status,
 };
 
 use super::vehicle_wind::PlacedWind;
@@ -620,6 +622,9 @@ pub struct WindSetup {
     /// The mean static response R̄_w = R q̄ per response shape of the basis.
     pub mean_response: Vec<f64>,
     projection: Option<crate::aero::buffeting::BuffetingProjection>,
+    /// The wind-only run as a diagonalised recurrence ([`WindSetup::wind_only_recurrence`]),
+    /// built on first use; None: the wind-only run keeps the Newmark step.
+    recurrence: OnceLock<Option<Arc<DiagonalBridge>>>,
 }
 
 /// The deck wind record of a run: the plan on the load grid and the record length it covers.
@@ -686,6 +691,7 @@ impl WindSetup {
             explicit: d.coupling == AeroCoupling::Explicit,
             mean_response,
             projection,
+            recurrence: OnceLock::new(),
         }))
     }
 
@@ -978,12 +984,13 @@ impl WindSetup {
     /// are recorded when `base.record_histories`. `vehicles`: the wind on the vehicles of the
     /// coupled run (None: the deck carries the wind alone).
     ///
-    /// The spin-up is run once: the wind-only run stops one step before the event's start t₀
-    /// and hands its state (q, q̇, q̈ and the lag states) over to both its own continuation and
-    /// the coupled run ([`SolverOptions::resume`]). No vehicle is on the deck before t₀, so the
-    /// coupled run that spins up itself takes the same steps with exact zeros for the contact
-    /// forces: the hand-over gives the same bits (tests/aero.rs). Responses, peaks and
-    /// histories cover the steps after the hand-over, [t₀, t₁].
+    /// The spin-up is run once ([`WindSetup::wind_only_run`]): the wind-only run hands its
+    /// state one step before the event's start t₀ (q, q̇, q̈ and the lag states) over to the
+    /// coupled run ([`SolverOptions::resume`]). No vehicle is on the deck before t₀, so with the
+    /// Newmark wind-only path the coupled run that spins up itself takes the same steps with
+    /// exact zeros for the contact forces: the hand-over gives the same bits; the diagonalised
+    /// recurrence gives the same state to round-off (tests/aero.rs). Responses, peaks and
+    /// histories of the coupled run cover the steps after the hand-over, [t₀, t₁].
     #[allow(clippy::too_many_arguments)]
     pub fn run_event(
         &self,
@@ -1008,44 +1015,11 @@ impl WindSetup {
             );
         }
         let mut wind = self.sample(plan, seed, ts)?;
-        let failed = |r: &SimResult| -> Result<()> {
-            if r.status != Status::Ok {
-                bail!(
-                    "the wind-only run at U = {} m/s failed: {}",
-                    self.speed,
-                    r.status.label()
-                );
-            }
-            Ok(())
-        };
-        let bridge_only = |scratch: &mut Scratch, opts: &SolverOptions, wind: &mut WindSample| {
-            simulate_in(
-                scratch,
-                basis,
-                extras,
-                &Event::default(),
-                &RoadProfile::smooth(),
-                opts,
-                wind,
-            )
-        };
-        // the spin-up, wind only, to the step before t₀ (a spin-up of one step has nothing to hand over)
-        let handover = self.spin_up_steps(base.dt);
-        if handover >= 2 {
-            let spin = SolverOptions {
-                stop_after_step: Some(handover - 1),
-                record_histories: false,
-                record_responses: false,
-                ..opts.clone()
-            };
-            failed(&bridge_only(scratch, &spin, &mut wind)?)?;
-            opts.resume = Some(scratch.state().clone());
+        let (wind_only, handed) = self.wind_only_run(scratch, basis, extras, &opts, &mut wind)?;
+        if let Some(state) = handed {
+            opts.resume = Some(state);
             opts.initial = None;
         }
-        opts.record_responses = true;
-        let wind_only = bridge_only(scratch, &opts, &mut wind)?;
-        failed(&wind_only)?;
-        opts.record_responses = false;
         opts.baselines = Baselines {
             series: Some(wind_only.responses.clone()),
             offset: Some(self.mean_response.clone()),
@@ -1063,6 +1037,116 @@ impl WindSetup {
             wind_only,
             stats,
         })
+    }
+
+    /// The wind-only run of a wind-on run with options `opts` ([`WindSetup::event_options`])
+    /// under `wind`, its response series recorded, and the state it hands over one step before
+    /// the event's start t₀ (None for a spin-up of fewer than two steps: nothing to hand over).
+    /// The diagonalised recurrence ([`WindSetup::wind_only_recurrence`]) where it applies and no
+    /// histories are asked for; otherwise the Newmark step, the spin-up stopped one step before
+    /// t₀ and continued from its state. A failed run is an error.
+    pub fn wind_only_run(
+        &self,
+        scratch: &mut Scratch,
+        basis: &ModalBasis,
+        extras: &ModalExtras,
+        opts: &SolverOptions,
+        wind: &mut WindSample,
+    ) -> Result<(SimResult, Option<State>)> {
+        let failed = |r: SimResult| -> Result<SimResult> {
+            if r.status != Status::Ok {
+                bail!(
+                    "the wind-only run at U = {} m/s failed: {}",
+                    self.speed,
+                    r.status.label()
+                );
+            }
+            Ok(r)
+        };
+        let handover = self.spin_up_steps(opts.dt);
+        let handover = (handover >= 2).then(|| handover - 1);
+        let mut opts = SolverOptions {
+            record_responses: true,
+            ..opts.clone()
+        };
+        let recurrence = (!opts.record_histories && opts.coupling == Coupling::Partitioned)
+            .then(|| self.wind_only_recurrence(basis, extras, opts.dt))
+            .flatten();
+        if let Some(d) = recurrence {
+            let (r, handed) = d.run(basis, &opts, &wind.hold, wind.series.as_ref(), handover)?;
+            return Ok((failed(r)?, handed));
+        }
+        let mut bridge_only = |scratch: &mut Scratch, opts: &SolverOptions| {
+            simulate_in(
+                scratch,
+                basis,
+                extras,
+                &Event::default(),
+                &RoadProfile::smooth(),
+                opts,
+                wind,
+            )
+        };
+        let mut handed = None;
+        if let Some(k) = handover {
+            let spin = SolverOptions {
+                stop_after_step: Some(k),
+                record_histories: false,
+                record_responses: false,
+                ..opts.clone()
+            };
+            failed(bridge_only(scratch, &spin)?)?;
+            let state = scratch.state().clone();
+            opts.resume = Some(state.clone());
+            opts.initial = None;
+            handed = Some(state);
+        }
+        Ok((failed(bridge_only(scratch, &opts)?)?, handed))
+    }
+
+    /// The diagonalised wind-only recurrence of this setup at time step `dt`
+    /// ([`DiagonalBridge`]) for `extras` = [`WindSetup::extras`], built once and cached (a
+    /// campaign builds it with its setups, so that no sample pays for it); None where the
+    /// wind-only run keeps the Newmark step: the `qs` model (its loads depend on the deck
+    /// state), explicit coupling, or a decomposition refused by its condition number (a note
+    /// says so).
+    pub fn wind_only_recurrence(
+        &self,
+        basis: &ModalBasis,
+        extras: &ModalExtras,
+        dt: f64,
+    ) -> Option<Arc<DiagonalBridge>> {
+        if self.aero.spec.model == Model::Qs || extras.explicit {
+            return None;
+        }
+        let build = || match DiagonalBridge::new(basis, extras, dt) {
+            Ok(d) => Some(Arc::new(d)),
+            Err(e) => {
+                eprintln!(
+                    "note: the wind-only run at U = {} m/s keeps the Newmark step: {e:#}",
+                    self.speed
+                );
+                None
+            }
+        };
+        match self.recurrence.get_or_init(build) {
+            Some(d) if d.dt == dt => Some(d.clone()),
+            Some(_) => build(),
+            None => None,
+        }
+    }
+
+    /// The recurrence built so far by [`WindSetup::wind_only_recurrence`] (None: not built, or
+    /// refused).
+    pub fn built_recurrence(&self) -> Option<Arc<DiagonalBridge>> {
+        self.recurrence.get().cloned().flatten()
+    }
+
+    /// This setup with the wind-only run on the Newmark step (spin-up and continuation, as
+    /// before the recurrence): the reference the recurrence is checked against (tests/aero.rs).
+    pub fn newmark_wind_only(mut self) -> Self {
+        self.recurrence = OnceLock::from(None);
+        self
     }
 
     /// Steps of wind only before an event's start: ⌈spin_up_s/Δt⌉.

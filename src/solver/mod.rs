@@ -16,6 +16,7 @@
 //! time loop ([`stepper::drive`]) is a short driver that feeds the [`record::Recorder`].
 
 pub mod contact;
+pub mod diagonal;
 pub mod kernels;
 pub mod kinematics;
 pub mod modes;
