@@ -19,6 +19,22 @@ pub enum FieldCmd {
     /// Turbulent wind u, w on a line of deck points (Kaimal/von Kármán u; Panofsky–McCormick,
     /// Lumley–Panofsky or von Kármán w; Davenport coherence).
     Wind(WindArgs),
+    /// Track irregularity of a scenario's `[track]` along both rails over its deck (profile,
+    /// cross-level, alignment, gauge; FRA or German spectra): `track.parquet`,
+    /// `track_psd.parquet` and the PSD plot `track_psd.png`/`.svg` (docs/rail.md).
+    Track(TrackArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct TrackArgs {
+    /// Scenario file (TOML) with a `[track]` table.
+    scenario: PathBuf,
+    /// Output directory (default results/<scenario name>/track).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Seed of the realisation.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
 }
 
 #[derive(Debug, clap::Args)]
@@ -207,6 +223,7 @@ pub fn run(cmd: FieldCmd) -> Result<()> {
     match cmd {
         FieldCmd::Roughness(a) => run_roughness(a),
         FieldCmd::Wind(a) => run_wind(a),
+        FieldCmd::Track(a) => run_track(a),
     }
 }
 
@@ -376,5 +393,40 @@ fn run_wind(a: WindArgs) -> Result<()> {
         vu.sqrt(),
         vw.sqrt()
     );
+    Ok(())
+}
+
+fn run_track(a: TrackArgs) -> Result<()> {
+    let sc = wvb::scenario::Scenario::load(&a.scenario)?;
+    let Some(cfg) = &sc.track else {
+        bail!(
+            "{}: the scenario has no [track] table; add one (e.g. `[track]` with `spectrum = \"fra\"`, `class = 6`) to generate its irregularity",
+            a.scenario.display()
+        );
+    };
+    let basis = sc.modal_basis()?;
+    let plan = sc
+        .track_plan(&basis)?
+        .ok_or_else(|| anyhow::anyhow!("no [track] plan"))?;
+    let out = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("results").join(&sc.name).join("track"));
+    let files = wvb::output::track::write_track(&out, cfg, &plan, a.seed)?;
+    let sd = cfg.band_variances()?.map(|v| v.sqrt() * 1e3);
+    eprintln!(
+        "{} samples at dx = {} m from x = {:.2} m (band {}–{} cycle/m); target σ (mm): profile {:.3}, cross-level {:.3}, alignment {:.3}, gauge {:.3}",
+        plan.n_samples(),
+        cfg.dx,
+        basis.deck.x[0] - cfg.approach_m,
+        cfg.n_min,
+        cfg.n_max,
+        sd[0],
+        sd[1],
+        sd[2],
+        sd[3]
+    );
+    for f in files {
+        eprintln!("wrote {}", f.display());
+    }
     Ok(())
 }

@@ -590,6 +590,67 @@ impl TrackPlan {
     }
 }
 
+/// Variance inflation of a sum of adjacent Hann-windowed periodogram bins: the windowed DFT
+/// coefficient is `−¼X_{k−1} + ½X_k − ¼X_{k+1}`, so neighbouring coefficients correlate by
+/// −2/3 and those two apart by 1/6; the powers of a Gaussian process correlate by the squares,
+/// and a band of M bins has the variance of `M / (1 + 2·4/9 + 2·1/36) = M / 1.944` independent
+/// ones (for M ≫ 1).
+pub const HANN_BIN_INFLATION: f64 = 1.0 + 2.0 * 4.0 / 9.0 + 2.0 / 36.0;
+
+/// An averaged-periodogram PSD estimate of a record (`psd_estimate`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PsdEstimate {
+    /// Wavenumbers of the lines, cycle/m (k/(N_s·dx), k = 1 … N_s/2 − 1).
+    pub n: Vec<f64>,
+    /// One-sided PSD, m²/(cycle/m): its integral over n is the variance.
+    pub psd: Vec<f64>,
+    /// Number of segments averaged (K): each line's relative standard error is 1/√K for a
+    /// Gaussian record, a band of M lines' `√(HANN_BIN_INFLATION/(K·M))`.
+    pub segments: usize,
+}
+
+/// Bartlett's averaged periodogram with a Hann window: the record is cut into `len / segment`
+/// non-overlapping segments of `segment` samples (spacing `dx`, m), each windowed, transformed
+/// and scaled to `S_k = 2 dx |Σ w_i x_i e^{−2πiki/N_s}|² / Σ w_i²`, and the segments averaged.
+/// The window keeps the leakage of the steep track spectra (Ω⁻⁴) below the statistical error
+/// once a line lies a few lines above the lowest one.
+pub fn psd_estimate(x: &[f64], dx: f64, segment: usize) -> Result<PsdEstimate> {
+    if segment < 8 || x.len() < segment {
+        bail!(
+            "PSD estimate: a segment of {segment} samples needs at least 8 samples and a record \
+             at least as long ({} samples)",
+            x.len()
+        );
+    }
+    let k_seg = x.len() / segment;
+    let w: Vec<f64> = (0..segment)
+        .map(|i| 0.5 - 0.5 * (std::f64::consts::TAU * i as f64 / segment as f64).cos())
+        .collect();
+    let w2: f64 = w.iter().map(|v| v * v).sum();
+    let fft = rustfft::FftPlanner::<f64>::new().plan_fft_forward(segment);
+    let mut buf = vec![Complex64::new(0.0, 0.0); segment];
+    let n_lines = segment / 2 - 1;
+    let mut psd = vec![0.0; n_lines];
+    for s in 0..k_seg {
+        let seg = &x[s * segment..(s + 1) * segment];
+        for ((b, &v), &wi) in buf.iter_mut().zip(seg).zip(&w) {
+            *b = Complex64::new(v * wi, 0.0);
+        }
+        fft.process(&mut buf);
+        for (k, p) in psd.iter_mut().enumerate() {
+            *p += buf[k + 1].norm_sqr();
+        }
+    }
+    let scale = 2.0 * dx / (w2 * k_seg as f64);
+    psd.iter_mut().for_each(|p| *p *= scale);
+    let df = 1.0 / (segment as f64 * dx);
+    Ok(PsdEstimate {
+        n: (1..=n_lines).map(|k| k as f64 * df).collect(),
+        psd,
+        segments: k_seg,
+    })
+}
+
 /// Generates the irregularity over `[x_start − cfg.approach_m, x_start + length]` for `seed`.
 pub fn generate(cfg: &TrackConfig, x_start: f64, length: f64, seed: u64) -> Result<TrackProfile> {
     Ok(TrackPlan::new(cfg, x_start, length)?.generate(seed))

@@ -6,3 +6,4 @@ pub mod modes;
 pub mod report;
 pub mod samples;
 pub mod table;
+pub mod track;

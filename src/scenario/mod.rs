@@ -3,6 +3,7 @@
 //! (see the crate documentation for axes and signs).
 
 pub mod campaign;
+pub mod track;
 pub mod vehicle_wind;
 pub mod wind;
 
@@ -96,6 +97,9 @@ pub struct Scenario {
     /// Wind on vehicles: coefficient classes, lane factors (`scenario::vehicle_wind`, docs/vehicles.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub vehicle_wind: Option<vehicle_wind::VehicleWindConfig>,
+    /// Rail track irregularity (`field::track`, docs/rail.md); a perfect track when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub track: Option<crate::field::track::TrackConfig>,
     /// Directory for relative paths (not a key: set on load).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -216,6 +220,9 @@ impl Scenario {
         }
         if let Some(w) = &self.wind {
             w.validate()?;
+        }
+        if let Some(t) = &self.track {
+            track::validate(t)?;
         }
         if let Some(w) = &self.vehicle_wind {
             let names: Vec<String> = (0..self.vehicles.len())

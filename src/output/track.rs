@@ -1,0 +1,184 @@
+//! What `wvb field track` writes (docs/rail.md §Track irregularity):
+//!
+//! - `track.parquet`, one row per sample along X: `x_m`, the four components `profile_m`,
+//!   `cross_level_m`, `alignment_m`, `gauge_m`, and the rails they make, `z_left_m`,
+//!   `z_right_m`, `y_left_m`, `y_right_m` (z up, y to the left, deviations from the nominal
+//!   rail; `z_L,R = profile ± cross_level/2`, `y_L,R = alignment ± gauge/2`);
+//! - `track_psd.parquet`, one row per component and line: `component` (`profile`,
+//!   `cross_level`, `alignment`, `gauge`), `n_cpm` (cycle/m), `psd_m2_per_cpm` (the Hann-window
+//!   averaged periodogram of the realisation, `field::track::psd_estimate`), `target_m2_per_cpm`
+//!   (the spectrum), `segments` (periodograms averaged: each line's relative standard error is
+//!   1/√segments);
+//! - `track_psd.png` and `.svg`: both PSDs of each component on log axes within the band.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Result;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::report::{register_font, save_png_svg, Figure, PlotResult, COLORS};
+use super::table::{provenance, Column, Table};
+use crate::field::track::{psd_estimate, PsdEstimate, TrackConfig, TrackPlan};
+
+/// Component names in the generator's order.
+pub const COMPONENTS: [&str; 4] = ["profile", "cross_level", "alignment", "gauge"];
+
+/// The segment of the PSD estimate: at least four wavelengths of the band's longest (so the
+/// window's leakage stays small at n_min), a power of two, at most the record.
+pub fn psd_segment(n_samples: usize, cfg: &TrackConfig) -> usize {
+    let want = (4.0 / (cfg.n_min * cfg.dx)).ceil() as usize;
+    let mut s = want.next_power_of_two();
+    while s > n_samples && s > 8 {
+        s /= 2;
+    }
+    s
+}
+
+/// Writes the realisation `seed` of `plan` and its PSDs into `dir`; returns the files.
+pub fn write_track(
+    dir: &Path,
+    cfg: &TrackConfig,
+    plan: &TrackPlan,
+    seed: u64,
+) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir)?;
+    let comps = plan.components(seed);
+    let profile = plan.generate(seed);
+    let n = profile.n_samples();
+    let x: Vec<f64> = (0..n).map(|i| profile.x0 + i as f64 * profile.dx).collect();
+    let mut t = Table::new().with("x_m", Column::F64(x));
+    for (name, c) in COMPONENTS.iter().zip(&comps) {
+        t = t.with(&format!("{name}_m"), Column::F64(c.clone()));
+    }
+    t = t
+        .with("z_left_m", Column::F64(profile.z[0].clone()))
+        .with("z_right_m", Column::F64(profile.z[1].clone()))
+        .with("y_left_m", Column::F64(profile.y[0].clone()))
+        .with("y_right_m", Column::F64(profile.y[1].clone()));
+    t.metadata = provenance(&[("wvb_track_seed", seed.to_string())]);
+    let mut files = vec![dir.join("track.parquet")];
+    t.write_parquet(&files[0])?;
+
+    let spectra = cfg.spectra()?;
+    let seg = psd_segment(n, cfg);
+    let est: Vec<PsdEstimate> = comps
+        .iter()
+        .map(|c| psd_estimate(c, cfg.dx, seg))
+        .collect::<Result<_>>()?;
+    let (mut comp, mut nn, mut ps, mut tg, mut segs) = (vec![], vec![], vec![], vec![], vec![]);
+    for (k, e) in est.iter().enumerate() {
+        let s = spectra.components()[k];
+        for (&f, &p) in e.n.iter().zip(&e.psd) {
+            comp.push(COMPONENTS[k].to_string());
+            nn.push(f);
+            ps.push(p);
+            tg.push(if f >= cfg.n_min && f <= cfg.n_max {
+                s.psd(f)
+            } else {
+                0.0
+            });
+            segs.push(e.segments as u32);
+        }
+    }
+    let mut t = Table::new()
+        .with("component", Column::Cat(comp))
+        .with("n_cpm", Column::F64(nn))
+        .with("psd_m2_per_cpm", Column::F64(ps))
+        .with("target_m2_per_cpm", Column::F64(tg))
+        .with("segments", Column::U32(segs));
+    t.metadata = provenance(&[("wvb_track_seed", seed.to_string())]);
+    files.push(dir.join("track_psd.parquet"));
+    t.write_parquet(&files[1])?;
+
+    register_font()?;
+    let fig = PsdPlot {
+        cfg,
+        est: &est,
+        target: std::array::from_fn(|k| {
+            let s = spectra.components()[k];
+            log_grid(cfg.n_min, cfg.n_max, 200)
+                .into_iter()
+                .map(|n| (n, s.psd(n)))
+                .collect()
+        }),
+    };
+    files.extend(save_png_svg(&fig, &dir.join("track_psd"), (1000, 760))?);
+    Ok(files)
+}
+
+fn log_grid(a: f64, b: f64, n: usize) -> Vec<f64> {
+    (0..=n)
+        .map(|i| a * (b / a).powf(i as f64 / n as f64))
+        .collect()
+}
+
+struct PsdPlot<'a> {
+    cfg: &'a TrackConfig,
+    est: &'a [PsdEstimate],
+    target: [Vec<(f64, f64)>; 4],
+}
+
+impl Figure for PsdPlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> PlotResult
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE)?;
+        let (lo, hi) = (self.cfg.n_min, self.cfg.n_max);
+        for (k, area) in root.split_evenly((2, 2)).iter().enumerate() {
+            let est: Vec<(f64, f64)> = self.est[k]
+                .n
+                .iter()
+                .zip(&self.est[k].psd)
+                .filter(|(n, p)| **n >= lo && **n <= hi && **p > 0.0)
+                .map(|(&n, &p)| (n, p))
+                .collect();
+            let target = &self.target[k];
+            let vals = est.iter().chain(target).map(|p| p.1).filter(|v| *v > 0.0);
+            let (ymin, ymax) = vals.fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+            if !(ymin.is_finite() && ymax > 0.0) {
+                continue;
+            }
+            let mut chart = ChartBuilder::on(area)
+                .caption(
+                    format!(
+                        "{} ({} segments)",
+                        COMPONENTS[k].replace('_', "-"),
+                        self.est[k].segments
+                    ),
+                    ("sans-serif", 18),
+                )
+                .margin(8)
+                .x_label_area_size(36)
+                .y_label_area_size(64)
+                .build_cartesian_2d((lo..hi).log_scale(), (0.5 * ymin..2.0 * ymax).log_scale())?;
+            chart
+                .configure_mesh()
+                .x_desc("n (cycle/m)")
+                .y_desc("PSD (m²/(cycle/m))")
+                .y_label_formatter(&|v| format!("{v:.0e}"))
+                .draw()?;
+            chart
+                .draw_series(LineSeries::new(est, COLORS[0].stroke_width(1)))?
+                .label("estimate (Hann, averaged)")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLORS[0]));
+            chart
+                .draw_series(LineSeries::new(
+                    target.iter().copied(),
+                    COLORS[3].stroke_width(2),
+                ))?
+                .label("target spectrum")
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], COLORS[3].stroke_width(2))
+                });
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::LowerLeft)
+                .border_style(BLACK)
+                .background_style(WHITE.mix(0.8))
+                .draw()?;
+        }
+        Ok(())
+    }
+}
