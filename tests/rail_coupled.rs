@@ -170,3 +170,344 @@ fn field_track_writes_the_rails_and_their_psds() {
     );
     assert!(err.contains("no [track]"), "{err}");
 }
+
+// ---------------------------------------------------------------------------------------------
+// The rail car on the deck (`solver::rail`)
+// ---------------------------------------------------------------------------------------------
+
+use std::f64::consts::PI;
+
+use wvb::bridge::modal::{DeckShapes, ModeInfo, ResponseShape};
+use wvb::bridge::{ModalBasis, ModeDirection, Quantity, Symmetry};
+use wvb::field::track::TrackProfile;
+use wvb::linalg::{DMat, Lu};
+use wvb::solver::rail::{simulate_rail, RailEvent, RailOptions, RailPlacement, RailResult};
+use wvb::solver::ModalExtras;
+use wvb::vehicle::rail::car;
+use wvb::vehicle::rail::{RailCar, RailCarParams};
+
+const MU: f64 = 1.5e4; // kg/m
+const IP: f64 = 1.5e5; // kg·m²/m
+
+/// A simply supported span of length `l`: vertical sine modes j = 1 … nv at ω₁j², then
+/// optionally the first lateral and the first torsion sine mode; mass-normalised for MU and IP.
+/// Responses: mid-span deflection (positive down).
+fn beam(l: f64, nv: usize, f1: f64, lateral_torsion: Option<(f64, f64)>, zeta: f64) -> ModalBasis {
+    let mut kinds: Vec<(usize, f64)> = (1..=nv)
+        .map(|j| (0, 2.0 * PI * f1 * (j * j) as f64))
+        .collect();
+    if let Some((fl, ft)) = lateral_torsion {
+        kinds.push((2, 2.0 * PI * fl));
+        kinds.push((4, 2.0 * PI * ft));
+    }
+    let n = kinds.len();
+    let x: Vec<f64> = (0..=(2.0 * l) as usize).map(|i| 0.5 * i as f64).collect();
+    let xs = x.clone();
+    let harmonic = |m: usize| if kinds[m].0 == 0 { m + 1 } else { 1 };
+    let deck = DeckShapes::new(x, n, |k, c, m| {
+        let kind = kinds[m].0;
+        let kk = harmonic(m) as f64 * PI / l;
+        let a = if kind == 4 {
+            (2.0 / (IP * l)).sqrt()
+        } else {
+            (2.0 / (MU * l)).sqrt()
+        };
+        let (s, co) = ((kk * xs[k]).sin(), (kk * xs[k]).cos());
+        match (kind, c) {
+            (0, 0) | (2, 2) | (4, 4) => a * s,
+            (0, 1) | (2, 3) => a * kk * co,
+            _ => 0.0,
+        }
+    });
+    let responses = vec![ResponseShape {
+        point: "mid".into(),
+        span: "1".into(),
+        x: l / 2.0,
+        quantity: Quantity::Displacement,
+        values: (0..n)
+            .map(|m| match kinds[m].0 {
+                0 => -(2.0 / (MU * l)).sqrt() * (harmonic(m) as f64 * PI / 2.0).sin(),
+                _ => 0.0,
+            })
+            .collect(),
+    }];
+    ModalBasis {
+        omega: kinds.iter().map(|k| k.1).collect(),
+        zeta: vec![zeta; n],
+        deck,
+        responses,
+        modes: kinds
+            .iter()
+            .map(|k| ModeInfo {
+                frequency_hz: k.1 / (2.0 * PI),
+                direction: ModeDirection::Vertical,
+                symmetry: Symmetry::Mixed,
+                fractions: [0.0, 0.0, 1.0, 0.0],
+            })
+            .collect(),
+    }
+}
+
+/// One car at `v` whose front wheelset enters the deck (x = 0) at approach/v: the run starts
+/// at t = 0 with the car `approach` before the deck.
+fn one_car(p: &RailCarParams, v: f64, approach: f64) -> RailEvent {
+    RailEvent {
+        cars: vec![RailCar::new(p).unwrap()],
+        placements: vec![RailPlacement {
+            model: 0,
+            track_y: 0.0,
+            speed: v,
+            entry_time: approach / v,
+        }],
+    }
+}
+
+fn run(
+    basis: &ModalBasis,
+    ev: &RailEvent,
+    track: &TrackProfile,
+    dt: f64,
+    approach: f64,
+) -> RailResult {
+    let opts = RailOptions {
+        dt,
+        approach,
+        free_vibration: 0.5,
+        tolerance: 1e-10,
+        max_iterations: 200,
+        record_histories: true,
+    };
+    let r = simulate_rail(basis, &ModalExtras::default(), ev, track, &opts).unwrap();
+    assert_eq!(r.status, wvb::solver::Status::Ok, "{:?}", r.status);
+    r
+}
+
+/// The car with every suspension stiffness and damping scaled by `s`.
+fn scaled(s: f64) -> RailCarParams {
+    let mut p = RailCarParams::metro();
+    for st in [&mut p.primary, &mut p.secondary] {
+        st.k = st.k.map(|k| k * s);
+        st.c = st.c.map(|c| c * s);
+    }
+    p
+}
+
+/// An independent solve of the same car on the same beam in its vertical plane (smooth track,
+/// centred track, vertical modes only, so lateral, roll and yaw stay zero by symmetry): body and
+/// bogies z, θ (6 DOF) and the modes, assembled here from the suspension geometry and solved
+/// monolithically by Newmark average acceleration at every step (wheelsets on the rails,
+/// z_w = Φq, ż_w = Φq̇ + VΦ'q, z̈_w = Φq̈, as `solver::rail` states). Returns the mid-span
+/// deflection and the total wheel load of each wheelset at every step.
+fn vertical_plane_solve(
+    p: &RailCarParams,
+    basis: &ModalBasis,
+    v: f64,
+    approach: f64,
+    dt: f64,
+    n_steps: usize,
+) -> (Vec<f64>, Vec<[f64; 4]>) {
+    let nm = basis.n_modes();
+    let nd = 6 + nm;
+    let (lc, lt) = (p.bogie_half_spacing, p.wheelbase_half);
+    let (hc, ht, hs, hp) = (
+        p.body.height,
+        p.bogie.height,
+        p.secondary.height,
+        p.primary.height,
+    );
+    let (ksz, csz, ksx, csx) = (
+        2.0 * p.secondary.k[2],
+        2.0 * p.secondary.c[2],
+        2.0 * p.secondary.k[0],
+        2.0 * p.secondary.c[0],
+    );
+    let (kpz, cpz, kpx, cpx) = (
+        2.0 * p.primary.k[2],
+        2.0 * p.primary.c[2],
+        2.0 * p.primary.k[0],
+        2.0 * p.primary.c[0],
+    );
+    // car matrices on [z_c, θ_c, z_t1, θ_t1, z_t2, θ_t2] (wheelsets held at the rails)
+    let mut kc = DMat::zeros(6, 6);
+    let mut cc = DMat::zeros(6, 6);
+    let add = |g: &[(usize, f64)], k: f64, c: f64, kc: &mut DMat, cc: &mut DMat| {
+        for &(i, a) in g {
+            for &(j, b) in g {
+                kc[(i, j)] += k * a * b;
+                cc[(i, j)] += c * a * b;
+            }
+        }
+    };
+    for (t, xt) in [(0usize, lc), (1, -lc)] {
+        let (zt, th) = (2 + 2 * t, 3 + 2 * t);
+        add(&[(0, 1.0), (1, xt), (zt, -1.0)], ksz, csz, &mut kc, &mut cc);
+        add(
+            &[(1, -(hs - hc)), (th, hs - ht)],
+            ksx,
+            csx,
+            &mut kc,
+            &mut cc,
+        );
+        for xa in [lt, -lt] {
+            add(&[(zt, 1.0), (th, xa)], kpz, cpz, &mut kc, &mut cc);
+            add(&[(th, -(hp - ht))], kpx, cpx, &mut kc, &mut cc);
+        }
+    }
+    let mc = [
+        p.body.mass,
+        p.body.pitch_inertia,
+        p.bogie.mass,
+        p.bogie.pitch_inertia,
+        p.bogie.mass,
+        p.bogie.pitch_inertia,
+    ];
+    // the bogie row G_w (z_t + x_a θ_t) of each wheelset
+    let g_of = |w: usize| -> [(usize, f64); 2] {
+        let t = w / 2;
+        let xa = if w % 2 == 0 { lt } else { -lt };
+        [(2 + 2 * t, 1.0), (3 + 2 * t, xa)]
+    };
+    let w_axle = p.axle_load();
+    let mw = p.wheelset.mass;
+    let nb = wvb::solver::newmark::Newmark::average_acceleration(dt);
+    let (mut u, mut ud, mut udd) = (vec![0.0; nd], vec![0.0; nd], vec![0.0; nd]);
+    let (mut phi, mut dphi) = (vec![vec![0.0; nm]; 4], vec![vec![0.0; nm]; 4]);
+    let mut mid = Vec::with_capacity(n_steps);
+    let mut loads = Vec::with_capacity(n_steps);
+    let resp = &basis.responses[0].values;
+    for step in 1..=n_steps {
+        let t = step as f64 * dt;
+        // the library's formula x₀ + V(t − t_entry): a wheelset meets the support rotation φ'·q
+        // at x = 0 exactly, so the two must round alike
+        let xf = v * (t - approach / v);
+        for w in 0..4 {
+            let x = xf + (car::wheelset_x(p, w) - car::wheelset_x(p, 0));
+            match basis.deck.locate(x) {
+                Some(loc) => basis.deck.vertical(loc, 0.0, &mut phi[w], &mut dphi[w]),
+                None => {
+                    phi[w].iter_mut().for_each(|v| *v = 0.0);
+                    dphi[w].iter_mut().for_each(|v| *v = 0.0);
+                }
+            }
+        }
+        // assemble M, C, K, F at t
+        let mut m = DMat::zeros(nd, nd);
+        let mut c = DMat::zeros(nd, nd);
+        let mut k = DMat::zeros(nd, nd);
+        let mut f = vec![0.0; nd];
+        for i in 0..6 {
+            m[(i, i)] = mc[i];
+            for j in 0..6 {
+                k[(i, j)] = kc[(i, j)];
+                c[(i, j)] = cc[(i, j)];
+            }
+        }
+        for n in 0..nm {
+            m[(6 + n, 6 + n)] = 1.0;
+            c[(6 + n, 6 + n)] = 2.0 * basis.zeta[n] * basis.omega[n];
+            k[(6 + n, 6 + n)] = basis.omega[n].powi(2);
+        }
+        for w in 0..4 {
+            let g = g_of(w);
+            for a in 0..nm {
+                f[6 + a] -= w_axle * phi[w][a];
+                for b in 0..nm {
+                    let pp = phi[w][a] * phi[w][b];
+                    m[(6 + a, 6 + b)] += mw * pp;
+                    c[(6 + a, 6 + b)] += cpz * pp;
+                    k[(6 + a, 6 + b)] += kpz * pp + cpz * v * phi[w][a] * dphi[w][b];
+                }
+                for &(i, gi) in &g {
+                    // deck row: −Φᵀ(−2k G x − 2c G ẋ); car row: −2k Gᵀ Φ q − 2c Gᵀ(Φ q̇ + VΦ' q)
+                    k[(6 + a, i)] -= kpz * phi[w][a] * gi;
+                    c[(6 + a, i)] -= cpz * phi[w][a] * gi;
+                    k[(i, 6 + a)] -= kpz * gi * phi[w][a] + cpz * v * gi * dphi[w][a];
+                    c[(i, 6 + a)] -= cpz * gi * phi[w][a];
+                }
+            }
+        }
+        // Newmark: (a0 M + a1 C + K) u1 = F + M(a0 u + a2 u̇ + a3 ü) + C(a1 u + a4 u̇ + a5 ü)
+        let mut keff = k.clone();
+        keff.add_scaled(nb.a0, &m);
+        keff.add_scaled(nb.a1, &c);
+        let (hm, hc): (Vec<f64>, Vec<f64>) =
+            (0..nd).map(|i| nb.history(u[i], ud[i], udd[i])).unzip();
+        let mut rhs = f.clone();
+        m.mul_vec_add(&hm, &mut rhs);
+        c.mul_vec_add(&hc, &mut rhs);
+        let mut work = vec![0.0; nd];
+        Lu::new(&keff).unwrap().solve_in_place(&mut rhs, &mut work);
+        for i in 0..nd {
+            (ud[i], udd[i]) = {
+                let (a, b) = nb.update(u[i], ud[i], udd[i], rhs[i]);
+                (a, b)
+            };
+            u[i] = rhs[i];
+        }
+        let q = &u[6..];
+        mid.push(resp.iter().zip(q).map(|(a, b)| a * b).sum());
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        loads.push(std::array::from_fn(|w| {
+            let g = g_of(w);
+            let zw = dot(&phi[w], q);
+            let zwd = dot(&phi[w], &ud[6..]) + v * dot(&dphi[w], q);
+            let zwdd = dot(&phi[w], &udd[6..]);
+            let gx: f64 = g.iter().map(|&(i, a)| a * u[i]).sum();
+            let gxd: f64 = g.iter().map(|&(i, a)| a * ud[i]).sum();
+            w_axle + mw * zwdd - kpz * (gx - zw) - cpz * (gxd - zwd)
+        }));
+    }
+    (mid, loads)
+}
+
+/// The 3-D coupled run against the independent vertical-plane solve, for the nominal car
+/// (sprung masses) and a car whose suspensions are 100× stiffer (the moving-mass limit: the car
+/// follows the beam). Both solve the same discrete equations (same grid, same positions, same
+/// Newmark rule), so they agree to the coupling tolerance, 1e-10 of the wheel load: allowed 1e-9
+/// of the peak deflection and of the axle load (measured 2e-11).
+#[test]
+fn car_on_a_beam_matches_an_independent_vertical_plane_solve() {
+    let (l, v, approach, dt) = (40.0, 25.0, 10.0, 1e-3);
+    let basis = beam(l, 4, 3.0, None, 0.02);
+    let track = TrackProfile::straight();
+    for s in [1.0, 100.0] {
+        let p = scaled(s);
+        let r = run(&basis, &one_car(&p, v, approach), &track, dt, approach);
+        let h = r.histories.as_ref().unwrap();
+        let (mid, loads) = vertical_plane_solve(&p, &basis, v, approach, dt, h.t.len());
+        let peak = mid.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let w = p.axle_load();
+        let (mut e_mid, mut e_load): (f64, f64) = (0.0, 0.0);
+        for i in 0..h.t.len() {
+            e_mid = e_mid.max((h.responses[0][i] - mid[i]).abs() / peak);
+            let c = &h.cars[0];
+            for ws in 0..4 {
+                let p3 = c.wheel_loads[2 * ws][i] + c.wheel_loads[2 * ws + 1][i];
+                let e = (p3 - loads[i][ws]).abs() / w;
+                e_load = e_load.max(e);
+            }
+        }
+        let dyn_load = loads
+            .iter()
+            .flat_map(|l| l.iter().map(|x| (x - w).abs() / w))
+            .fold(0.0, f64::max);
+        eprintln!(
+            "suspension ×{s}: mid-span peak {:.4} mm, (1+I) {:.4}, max |ΔP|/W {dyn_load:.4}; \
+             3-D vs vertical plane: deflection {e_mid:.1e} of the peak, wheelset load {e_load:.1e} \
+             of W; {:.2} iterations per step (max {})",
+            peak * 1e3,
+            r.peaks[0].impact_factor(),
+            r.mean_iterations,
+            r.max_iterations
+        );
+        assert!(e_mid < 1e-9 && e_load < 1e-9, "{e_mid} {e_load}");
+        // the wheel loads vary: the comparison is not between two static solutions
+        assert!(dyn_load > 1e-3, "{dyn_load}");
+        let lat = h.cars[0]
+            .wheelset_lateral
+            .iter()
+            .flatten()
+            .fold(0.0f64, |a, b| a.max(b.abs()));
+        assert!(lat < 1e-6, "lateral force without lateral input: {lat}");
+    }
+}

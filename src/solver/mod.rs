@@ -22,6 +22,7 @@ pub mod modes;
 pub mod monolithic;
 pub mod newmark;
 pub mod partitioned;
+pub mod rail;
 pub mod record;
 pub mod state;
 pub mod stepper;
