@@ -511,3 +511,198 @@ fn car_on_a_beam_matches_an_independent_vertical_plane_solve() {
         assert!(lat < 1e-6, "lateral force without lateral input: {lat}");
     }
 }
+
+/// The car on a rigid track, integrated here by RK4 as in tests/rail.rs (part 1): from rest in
+/// its static equilibrium at x_front = −approach, the rails the irregularity alone. Returns the
+/// body's vertical and lateral accelerations every `every` steps of `dt`.
+fn rigid_track_rk4(
+    p: &RailCarParams,
+    track: &TrackProfile,
+    v: f64,
+    approach: f64,
+    dt: f64,
+    n_steps: usize,
+    every: usize,
+) -> (Vec<f64>, Vec<f64>) {
+    let car = RailCar::new(p).unwrap();
+    let n = car::N_DOF;
+    let (k, c) = car.matrices(v);
+    let rails_at = |t: f64| -> [wvb::vehicle::rail::RailInput; 4] {
+        std::array::from_fn(|w| {
+            let x = v * (t - approach / v) + (car::wheelset_x(p, w) - car::wheelset_x(p, 0));
+            let g = track.eval(x);
+            wvb::vehicle::rail::RailInput {
+                y: g.y,
+                z: g.z,
+                z_rate: g.z_x.map(|s| v * s),
+                z_acc: g.z_xx.map(|s| v * v * s),
+                support_lateral_velocity: 0.0,
+            }
+        })
+    };
+    let accel = |t: f64, q: &[f64], qd: &[f64], out: &mut [f64]| {
+        let mut f = vec![0.0; n];
+        car.add_rail_forces(v, q, &rails_at(t), &mut f);
+        for i in 0..n {
+            let mut s = f[i];
+            for j in 0..n {
+                s -= k[(i, j)] * q[j] + c[(i, j)] * qd[j];
+            }
+            out[i] = s / car.m[(i, i)];
+        }
+    };
+    // static equilibrium K q = f(rails, q) (two passes for the flange, as the stepper)
+    let lu = Lu::new(&k).unwrap();
+    let mut q = vec![0.0; n];
+    for _ in 0..2 {
+        let mut f = vec![0.0; n];
+        car.add_rail_forces(v, &q, &rails_at(0.0), &mut f);
+        let mut work = vec![0.0; n];
+        lu.solve_in_place(&mut f, &mut work);
+        q = f;
+    }
+    let mut qd = vec![0.0; n];
+    let (mut az, mut ay) = (Vec::new(), Vec::new());
+    let mut a = vec![0.0; n];
+    for step in 0..n_steps {
+        let t = step as f64 * dt;
+        let k1v = qd.clone();
+        accel(t, &q, &qd, &mut a);
+        let k1a = a.clone();
+        let stage = |h: f64, kv: &[f64], ka: &[f64]| -> (Vec<f64>, Vec<f64>) {
+            let qs: Vec<f64> = (0..n).map(|i| q[i] + h * kv[i]).collect();
+            let vs: Vec<f64> = (0..n).map(|i| qd[i] + h * ka[i]).collect();
+            let mut acc = vec![0.0; n];
+            accel(t + h, &qs, &vs, &mut acc);
+            (vs, acc)
+        };
+        let (k2v, k2a) = stage(0.5 * dt, &k1v, &k1a);
+        let (k3v, k3a) = stage(0.5 * dt, &k2v, &k2a);
+        let (k4v, k4a) = stage(dt, &k3v, &k3a);
+        for i in 0..n {
+            q[i] += dt / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
+            qd[i] += dt / 6.0 * (k1a[i] + 2.0 * k2a[i] + 2.0 * k3a[i] + k4a[i]);
+        }
+        if (step + 1) % every == 0 {
+            accel(t + dt, &q, &qd, &mut a);
+            az.push(a[car::BODY + car::Z]);
+            ay.push(a[car::BODY + car::Y]);
+        }
+    }
+    (az, ay)
+}
+
+/// rms(a − b) / rms(b) over the common length.
+fn rel_rms(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let d: f64 = (0..n).map(|i| (a[i] - b[i]).powi(2)).sum();
+    let s: f64 = b[..n].iter().map(|x| x * x).sum();
+    (d / s).sqrt()
+}
+
+/// On a deck that is (nearly) rigid — every mode at 1 kHz and above, so its deflection under
+/// the car is ~1.5e-8 m against millimetres of irregularity (at 100 Hz the 1.5e-6 m deflection
+/// already shows as an error floor of ~3e-5) — the coupled run is part 1's car on a rigid
+/// track. The reference is RK4 at Δt = 0.125 ms (fourth order: its error is far below
+/// Newmark's). The coupled run's body accelerations converge to it at second order (Newmark
+/// average acceleration): the error ratio at halved Δt must be 4 within [3, 5], and at
+/// Δt = 0.5 ms the error must be below Newmark's period error (ωΔt)²/12 = 0.3 % at the 20 Hz the
+/// body acceleration still carries.
+#[test]
+fn rigid_deck_limit_is_the_car_on_a_rigid_track() {
+    let (l, v, approach) = (100.0, 25.0, 100.0);
+    let basis = beam(l, 3, 1000.0, Some((1500.0, 2000.0)), 0.02);
+    // the irregularity under every wheelset from the start (the end values held beyond the
+    // samples make a slope jump, a forcing discontinuity that costs Newmark its second order)
+    let cfg = TrackConfig {
+        approach_m: approach + 20.0,
+        ..TrackConfig::default()
+    };
+    let track = wvb::field::track::generate(&cfg, 0.0, l + 40.0, 42).unwrap();
+    let p = RailCarParams::metro();
+    let ev = one_car(&p, v, approach);
+    let dt_ref = 1.25e-4;
+    let mut errs = Vec::new();
+    for dt in [2e-3, 1e-3, 5e-4] {
+        let r = run(&basis, &ev, &track, dt, approach);
+        let h = r.histories.as_ref().unwrap();
+        let every = (dt / dt_ref).round() as usize;
+        let (az, ay) = rigid_track_rk4(&p, &track, v, approach, dt_ref, h.t.len() * every, every);
+        let c = &h.cars[0];
+        let (ez, ey) = (
+            rel_rms(&c.body_acc_vertical, &az),
+            rel_rms(&c.body_acc_lateral, &ay),
+        );
+        let defl = h.responses[0].iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        eprintln!(
+            "rigid deck, Δt = {dt}: body acceleration vs RK4 rms error {ez:.2e} vertical, \
+             {ey:.2e} lateral; deck deflection peak {defl:.2e} m; Q/P {:.3}, W_z {:.2}",
+            r.cars[0].derailment, r.cars[0].sperling_vertical
+        );
+        errs.push((ez, ey));
+    }
+    for w in errs.windows(2) {
+        for (a, b) in [(w[0].0, w[1].0), (w[0].1, w[1].1)] {
+            let ratio = a / b;
+            assert!(
+                (3.0..=5.0).contains(&ratio),
+                "error ratio {ratio}: {errs:?}"
+            );
+        }
+    }
+    assert!(errs[2].0 < 3e-3 && errs[2].1 < 3e-3, "{errs:?}");
+}
+
+/// Δt convergence of the coupled run on a flexible beam (first vertical mode 3 Hz, lateral 2 Hz,
+/// torsion 5 Hz; the track 1 m off the axis, so torsion and lateral deck motion enter), against
+/// the same run at Δt = 0.125 ms: second order (ratio 4 within [3, 5] at halved Δt) for the
+/// mid-span deflection and the body accelerations.
+#[test]
+fn coupled_run_converges_at_second_order_in_the_time_step() {
+    let (l, v, approach) = (40.0, 25.0, 50.0);
+    let basis = beam(l, 4, 3.0, Some((2.0, 5.0)), 0.02);
+    let cfg = TrackConfig {
+        approach_m: approach + 20.0,
+        ..TrackConfig::default()
+    };
+    let track = wvb::field::track::generate(&cfg, 0.0, l + 40.0, 7).unwrap();
+    let p = RailCarParams::metro();
+    let mut ev = one_car(&p, v, approach);
+    ev.placements[0].track_y = 1.0;
+    let reference = run(&basis, &ev, &track, 1.25e-4, approach);
+    let hr = reference.histories.as_ref().unwrap();
+    let mut errs = Vec::new();
+    for dt in [2e-3, 1e-3, 5e-4] {
+        let r = run(&basis, &ev, &track, dt, approach);
+        let h = r.histories.as_ref().unwrap();
+        let every = (dt / 1.25e-4).round() as usize;
+        let pick = |x: &[f64]| -> Vec<f64> {
+            (0..h.t.len())
+                .filter_map(|i| x.get((i + 1) * every - 1).copied())
+                .collect()
+        };
+        let e: Vec<f64> = [
+            (&h.responses[0], &hr.responses[0]),
+            (&h.cars[0].body_acc_vertical, &hr.cars[0].body_acc_vertical),
+            (&h.cars[0].body_acc_lateral, &hr.cars[0].body_acc_lateral),
+        ]
+        .iter()
+        .map(|(a, b)| rel_rms(a, &pick(b)))
+        .collect();
+        eprintln!(
+            "flexible deck, Δt = {dt}: rms error vs Δt = 0.125 ms: deflection {:.2e}, body \
+             acceleration {:.2e} vertical, {:.2e} lateral; {:.2} iterations per step",
+            e[0], e[1], e[2], r.mean_iterations
+        );
+        errs.push(e);
+    }
+    for w in errs.windows(2) {
+        for k in 0..3 {
+            let ratio = w[0][k] / w[1][k];
+            assert!(
+                (3.0..=5.0).contains(&ratio),
+                "quantity {k}: ratio {ratio}: {errs:?}"
+            );
+        }
+    }
+}
