@@ -107,14 +107,14 @@ fn field_track_writes_the_rails_and_their_psds() {
     let t = read_parquet(&dir.join("a/track.parquet")).unwrap();
     let tb = read_parquet(&dir.join("b/track.parquet")).unwrap();
     common::assert_same(&t, &tb, "the same seed");
-    // the library's realisation over the deck (40 m) and the approach (100 m)
+    // the library's realisation over the approach (100 m), the deck (40 m) and the run-out
     let scenario = wvb::scenario::Scenario::load(&sc).unwrap();
     let cfg = scenario.track.clone().unwrap();
-    let plan = TrackPlan::new(&cfg, 0.0, 40.0).unwrap();
-    let comps = plan.components(5);
+    let plan = TrackPlan::new(&cfg, 0.0, 40.0 + wvb::scenario::track::RUN_OUT_M).unwrap();
+    let comps = plan.components(wvb::shared::seed::derive(5, wvb::shared::seed::TRACK, 0));
     let x = t.f64s("x_m").unwrap();
     assert_eq!(x.len(), comps[0].len());
-    assert!((x[0] + 100.0).abs() < 1e-12 && (x[x.len() - 1] - 40.0).abs() < 1e-9);
+    assert!((x[0] + 100.0).abs() < 1e-12 && (x[x.len() - 1] - 70.0).abs() < 1e-9);
     for (name, c) in ["profile_m", "cross_level_m", "alignment_m", "gauge_m"]
         .iter()
         .zip(&comps)

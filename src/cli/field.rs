@@ -32,7 +32,7 @@ pub struct TrackArgs {
     /// Output directory (default results/<scenario name>/track).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Seed of the realisation.
+    /// Seed S of the realisation (stream derive(S, TRACK, 0), as `wvb simulate --seed S`).
     #[arg(long, default_value_t = 0)]
     seed: u64,
 }
@@ -411,7 +411,9 @@ fn run_track(a: TrackArgs) -> Result<()> {
     let out = a
         .out
         .unwrap_or_else(|| PathBuf::from("results").join(&sc.name).join("track"));
-    let files = wvb::output::track::write_track(&out, cfg, &plan, a.seed)?;
+    // the stream `wvb simulate --seed S` runs its trains on
+    let seed = wvb::shared::seed::derive(a.seed, wvb::shared::seed::TRACK, 0);
+    let files = wvb::output::rail::write_track(&out, cfg, &plan, seed)?;
     let sd = cfg.band_variances()?.map(|v| v.sqrt() * 1e3);
     eprintln!(
         "{} samples at dx = {} m from x = {:.2} m (band {}–{} cycle/m); target σ (mm): profile {:.3}, cross-level {:.3}, alignment {:.3}, gauge {:.3}",

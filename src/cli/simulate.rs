@@ -30,8 +30,11 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             "embedded default scenario (scenarios/girder_trucks.toml)",
         )?,
     };
+    if !sc.trains.is_empty() {
+        return run_trains(&sc, a);
+    }
     if sc.vehicles.is_empty() {
-        bail!("the scenario has no [[vehicles]]: `wvb simulate` runs the event they describe");
+        bail!("the scenario has no [[vehicles]] (or [[trains]]): `wvb simulate` runs the event they describe");
     }
     for w in sc.warnings() {
         eprintln!("warning: {w}");
@@ -203,4 +206,95 @@ fn wind_rows(o: &WindOutcome) -> Vec<WindRow> {
 pub fn scenario_hash(sc: &Scenario) -> Result<String> {
     let text = toml::to_string(sc).context("cannot serialise the scenario")?;
     Ok(wvb::shared::fnv1a(text.as_bytes()))
+}
+
+/// The `[[trains]]` event (docs/rail.md): the cars over the deck on the scenario's `[track]`
+/// (seeded by `--seed`, stream `TRACK`), `histories.parquet` and `summary.json`.
+fn run_trains(sc: &Scenario, a: SimulateArgs) -> Result<()> {
+    for w in sc.warnings() {
+        eprintln!("warning: {w}");
+    }
+    let basis = sc.modal_basis()?;
+    sc.check_responses(&basis)?;
+    let (event, names) = sc.rail_event()?;
+    let opts = sc.rail_options(&basis, &event)?;
+    let seed = wvb::shared::seed::derive(a.seed, wvb::shared::seed::TRACK, 0);
+    let track = match sc.track_plan(&basis)? {
+        Some(plan) => plan.generate(seed),
+        None => wvb::field::TrackProfile::straight(),
+    };
+    let t0 = std::time::Instant::now();
+    let r =
+        wvb::solver::rail::simulate_rail(&basis, &ModalExtras::default(), &event, &track, &opts)?;
+    let elapsed = t0.elapsed().as_secs_f64();
+    if r.status != Status::Ok {
+        bail!("rail simulation failed: {}", r.status.label());
+    }
+    let out = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("results").join(&sc.name));
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let h = r
+        .histories
+        .as_ref()
+        .ok_or_else(|| anyhow::anyhow!("the rail run recorded no histories"))?;
+    let name = |c: usize| names[c].clone();
+    let mut table = wvb::output::rail::rail_histories_table(&basis, h, &name);
+    table.metadata = provenance(&[
+        ("wvb_scenario_hash", scenario_hash(sc)?),
+        ("wvb_track_seed", a.seed.to_string()),
+    ]);
+    table.write_parquet(&out.join("histories.parquet"))?;
+    write_atomic(
+        &out.join("summary.json"),
+        serde_json::to_string_pretty(&wvb::output::rail::rail_summary_json(&basis, &r, &name))?
+            .as_bytes(),
+    )?;
+    println!(
+        "{}: {} cars, {} steps of {} s, {} modes, {:.3} s wall, {:.2} coupling iterations per step",
+        sc.name,
+        names.len(),
+        r.steps,
+        opts.dt,
+        basis.n_modes(),
+        elapsed,
+        r.mean_iterations
+    );
+    println!(
+        "{:<12} {:<13} {:>14} {:>14} {:>8}",
+        "point", "quantity", "static peak", "dynamic peak", "1+I"
+    );
+    for (s, p) in basis.responses.iter().zip(&r.peaks) {
+        println!(
+            "{:<12} {:<13} {:>14.6e} {:>14.6e} {:>8.4}",
+            s.point,
+            s.quantity.as_str(),
+            p.static_peak(),
+            p.dynamic_peak(),
+            p.impact_factor()
+        );
+    }
+    println!(
+        "{:<10} {:>6} {:>7} {:>8} {:>6} {:>8} {:>8} {:>5} {:>5}",
+        "car", "Q/P", "ΔP/P̄", "H kN", "D", "a_z", "a_y", "W_z", "W_y"
+    );
+    for (c, s) in r.cars.iter().enumerate() {
+        println!(
+            "{:<10} {:>6.3} {:>7.3} {:>8.2} {:>6.3} {:>8.3} {:>8.3} {:>5.2} {:>5.2}",
+            names[c],
+            s.derailment,
+            s.load_reduction,
+            s.wheelset_lateral / 1e3,
+            s.overturning,
+            s.body_acc_vertical,
+            s.body_acc_lateral,
+            s.sperling_vertical,
+            s.sperling_lateral
+        );
+        for f in &s.flags {
+            eprintln!("warning: {}: {f}", names[c]);
+        }
+    }
+    println!("wrote {}/histories.parquet and summary.json", out.display());
+    Ok(())
 }

@@ -19,7 +19,7 @@ use crate::response::Histories;
 use crate::solver::SimResult;
 
 /// Unit of a response quantity in column names (`m`, `nm`).
-fn name_unit(q: Quantity) -> &'static str {
+pub(crate) fn name_unit(q: Quantity) -> &'static str {
     match q {
         Quantity::Displacement => "m",
         Quantity::Moment => "nm",

@@ -3,7 +3,7 @@
 pub mod accident;
 pub mod event;
 pub mod modes;
+pub mod rail;
 pub mod report;
 pub mod samples;
 pub mod table;
-pub mod track;

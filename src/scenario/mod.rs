@@ -100,6 +100,9 @@ pub struct Scenario {
     /// Rail track irregularity (`field::track`, docs/rail.md); a perfect track when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub track: Option<crate::field::track::TrackConfig>,
+    /// Trains of a single rail event (`wvb simulate`, docs/rail.md).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub trains: Vec<track::TrainEntry>,
     /// Directory for relative paths (not a key: set on load).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -224,6 +227,7 @@ impl Scenario {
         if let Some(t) = &self.track {
             track::validate(t)?;
         }
+        self.validate_trains()?;
         if let Some(w) = &self.vehicle_wind {
             let names: Vec<String> = (0..self.vehicles.len())
                 .map(|i| self.vehicle_name(i))

@@ -1,14 +1,19 @@
-//! The rail part of a scenario: the `[track]` table (track irregularity, `field::track`).
+//! The rail part of a scenario: the `[track]` table (track irregularity, `field::track`) and
+//! the `[[trains]]` of a single rail event (`solver::rail`).
 //!
 //! `[track]` takes the keys of [`TrackConfig`] (`docs/rail.md` §Track irregularity); an unknown
 //! key is refused by the schema with its name, a bad value with `track.<key>` and the fix. The
-//! irregularity covers the deck and `approach_m` before it, along both rails of every track.
+//! irregularity covers the deck, `approach_m` before it and [`RUN_OUT_M`] after it, along both
+//! rails; every track of the deck carries the same realisation.
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
+use serde::{Deserialize, Serialize};
 
 use super::Scenario;
 use crate::bridge::ModalBasis;
 use crate::field::track::{TrackConfig, TrackPlan};
+use crate::solver::rail::{RailEvent, RailOptions, RailPlacement};
+use crate::vehicle::rail::{RailCar, RailCarParams};
 
 /// Scenario key names of `[track]`: `` `track.dx` ``.
 fn track_key(key: &'static str) -> String {
@@ -22,14 +27,209 @@ pub fn validate(cfg: &TrackConfig) -> Result<()> {
 }
 
 impl Scenario {
-    /// The track irregularity generator over the deck and `track.approach_m` before it; None
-    /// without `[track]` (a perfect track).
+    /// The track irregularity generator over the deck, `track.approach_m` before it and
+    /// [`RUN_OUT_M`] after it; None without `[track]` (a perfect track).
     pub fn track_plan(&self, basis: &ModalBasis) -> Result<Option<TrackPlan>> {
         let Some(cfg) = &self.track else {
             return Ok(None);
         };
-        let plan = TrackPlan::new(cfg, basis.deck.x[0], basis.deck.length())
+        let plan = TrackPlan::new(cfg, basis.deck.x[0], basis.deck.length() + RUN_OUT_M)
             .with_context(|| format!("{}: [track]", self.origin))?;
         Ok(Some(plan))
+    }
+}
+
+/// Length of irregularity generated beyond the deck end (m): the rear wheelset of a car is
+/// still on the deck while its front one runs up to the car's wheelset extent beyond it, and
+/// past the samples the track holds its end values (a slope jump), so every car's extent must
+/// fit (checked by [`Scenario::rail_event`]).
+pub const RUN_OUT_M: f64 = 30.0;
+
+/// One kind of car in a train's composition: `count` cars of the preset `preset` (`"metro"`,
+/// the default) or of the parameters `params` (docs/rail.md §Parameters, every key required).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CarEntry {
+    pub preset: Option<String>,
+    pub params: Option<RailCarParams>,
+    #[serde(default = "one")]
+    pub count: usize,
+}
+
+fn one() -> usize {
+    1
+}
+
+/// One train of a single-event scenario (`[[trains]]`): its cars front to rear, independent
+/// (no coupler, docs/rail.md), the distance between the front wheelsets of consecutive cars,
+/// speed (towards +X), the time its front wheelset enters the deck, and the track: a lane
+/// centreline `lane` (1-based, `bridge.lanes`) or a lateral position `track_y` (m).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainEntry {
+    /// Name used in outputs (default `t1`, `t2`, …); cars are `<name>_c1`, `<name>_c2`, …
+    pub name: Option<String>,
+    pub cars: Vec<CarEntry>,
+    /// Distance between the front wheelsets of consecutive cars (m).
+    pub car_spacing: f64,
+    /// Speed (m/s).
+    pub speed: f64,
+    /// Time the front wheelset of the first car passes the deck start (s).
+    #[serde(default)]
+    pub entry_time: f64,
+    pub lane: Option<usize>,
+    pub track_y: Option<f64>,
+}
+
+impl CarEntry {
+    /// The car's parameters (validated).
+    fn build(&self, key: &str) -> Result<RailCarParams> {
+        let p = match (&self.preset, &self.params) {
+            (Some(_), Some(_)) => bail!("{key}: give `preset` or `params`, not both"),
+            (_, Some(p)) => p.clone(),
+            (Some(name), None) if name == "metro" => RailCarParams::metro(),
+            (Some(name), None) => {
+                bail!("{key}.preset = \"{name}\" is not a rail car preset; use \"metro\" or give `params`")
+            }
+            (None, None) => RailCarParams::metro(),
+        };
+        p.validate()
+            .map_err(|e| anyhow!("{key}.params.{}: {e}", e.key))?;
+        Ok(p)
+    }
+}
+
+impl Scenario {
+    /// Name of train `i`.
+    pub fn train_name(&self, i: usize) -> String {
+        self.trains[i]
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("t{}", i + 1))
+    }
+
+    /// Checks `[[trains]]`, naming the key and the fix.
+    pub fn validate_trains(&self) -> Result<()> {
+        if !self.trains.is_empty() && !self.vehicles.is_empty() {
+            bail!("give [[trains]] or [[vehicles]], not both: a rail event and a road event are simulated separately");
+        }
+        let n_lanes = self.bridge.lane_count();
+        for (i, t) in self.trains.iter().enumerate() {
+            let key = format!("trains[{i}]");
+            if t.cars.is_empty() {
+                bail!("{key}.cars is empty: list the cars front to rear, e.g. [[trains.cars]] with preset = \"metro\" and count = 4");
+            }
+            if !(t.speed > 0.0 && t.speed.is_finite()) {
+                bail!("{key}.speed must be positive (m/s), got {}", t.speed);
+            }
+            if !(t.entry_time >= 0.0 && t.entry_time.is_finite()) {
+                bail!(
+                    "{key}.entry_time must be a finite time ≥ 0 s, got {}",
+                    t.entry_time
+                );
+            }
+            match (t.lane, t.track_y) {
+                (Some(_), Some(_)) => bail!("{key}: give `lane` or `track_y`, not both"),
+                (Some(l), None) if l == 0 || l > n_lanes => {
+                    bail!("{key}.lane = {l}, but bridge.lanes defines {n_lanes} lane(s) (numbered from 1)")
+                }
+                (None, Some(y)) if !y.is_finite() => {
+                    bail!("{key}.track_y = {y} must be a finite lateral position (m)")
+                }
+                _ => {}
+            }
+            let mut longest: f64 = 0.0;
+            for (k, c) in t.cars.iter().enumerate() {
+                let ck = format!("{key}.cars[{k}]");
+                if c.count == 0 {
+                    bail!("{ck}.count must be at least 1");
+                }
+                let p = c.build(&ck)?;
+                let extent = 2.0 * (p.bogie_half_spacing + p.wheelbase_half);
+                longest = longest.max(extent);
+                if extent > RUN_OUT_M {
+                    bail!("{ck}: the car's wheelsets span {extent} m, more than the {RUN_OUT_M} m of track generated beyond the deck");
+                }
+            }
+            if !(t.car_spacing.is_finite() && t.car_spacing > longest) {
+                bail!(
+                    "{key}.car_spacing = {} m must exceed the longest car's wheelset extent {longest} m (front wheelset to front wheelset of consecutive cars)",
+                    t.car_spacing
+                );
+            }
+        }
+        Ok(())
+    }
+
+    /// The rail event of `[[trains]]`: one assembled model per car kind, one placement per car
+    /// (car k of a train enters k·car_spacing/speed after its first). Also returns each car's
+    /// name.
+    pub fn rail_event(&self) -> Result<(RailEvent, Vec<String>)> {
+        let mut ev = RailEvent::default();
+        let mut names = Vec::new();
+        for (i, t) in self.trains.iter().enumerate() {
+            let track_y = match (t.lane, t.track_y) {
+                (_, Some(y)) => y,
+                (Some(l), None) => self.lane_y(l),
+                (None, None) => self.lane_y(1),
+            };
+            let mut k = 0;
+            for (j, c) in t.cars.iter().enumerate() {
+                let key = format!("trains[{i}].cars[{j}]");
+                let p = c.build(&key)?;
+                ev.cars
+                    .push(RailCar::new(&p).map_err(|e| anyhow!("{key}.params.{}: {e}", e.key))?);
+                for _ in 0..c.count {
+                    ev.placements.push(RailPlacement {
+                        model: ev.cars.len() - 1,
+                        track_y,
+                        speed: t.speed,
+                        entry_time: t.entry_time + k as f64 * t.car_spacing / t.speed,
+                    });
+                    k += 1;
+                    names.push(format!("{}_c{k}", self.train_name(i)));
+                }
+            }
+        }
+        Ok((ev, names))
+    }
+
+    /// Options of the rail run: `solver.dt`, `solver.tolerance` and `max_iterations`; the cars
+    /// start `solver.approach` before the deck, or (when 0) as far before it as the generated
+    /// track reaches with the car's wheelsets all on it (`track.approach_m` − the longest
+    /// wheelset extent); the free vibration is `solver.free_vibration` or one fundamental period.
+    pub fn rail_options(&self, basis: &ModalBasis, ev: &RailEvent) -> Result<RailOptions> {
+        let sv = &self.solver;
+        super::check_time_step(sv.dt, sv.resolve_hz, basis, &[])
+            .with_context(|| format!("{}: [solver]", self.origin))?;
+        let extent = ev
+            .cars
+            .iter()
+            .map(|c| 2.0 * (c.params.bogie_half_spacing + c.params.wheelbase_half))
+            .fold(0.0, f64::max);
+        let available = self.track.as_ref().map_or(f64::INFINITY, |t| t.approach_m) - extent;
+        let approach = if sv.approach == 0.0 {
+            available.clamp(0.0, 100.0)
+        } else {
+            sv.approach
+        };
+        if approach > available + 1e-9 {
+            bail!(
+                "{}: solver.approach = {approach} m, but the track is generated only track.approach_m = {} m before the deck and a car spans {extent} m: raise track.approach_m to at least {} m",
+                self.origin,
+                self.track.as_ref().map_or(0.0, |t| t.approach_m),
+                approach + extent
+            );
+        }
+        Ok(RailOptions {
+            dt: sv.dt,
+            approach,
+            free_vibration: sv
+                .free_vibration
+                .unwrap_or(2.0 * std::f64::consts::PI / basis.omega[0]),
+            tolerance: sv.tolerance,
+            max_iterations: sv.max_iterations,
+            record_histories: true,
+        })
     }
 }

@@ -141,6 +141,8 @@ pub struct RailHistories {
     pub t: Vec<f64>,
     /// Dynamic value of every response shape of the basis.
     pub responses: Vec<Vec<f64>>,
+    /// Static value (the static wheel loads at the same positions) of every response shape.
+    pub static_responses: Vec<Vec<f64>>,
     /// Modal displacements per step (N per step, step-major).
     pub q: Vec<f64>,
     pub cars: Vec<CarHistory>,
@@ -494,6 +496,7 @@ pub fn simulate_rail(
     let mut hist_out = opts.record_histories.then(|| RailHistories {
         t: Vec::with_capacity(n_steps),
         responses: vec![Vec::with_capacity(n_steps); basis.responses.len()],
+        static_responses: vec![Vec::with_capacity(n_steps); basis.responses.len()],
         q: Vec::with_capacity(n_steps * n),
         cars: Vec::new(),
     });
@@ -689,6 +692,7 @@ pub fn simulate_rail(
             peaks[j].record(t1, stat, dynamic);
             if let Some(h) = hist_out.as_mut() {
                 h.responses[j].push(dynamic);
+                h.static_responses[j].push(stat);
             }
         }
         if let Some(h) = hist_out.as_mut() {

@@ -1,5 +1,6 @@
-//! What `wvb field track` writes (docs/rail.md §Track irregularity):
+//! Rail outputs (docs/rail.md): what `wvb field track` writes and the tables of a rail event.
 //!
+//! `wvb field track` (§Track irregularity):
 //! - `track.parquet`, one row per sample along X: `x_m`, the four components `profile_m`,
 //!   `cross_level_m`, `alignment_m`, `gauge_m`, and the rails they make, `z_left_m`,
 //!   `z_right_m`, `y_left_m`, `y_right_m` (z up, y to the left, deviations from the nominal
@@ -10,6 +11,21 @@
 //!   (the spectrum), `segments` (periodograms averaged: each line's relative standard error is
 //!   1/√segments);
 //! - `track_psd.png` and `.svg`: both PSDs of each component on log axes within the band.
+//!
+//! `wvb simulate` with `[[trains]]` (§Outputs):
+//! - `histories.parquet`: `t_s`; per response point and quantity
+//!   `<point>_<quantity>_static_<unit>` and `_dynamic_<unit>` (as for road events); per car
+//!   `<car>_x_front_m` (front wheelset), `<car>_on_deck` (any wheelset on the deck),
+//!   `<car>_body_acc_z_mps2`, `<car>_body_acc_y_mps2` (car body at its centre of mass),
+//!   `<car>_ws<k>_p_left_n`, `_p_right_n` (vertical wheel loads P, N, compression positive) and
+//!   `<car>_ws<k>_h_n` (wheelset lateral force H = Q_L + Q_R, N, +y), k = 1 … 4 front to rear;
+//!   0 before the car starts;
+//! - `summary.json`: `{ "responses": [...], "cars": [...] }`, one object per response (`point`,
+//!   `span`, `quantity`, `unit`, `static_peak`, `dynamic_peak`, `impact_factor`,
+//!   `t_dynamic_peak_s`) and per car (`car`, `derailment_q_over_p`, `load_reduction`,
+//!   `wheelset_lateral_n`, `overturning`, `body_acc_vertical_mps2`, `body_acc_lateral_mps2`,
+//!   `sperling_vertical`, `sperling_lateral`, `steps_on_deck`, `flags`: the limits exceeded),
+//!   plus the run's `status`, `steps` and `mean_iterations`.
 
 use std::path::{Path, PathBuf};
 
@@ -17,9 +33,12 @@ use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::event::name_unit;
 use super::report::{register_font, save_png_svg, Figure, PlotResult, COLORS};
 use super::table::{provenance, Column, Table};
+use crate::bridge::ModalBasis;
 use crate::field::track::{psd_estimate, PsdEstimate, TrackConfig, TrackPlan};
+use crate::solver::rail::{RailHistories, RailResult};
 
 /// Component names in the generator's order.
 pub const COMPONENTS: [&str; 4] = ["profile", "cross_level", "alignment", "gauge"];
@@ -181,4 +200,99 @@ impl Figure for PsdPlot<'_> {
         }
         Ok(())
     }
+}
+
+/// The histories table of a rail event; `car_name(i)` names car i.
+pub fn rail_histories_table(
+    basis: &ModalBasis,
+    h: &RailHistories,
+    car_name: &dyn Fn(usize) -> String,
+) -> Table {
+    let mut t = Table::new().with("t_s", Column::F64(h.t.clone()));
+    for (j, s) in basis.responses.iter().enumerate() {
+        let unit = name_unit(s.quantity);
+        let q = s.quantity.as_str();
+        t.push(
+            &format!("{}_{q}_static_{unit}", s.point),
+            Column::F64(h.static_responses[j].clone()),
+        );
+        t.push(
+            &format!("{}_{q}_dynamic_{unit}", s.point),
+            Column::F64(h.responses[j].clone()),
+        );
+    }
+    for (c, ch) in h.cars.iter().enumerate() {
+        let n = car_name(c);
+        t.push(&format!("{n}_x_front_m"), Column::F64(ch.x_front.clone()));
+        t.push(&format!("{n}_on_deck"), Column::Bool(ch.on_deck.clone()));
+        t.push(
+            &format!("{n}_body_acc_z_mps2"),
+            Column::F64(ch.body_acc_vertical.clone()),
+        );
+        t.push(
+            &format!("{n}_body_acc_y_mps2"),
+            Column::F64(ch.body_acc_lateral.clone()),
+        );
+        for w in 0..4 {
+            for (side, s) in ["left", "right"].iter().enumerate() {
+                t.push(
+                    &format!("{n}_ws{}_p_{s}_n", w + 1),
+                    Column::F64(ch.wheel_loads[2 * w + side].clone()),
+                );
+            }
+            t.push(
+                &format!("{n}_ws{}_h_n", w + 1),
+                Column::F64(ch.wheelset_lateral[w].clone()),
+            );
+        }
+    }
+    t
+}
+
+/// `summary.json` of a rail event.
+pub fn rail_summary_json(
+    basis: &ModalBasis,
+    r: &RailResult,
+    car_name: &dyn Fn(usize) -> String,
+) -> serde_json::Value {
+    let responses: Vec<serde_json::Value> = basis
+        .responses
+        .iter()
+        .zip(&r.peaks)
+        .map(|(s, p)| {
+            serde_json::json!({
+                "point": s.point, "span": s.span, "quantity": s.quantity.as_str(),
+                "unit": s.quantity.unit(),
+                "static_peak": p.static_peak(), "dynamic_peak": p.dynamic_peak(),
+                "impact_factor": p.impact_factor(), "t_dynamic_peak_s": p.t_dynamic_peak(),
+            })
+        })
+        .collect();
+    let cars: Vec<serde_json::Value> = r
+        .cars
+        .iter()
+        .enumerate()
+        .map(|(c, s)| {
+            serde_json::json!({
+                "car": car_name(c),
+                "derailment_q_over_p": s.derailment,
+                "load_reduction": s.load_reduction,
+                "wheelset_lateral_n": s.wheelset_lateral,
+                "overturning": s.overturning,
+                "body_acc_vertical_mps2": s.body_acc_vertical,
+                "body_acc_lateral_mps2": s.body_acc_lateral,
+                "sperling_vertical": s.sperling_vertical,
+                "sperling_lateral": s.sperling_lateral,
+                "steps_on_deck": s.steps_on_deck,
+                "flags": s.flags,
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "status": r.status.label(),
+        "steps": r.steps,
+        "mean_iterations": r.mean_iterations,
+        "responses": responses,
+        "cars": cars,
+    })
 }
