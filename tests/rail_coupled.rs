@@ -706,3 +706,81 @@ fn coupled_run_converges_at_second_order_in_the_time_step() {
         }
     }
 }
+
+/// `wvb simulate` with `[[trains]]`: the tables, their agreement with the library run, and
+/// bad train keys named.
+#[test]
+fn simulate_runs_trains_and_reports_the_safety_indices() {
+    let dir = common::tmp_dir("simulate-trains");
+    let sc = common::repo("scenarios/rail_girder.toml");
+    let out = dir.join("run");
+    common::ok(common::wvb().args([
+        "simulate",
+        sc.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--seed",
+        "3",
+    ]));
+    let h = read_parquet(&out.join("histories.parquet")).unwrap();
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let cars = s["cars"].as_array().unwrap();
+    assert_eq!(cars.len(), 4);
+    // the library's run of the same scenario, seed and options
+    let scenario = wvb::scenario::Scenario::load(&sc).unwrap();
+    let basis = scenario.modal_basis().unwrap();
+    let (ev, names) = scenario.rail_event().unwrap();
+    assert_eq!(names, ["metro_c1", "metro_c2", "metro_c3", "metro_c4"]);
+    assert_eq!(ev.placements[1].entry_time, 19.0 / 25.0);
+    let opts = scenario.rail_options(&basis, &ev).unwrap();
+    let track = scenario
+        .track_plan(&basis)
+        .unwrap()
+        .unwrap()
+        .generate(wvb::shared::seed::derive(3, wvb::shared::seed::TRACK, 0));
+    let r = simulate_rail(&basis, &ModalExtras::default(), &ev, &track, &opts).unwrap();
+    let r2 = simulate_rail(&basis, &ModalExtras::default(), &ev, &track, &opts).unwrap();
+    assert_eq!(r.histories, r2.histories, "deterministic");
+    let lh = r.histories.as_ref().unwrap();
+    assert_eq!(h.f64s("t_s").unwrap(), &lh.t[..]);
+    assert_eq!(
+        h.f64s("metro_c2_body_acc_z_mps2").unwrap(),
+        &lh.cars[1].body_acc_vertical[..]
+    );
+    assert_eq!(
+        h.f64s("metro_c4_ws3_p_right_n").unwrap(),
+        &lh.cars[3].wheel_loads[5][..]
+    );
+    assert_eq!(
+        h.f64s("mid1_displacement_dynamic_m").unwrap(),
+        &lh.responses[0][..]
+    );
+    for (c, js) in cars.iter().enumerate() {
+        let q = js["derailment_q_over_p"].as_f64().unwrap();
+        assert_eq!(q, r.cars[c].derailment);
+        // a class-6 track at 90 km/h is far from every limit: nothing flagged
+        assert!(q > 0.0 && q < 0.8, "{js}");
+        assert!(js["flags"].as_array().unwrap().is_empty(), "{js}");
+        assert!(js["sperling_vertical"].as_f64().unwrap() > 1.0);
+    }
+    let imp = s["responses"][0]["impact_factor"].as_f64().unwrap();
+    assert!(imp > 1.0 && imp < 1.3, "{imp}");
+    // bad train inputs name their key
+    for (edit, needle) in [
+        (("count = 4", "cout = 4"), "cout"),
+        (
+            ("car_spacing = 19.0", "car_spacing = 10.0"),
+            "trains[0].car_spacing",
+        ),
+        (
+            ("preset = \"metro\"", "preset = \"tram\""),
+            "trains[0].cars[0].preset",
+        ),
+        (("speed = 25.0 ", "speed = -1.0 "), "trains[0].speed"),
+    ] {
+        let bad = common::scenario_variant("scenarios/rail_girder.toml", &dir, "bad.toml", &[edit]);
+        let (_, err) = common::fails(common::wvb().args(["simulate", bad.to_str().unwrap()]));
+        assert!(err.contains(needle), "{needle}: {err}");
+    }
+}
