@@ -1,6 +1,8 @@
 //! Issue 15 part 2 (docs/rail.md §Validation): the `[track]` table and `wvb field track`, the
 //! rail car coupled to the deck (`solver::rail`) and `[[trains]]` in `wvb simulate`.
 
+#![allow(clippy::needless_range_loop)] // the tests index several records in step
+
 mod common;
 
 use wvb::field::track::{

@@ -460,8 +460,8 @@ pub fn simulate_rail(
         r.acc_y.reserve(on_steps);
         if opts.record_histories {
             let h = &mut r.history;
-            h.wheel_loads = vec![Vec::with_capacity(n_steps); 8];
-            h.wheelset_lateral = vec![Vec::with_capacity(n_steps); 4];
+            h.wheel_loads = (0..8).map(|_| Vec::with_capacity(n_steps)).collect();
+            h.wheelset_lateral = (0..4).map(|_| Vec::with_capacity(n_steps)).collect();
             for v in [
                 &mut h.body_acc_vertical,
                 &mut h.body_acc_lateral,
@@ -495,8 +495,12 @@ pub fn simulate_rail(
     let mut peaks = vec![Peaks::default(); basis.responses.len()];
     let mut hist_out = opts.record_histories.then(|| RailHistories {
         t: Vec::with_capacity(n_steps),
-        responses: vec![Vec::with_capacity(n_steps); basis.responses.len()],
-        static_responses: vec![Vec::with_capacity(n_steps); basis.responses.len()],
+        responses: (0..basis.responses.len())
+            .map(|_| Vec::with_capacity(n_steps))
+            .collect(),
+        static_responses: (0..basis.responses.len())
+            .map(|_| Vec::with_capacity(n_steps))
+            .collect(),
         q: Vec::with_capacity(n_steps * n),
         cars: Vec::new(),
     });
