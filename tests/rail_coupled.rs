@@ -760,7 +760,8 @@ fn simulate_runs_trains_and_reports_the_safety_indices() {
     );
     for (c, js) in cars.iter().enumerate() {
         let q = js["derailment_q_over_p"].as_f64().unwrap();
-        assert_eq!(q, r.cars[c].derailment);
+        // serde_json's parser is not correctly rounded: equal to the last bits
+        assert!((q - r.cars[c].derailment).abs() <= 1e-15 * q, "{q}");
         // a class-6 track at 90 km/h is far from every limit: nothing flagged
         assert!(q > 0.0 && q < 0.8, "{js}");
         assert!(js["flags"].as_array().unwrap().is_empty(), "{js}");

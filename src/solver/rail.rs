@@ -21,8 +21,8 @@
 //! relaxation, to `tolerance` × the static wheel load. Why not monolithic: the flange springs
 //! are nonlinear and the wheel loads come from the constrained rows of the car, so a
 //! monolithic step would need a new (N + 23 n_cars)² factorisation per step and per flange
-//! state; the iteration keeps the deck solve diagonal (or one product with the inverted
-//! effective matrix) and each car solve one 23×23 product, and it converges in a few
+//! state; the iteration keeps the deck solve diagonal (or one solve with the factored
+//! effective matrix) and each car solve one 23×23 solve with its factors, and it converges in a few
 //! iterations because the wheelsets' mass is small against the deck's modal masses. The
 //! flange forces are evaluated at the car's latest iterate, so they are converged with the rest.
 //!
@@ -171,12 +171,12 @@ struct CarRun {
     y_rail: [f64; 2],
     /// x of each wheelset behind the front one (≤ 0).
     dx: [f64; 4],
-    /// M⁻¹ diagonal, C (full), K_eff⁻¹ and K⁻¹.
+    /// M⁻¹ diagonal, C and K (full), and the factors of K_eff and K.
     minv: Vec<f64>,
     c: DMat,
     k: DMat,
-    keff_inv: DMat,
-    k_inv: DMat,
+    keff_lu: Lu,
+    k_lu: Lu,
     active: bool,
     q: Vec<f64>,
     qd: Vec<f64>,
@@ -297,13 +297,13 @@ impl CarRun {
 
     /// Static equilibrium on the current rails (at rest): K q = f(rails).
     fn rest_on_rails(&mut self, car: &RailCar) {
-        self.rhs.iter_mut().for_each(|v| *v = 0.0);
-        car.add_rail_forces(self.v, &self.q, &self.rails, &mut self.rhs);
-        self.k_inv.mul_vec(&self.rhs, &mut self.q);
         // the flange springs depend on q: a second pass settles a car that starts in the flange
-        self.rhs.iter_mut().for_each(|v| *v = 0.0);
-        car.add_rail_forces(self.v, &self.q, &self.rails, &mut self.rhs);
-        self.k_inv.mul_vec(&self.rhs, &mut self.q);
+        for _ in 0..2 {
+            self.rhs.iter_mut().for_each(|v| *v = 0.0);
+            car.add_rail_forces(self.v, &self.q, &self.rails, &mut self.rhs);
+            self.k_lu.solve_in_place(&mut self.rhs, &mut self.tmp);
+            self.q.copy_from_slice(&self.rhs);
+        }
         self.qd.iter_mut().for_each(|v| *v = 0.0);
         // q̈ = M⁻¹(f − K q), zero up to the flange's change between the passes
         self.k.mul_vec(&self.q, &mut self.tmp);
@@ -329,30 +329,18 @@ impl CarRun {
     fn solve(&mut self, car: &RailCar, nb: &Newmark) {
         self.rhs.copy_from_slice(&self.base);
         car.add_rail_forces(self.v, &self.q1, &self.rails, &mut self.rhs);
-        self.keff_inv.mul_vec(&self.rhs, &mut self.tmp);
+        self.keff_lu.solve_in_place(&mut self.rhs, &mut self.tmp);
         for i in 0..N_DOF {
-            self.q1[i] = self.tmp[i];
+            self.q1[i] = self.rhs[i];
             (self.qd1[i], self.qdd1[i]) = nb.update(self.q[i], self.qd[i], self.qdd[i], self.q1[i]);
         }
         self.forces = car.wheel_forces(self.v, &self.q1, &self.qd1, &self.rails);
     }
 }
 
-/// Inverse of a square matrix by LU (once per run).
-fn inverse(a: &DMat, what: &str) -> Result<DMat> {
-    let n = a.n_rows;
-    let lu = Lu::new(a).map_err(|e| anyhow::anyhow!("{what}: {e}"))?;
-    let mut inv = DMat::zeros(n, n);
-    let (mut col, mut work) = (vec![0.0; n], vec![0.0; n]);
-    for j in 0..n {
-        col.iter_mut().for_each(|v| *v = 0.0);
-        col[j] = 1.0;
-        lu.solve_in_place(&mut col, &mut work);
-        for i in 0..n {
-            inv[(i, j)] = col[i];
-        }
-    }
-    Ok(inv)
+/// The LU factors of `a` (once per run), the error naming `what`.
+fn factor(a: &DMat, what: &str) -> Result<Lu> {
+    Lu::new(a).map_err(|e| anyhow::anyhow!("{what}: {e}"))
 }
 
 /// Runs the cars of `event` over `track` on the deck of `basis` (extras: aeroelastic terms of
@@ -421,8 +409,8 @@ pub fn simulate_rail(
             y_rail: [p.track_y + b, p.track_y - b],
             dx,
             minv: (0..N_DOF).map(|d| 1.0 / car.m[(d, d)]).collect(),
-            keff_inv: inverse(&keff, &format!("rail car {i}: the effective matrix"))?,
-            k_inv: inverse(&k, &format!("rail car {i}: the stiffness matrix"))?,
+            keff_lu: factor(&keff, &format!("rail car {i}: the effective matrix"))?,
+            k_lu: factor(&k, &format!("rail car {i}: the stiffness matrix"))?,
             c,
             k,
             active: false,
@@ -477,7 +465,7 @@ pub fn simulate_rail(
     let (mut q1, mut qd1, mut qdd1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut y = vec![0.0; modal.n_lags() * n];
     let (mut mpart, mut cpart) = (vec![0.0; n], vec![0.0; n]);
-    let (mut hist, mut base, mut work) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut hist, mut work) = (vec![0.0; n], vec![0.0; n]);
     let mut f_ext = vec![0.0; n];
     let mut f = vec![0.0; n];
     let mut f_static = vec![0.0; n];
@@ -485,7 +473,7 @@ pub fn simulate_rail(
         .map(|i| 1.0 / (basis.omega[i].powi(2) + nb.a0 + nb.a1 * modal.damp[i]))
         .collect();
     let full = match modal.effective() {
-        Some(k) => Some(inverse(&k, "the modal effective matrix")?),
+        Some(k) => Some(factor(&k, "the modal effective matrix")?),
         None => None,
     };
     // relaxation on the flat wheel forces (P then Q per wheel, 16 per car)
@@ -545,13 +533,11 @@ pub fn simulate_rail(
         }
         f_ext.iter_mut().for_each(|v| *v = 0.0);
         modal.add_explicit_load((&q, &qd, &qdd), &y, &mut work, &mut f_ext);
-        if let (Some(inv), Some(m)) = (&full, &modal.implicit) {
+        if let (Some(_), Some(m)) = (&full, &modal.implicit) {
             hist.iter_mut().for_each(|v| *v = 0.0);
             mul_add(&m.mass, &mpart, &mut hist);
             mul_add(&m.damping, &cpart, &mut hist);
             modal.add_lag_history(&y, &qd, &cpart, &mut work, &mut hist);
-            base.iter_mut().for_each(|v| *v = 0.0);
-            mul_add(inv, &hist, &mut base);
         }
         for r in runs.iter_mut().filter(|r| r.active) {
             r.locate(basis, track, r.x_front(t1, x0));
@@ -577,9 +563,11 @@ pub fn simulate_rail(
                         q1[i] = (f[i] + mpart[i] + modal.damp[i] * cpart[i]) * inv_k[i];
                     }
                 }
-                Some(inv) => {
-                    q1.copy_from_slice(&base);
-                    mul_add(inv, &f, &mut q1);
+                Some(lu) => {
+                    for i in 0..n {
+                        q1[i] = f[i] + hist[i];
+                    }
+                    lu.solve_in_place(&mut q1, &mut work);
                 }
             }
             for i in 0..n {
