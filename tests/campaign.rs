@@ -13,7 +13,7 @@ use common::{
     assert_same_results, fails, have_pyarrow, manifest, ok, ok_both, repo, samples,
     scenario_variant, tmp, tmp_dir, wvb,
 };
-use wvb::output::table::read_parquet;
+use wvb::output::table::{read_parquet, Column};
 
 const SCENARIO: &str = "tests/data/campaign_small.toml";
 
@@ -634,6 +634,8 @@ for k in ["distribution", "n_excluded", "n_failed", "excluded", "log_likelihood"
           "characteristic", "ci_lower", "ci_upper"]:
     assert k in f, k
 assert set(f["distribution"]) <= {"normal", "lognormal", "gumbel", "gev", "weibull"}
+assert set(f["definition"]) == {"windless"}, set(f["definition"])
+assert str(pq.read_table(d + "/fits.parquet").schema.field("definition").type) == cat
 c = pq.read_table(d + "/codes.parquet").to_pydict()
 for k in ["span", "aashto_1996", "aashto_lrfd", "jtg_d60_2004", "ohbdc_1983", "ohbdc_1991", "simulated_characteristic"]:
     assert k in c, k
@@ -699,7 +701,23 @@ fn windless_campaigns_are_unchanged_by_the_wind() {
         let name = format!("{f}.parquet");
         let reference =
             read_parquet(&repo(&format!("tests/data/windless_reference/{name}"))).unwrap();
-        assert_same_results(&read_parquet(&out.join(&name)).unwrap(), &reference, &name);
+        let mut table = read_parquet(&out.join(&name)).unwrap();
+        if f == "fits" {
+            // the one column added since: `definition` = `windless` first, then the reference's
+            // columns, compared value for value
+            let (first, definition) = table.columns.remove(0);
+            assert_eq!(first, "definition");
+            match definition {
+                Column::Cat(d) => {
+                    assert!(d.len() == table.n_rows() && d.iter().all(|d| d == "windless"))
+                }
+                other => panic!(
+                    "`definition` is {}, expected categorical text",
+                    other.kind()
+                ),
+            }
+        }
+        assert_same_results(&table, &reference, &name);
     }
     let m = manifest(&out);
     assert!(

@@ -273,7 +273,7 @@ pub fn write_fits(
     let mut fits = if has_column(&pattern, "impact_factor_sub")? {
         wind_fits_table(&pattern, cfg, &opts)?
     } else {
-        fits_table(&groups, &summaries)
+        windless_fits_table(fits_table(&groups, &summaries))
     };
     fits.metadata = provenance.clone();
     fits.write_parquet(&dir.join("fits.parquet"))?;
@@ -383,6 +383,17 @@ fn wind_fits_table(pattern: &str, cfg: &CampaignConfig, opts: &SummaryOptions) -
         }
     }
     out.ok_or_else(|| anyhow!("{pattern}: a wind-on table without speeds"))
+}
+
+/// The fits of a windless campaign: the columns of [`fits_table`] after `definition` =
+/// `windless` (the values are those of the campaigns before the wind-on definitions existed).
+fn windless_fits_table(t: Table) -> Table {
+    let mut columns = vec![(
+        "definition".to_string(),
+        Column::Cat(vec!["windless".into(); t.n_rows()]),
+    )];
+    columns.extend(t.columns);
+    Table { columns, ..t }
 }
 
 fn fits_table(groups: &[Group], summaries: &[Option<GroupSummary>]) -> Table {

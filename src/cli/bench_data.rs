@@ -76,8 +76,7 @@ pub fn run(rows: u64, shards: Option<u64>, out: Option<PathBuf>) -> Result<()> {
     let exe =
         std::env::current_exe().map_err(|e| anyhow!("cannot find the wvb executable: {e}"))?;
     let d = dir.to_string_lossy().to_string();
-    let mut total = 0.0;
-    let mut peak: f64 = 0.0;
+    let mut steps = Vec::new();
     println!(
         "{:<8} {:>9} {:>9} {:>12}",
         "step", "wall s", "CPU s", "peak RSS MB"
@@ -88,14 +87,22 @@ pub fn run(rows: u64, shards: Option<u64>, out: Option<PathBuf>) -> Result<()> {
             "{step:<8} {:>9.2} {:>9.2} {:>12.0}",
             m.wall_s, m.cpu_s, m.max_rss_mb
         );
-        if step != "fit" {
-            total += m.wall_s;
-        }
-        peak = peak.max(m.max_rss_mb);
+        steps.push((step, m));
     }
+    let sum = |names: &[&str]| {
+        steps
+            .iter()
+            .filter(|(s, _)| names.contains(s))
+            .fold((0.0, 0.0), |(w, c), (_, m)| (w + m.wall_s, c + m.cpu_s))
+    };
+    let peak = steps.iter().map(|(_, m)| m.max_rss_mb).fold(0.0, f64::max);
+    let (w3, c3) = sum(&["merge", "fit", "report"]);
+    let (w2, c2) = sum(&["merge", "report"]);
+    println!("merge + fit + report: {w3:.2} s wall, {c3:.2} CPU-s; peak RSS {peak:.0} MB");
     println!(
-        "merge + report (merge includes the fits): {total:.2} s wall, peak RSS {peak:.0} MB (targets at 1e6 rows in 1000 shards: <= 60 s, <= 2048 MB)"
+        "merge + report (the merge writes the fits; `wvb fit` recomputes them): {w2:.2} s wall, {c2:.2} CPU-s"
     );
+    println!("targets at 1e6 rows in 1000 shards: <= 60 s wall, <= 2048 MB");
     if keep {
         println!("kept {}", dir.display());
     } else {

@@ -5,6 +5,7 @@ use std::path::Path;
 
 use anyhow::Result;
 use wvb::campaign::aggregate::Manifest;
+use wvb::output::report::wind_fit_keys;
 use wvb::output::table::read_parquet;
 
 /// Prints the summary of a campaign directory.
@@ -72,10 +73,7 @@ pub fn print(dir: &Path) -> Result<()> {
         println!("(1 + I) sub = ext[R_wt − R_w]/ext[R_st], tot = ext[R_wt − mean R_w]/ext[R_st]");
     }
     // a wind-on campaign's fits: per definition and mean speed (NaN: all speeds)
-    let wind_keys = match (fits.strs("definition"), fits.f64s("wind_speed_mps")) {
-        (Ok(d), Ok(u)) => Some((d, u)),
-        _ => None,
-    };
+    let wind_keys = wind_fit_keys(&fits)?;
     let wind_label = |i: usize| match wind_keys {
         Some((d, u)) => format!("{:<4} {:>6} ", d[i], format!("{:.1}", u[i])),
         None => String::new(),

@@ -10,7 +10,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::output::samples;
-use crate::output::table::read_parquet;
+use crate::output::table::{read_parquet, Table};
 use crate::stats::dist::{ContinuousDistribution, Distribution, Family};
 
 const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
@@ -41,6 +41,22 @@ struct Group {
 /// A wind-on campaign's (definition, mean speed) of a set of fits (speed NaN: all speeds).
 type WindKey = (String, f64);
 
+/// The `definition` and `wind_speed_mps` columns of a wind-on campaign's fits table; `None` for
+/// a windless campaign (every `definition` is `windless`, or a table written before the column
+/// existed).
+pub fn wind_fit_keys(fits: &Table) -> Result<Option<(&[String], &[f64])>> {
+    let Ok(d) = fits.strs("definition") else {
+        return Ok(None);
+    };
+    if d.iter().all(|d| d == "windless") {
+        return Ok(None);
+    }
+    let u = fits.f64s("wind_speed_mps").map_err(|e| {
+        anyhow!("fits.parquet: wind-on definitions (`sub`, `tot`) need `wind_speed_mps`: {e}")
+    })?;
+    Ok(Some((d, u)))
+}
+
 fn load(dir: &Path) -> Result<Vec<Group>> {
     let pattern = dir.join("samples.parquet").to_string_lossy().to_string();
     let f = read_parquet(&dir.join("fits.parquet"))?;
@@ -55,10 +71,7 @@ fn load(dir: &Path) -> Result<Vec<Group>> {
         .collect::<Result<_, _>>()?;
     let best = f.bools("best")?;
     // a wind-on campaign: fits per definition and mean speed (NaN: all speeds together)
-    let wind = match (f.strs("definition"), f.f64s("wind_speed_mps")) {
-        (Ok(d), Ok(u)) => Some((d, u)),
-        _ => None,
-    };
+    let wind = wind_fit_keys(&f)?;
     let mut sets: Vec<(Option<WindKey>, Vec<samples::Group>)> = Vec::new();
     match wind {
         None => sets.push((None, samples::groups(&pattern)?)),

@@ -18,7 +18,7 @@ use super::dist::{
     log1p_ratio, ContinuousDistribution, Distribution, Family, Gev, Gumbel, LogNormal, Normal,
     Weibull,
 };
-use super::{check_data, StatsError};
+use super::{check_data, special, StatsError};
 
 /// AIC margin within which the model with fewer parameters is preferred.
 pub const AIC_TIE: f64 = 2.0;
@@ -489,35 +489,48 @@ fn negative_definite(h: &[[f64; 3]; 3]) -> bool {
     m1 > 0.0 && m2 > 0.0 && m3 > 0.0
 }
 
+/// ln L of the GEV at one θ: its value, gradient and, when the source computes it in the same
+/// pass, its Hessian.
+struct LlEval {
+    ll: f64,
+    grad: [f64; 3],
+    hess: Option<[[f64; 3]; 3]>,
+}
+
+/// ln L and gradient by [`gev_ll_grad`] (the full-sample fits; Hessian by [`gev_hessian`]).
+fn plain_eval(data: &[f64]) -> impl Fn([f64; 3]) -> Option<LlEval> + '_ {
+    move |th| {
+        gev_ll_grad(unweighted(data), th).map(|(ll, grad)| LlEval {
+            ll,
+            grad,
+            hess: None,
+        })
+    }
+}
+
 /// Newton ascent from `th`, stopping once the step is below `tol` (relative to σ for μ and σ,
 /// absolute for ξ); `None` if that is not reached in `max_iter` steps or the curvature is wrong.
-/// With `start_hessian` a quasi-Newton iteration: the given Hessian (e.g. the full-sample one, for a
-/// warm-started bootstrap refit) is updated by BFGS after each step, one gradient pass per step.
-/// Without it the Hessian is re-evaluated by finite differences at every step.
+/// `eval` gives ln L and its gradient at θ; the Hessian is the one `eval` returns, else
+/// `fd_hessian` at θ. Steps that lower ln L are halved (down to 1e-6 of the Newton step).
 fn gev_newton(
-    data: Weighted<'_>,
+    eval: impl Fn([f64; 3]) -> Option<LlEval>,
+    fd_hessian: impl Fn([f64; 3]) -> Option<[[f64; 3]; 3]>,
     mut th: [f64; 3],
-    start_hessian: Option<&[[f64; 3]; 3]>,
     tol: f64,
     max_iter: usize,
 ) -> Option<([f64; 3], f64)> {
-    let (mut ll, mut g) = gev_ll_grad(data, th)?;
-    // B approximates −∂²ln L (positive definite).
-    let mut b = start_hessian.map(|h| h.map(|r| r.map(|v| -v)));
+    let mut cur = eval(th)?;
     for _ in 0..max_iter {
-        let neg = match b {
-            Some(m) => m,
-            None => {
-                let h = gev_hessian(data, th)?;
-                if !negative_definite(&h) {
-                    return None;
-                }
-                h.map(|r| r.map(|v| -v))
-            }
+        let h = match cur.hess {
+            Some(h) => h,
+            None => fd_hessian(th)?,
         };
-        let step = solve_small(neg, g)?;
+        if !negative_definite(&h) {
+            return None;
+        }
+        let step = solve_small(h.map(|r| r.map(|v| -v)), cur.grad)?;
         if step[0].abs() <= tol * th[1] && step[1].abs() <= tol * th[1] && step[2].abs() <= tol {
-            return Some((th, ll));
+            return Some((th, cur.ll));
         }
         let mut alpha = 1.0;
         let mut accepted = false;
@@ -527,17 +540,10 @@ fn gev_newton(
                 th[1] + alpha * step[1],
                 th[2] + alpha * step[2],
             ];
-            if let Some((lc, gc)) = gev_ll_grad(data, cand) {
-                if lc >= ll - 1e-12 * ll.abs() {
-                    if let Some(m) = b.as_mut() {
-                        // BFGS on f = −ln L: s = Δθ, y = Δ∇f = −(g_new − g_old).
-                        let s = [cand[0] - th[0], cand[1] - th[1], cand[2] - th[2]];
-                        let y = [g[0] - gc[0], g[1] - gc[1], g[2] - gc[2]];
-                        bfgs_update(m, &s, &y);
-                    }
+            if let Some(next) = eval(cand) {
+                if next.ll >= cur.ll - 1e-12 * cur.ll.abs() {
                     th = cand;
-                    ll = lc;
-                    g = gc;
+                    cur = next;
                     accepted = true;
                     break;
                 }
@@ -551,20 +557,247 @@ fn gev_newton(
     None
 }
 
-/// BFGS update of a Hessian approximation B: B + yyᵀ/(yᵀs) − Bs(Bs)ᵀ/(sᵀBs), skipped unless the
-/// curvature condition yᵀs > 0 holds (so B stays positive definite).
-fn bfgs_update(b: &mut [[f64; 3]; 3], s: &[f64; 3], y: &[f64; 3]) {
-    let ys: f64 = (0..3).map(|i| y[i] * s[i]).sum();
-    let bs: [f64; 3] = std::array::from_fn(|i| (0..3).map(|j| b[i][j] * s[j]).sum());
-    let sbs: f64 = (0..3).map(|i| s[i] * bs[i]).sum();
-    if !(ys > 1e-12 * sbs.abs()) || !(sbs > 0.0) {
-        return;
+/// Points per block of the GEV pass: its per-point arrays stay in L1.
+const GEV_BLOCK: usize = 128;
+/// Partial sums per accumulated quantity (a fixed order, whatever the instruction set).
+const GEV_LANES: usize = 4;
+/// The per-point quantities a GEV pass sums (weighted).
+const GEV_SUMS: usize = 10;
+
+/// The unweighted per-point values of a block of points at one θ, one row per quantity.
+type GevTerms = [[f64; GEV_BLOCK]; GEV_SUMS];
+
+/// The partial sums of a pass: per quantity and lane, and the weights per lane.
+#[derive(Default)]
+struct GevSums {
+    acc: [[f64; GEV_LANES]; GEV_SUMS],
+    total_w: [f64; GEV_LANES],
+}
+
+/// Writes the per-point values at θ = (μ, σ, ξ) of `x[..m]` into `terms` (see
+/// [`gev_counted_pass`]); returns the number of points outside the support.
+///
+/// Per point, with z = (x − μ)/σ, v = ξz, u = 1 + v, p = 1/u, g = ln(1 + v)/ξ, t = e^(−g),
+/// a = t − (1 + ξ), G = ∂g/∂ξ = −z²ψ(v) and ∂²g/∂ξ² = z³χ(v), where
+/// ψ(v) = (ln(1 + v) − v/(1 + v))/v² and χ(v) = (2ψ(v) − 1/(1 + v)²)/v (series below |v| = 1e-3):
+/// ℓ = −ln σ − (1 + ξ)g − t, and with τ = 1/σ
+/// - ∂ℓ/∂μ = −a p τ, ∂ℓ/∂σ = −τ − a z p τ, ∂ℓ/∂ξ = aG − g;
+/// - ∂²ℓ/∂μ² = −τ²p²(t + aξ), ∂²ℓ/∂μ∂σ = τ²p²(a − tz), ∂²ℓ/∂σ² = τ²(1 + z p²(a(2 + v) − tz)),
+///   ∂²ℓ/∂μ∂ξ = τ p q, ∂²ℓ/∂σ∂ξ = τ z p q with q = tG + 1 + a z p, ∂²ℓ/∂ξ² = −tG² − 2G + a z³χ.
+///
+/// The logarithm and exponential are [`special::ln_1p_bf`] and [`special::exp_bf`]: the loop has
+/// no branch and no call, so it runs in vector registers.
+#[inline(always)]
+fn gev_point_terms(x: &[f64; GEV_BLOCK], m: usize, th: [f64; 3], terms: &mut GevTerms) -> u32 {
+    let [mu, sigma, xi] = th;
+    let tau = 1.0 / sigma;
+    let inv_xi = 1.0 / xi;
+    let mut bad = 0u32;
+    for i in 0..m {
+        let z = (x[i] - mu) * tau;
+        let v0 = xi * z;
+        let inside = v0 > -1.0;
+        bad += (!inside) as u32;
+        let v = if inside { v0 } else { 0.0 };
+        let p = 1.0 / (1.0 + v);
+        let l = special::ln_1p_bf_inv(v, p);
+        let av = v.abs();
+        // g = ln(1 + v)/ξ, by its series in v near ξz = 0 (1/ξ may be infinite there)
+        let g = if av < 1e-8 {
+            z * (1.0 - 0.5 * v + v * v / 3.0)
+        } else {
+            l * inv_xi
+        };
+        let iv = 1.0 / v;
+        let (psi, chi) = if av < 1e-3 {
+            (
+                0.5 + v
+                    * (-2.0 / 3.0
+                        + v * (0.75 + v * (-0.8 + v * (5.0 / 6.0 + v * (-6.0 / 7.0 + v * 0.875))))),
+                2.0 / 3.0
+                    + v * (-1.5 + v * (2.4 + v * (-10.0 / 3.0 + v * (30.0 / 7.0 - v * 5.25)))),
+            )
+        } else {
+            let psi = (l - v * p) * iv * iv;
+            (psi, (2.0 * psi - p * p) * iv)
+        };
+        let t = special::exp_bf(-g);
+        let a = t - (1.0 + xi);
+        let gx = -z * z * psi;
+        let q = t * gx + 1.0 + a * z * p;
+        let p2 = p * p;
+        terms[0][i] = (1.0 + xi) * g + t;
+        terms[1][i] = -a * p;
+        terms[2][i] = -a * p * z;
+        terms[3][i] = a * gx - g;
+        terms[4][i] = p2 * (t + a * xi);
+        terms[5][i] = p2 * (a - t * z);
+        terms[6][i] = p2 * z * (a * (2.0 + v) - t * z);
+        terms[7][i] = p * q;
+        terms[8][i] = z * p * q;
+        terms[9][i] = -t * gx * gx - 2.0 * gx + a * z * z * z * chi;
     }
-    for i in 0..3 {
-        for j in 0..3 {
-            b[i][j] += y[i] * y[j] / ys - bs[i] * bs[j] / sbs;
+    bad
+}
+
+/// Adds the weighted values of a block (`m` a multiple of [`GEV_LANES`]) to the partial sums.
+#[inline(always)]
+fn gev_accumulate(terms: &GevTerms, w: &[f64; GEV_BLOCK], m: usize, sums: &mut GevSums) {
+    // each partial sum takes its points in increasing order (point j in lane j mod GEV_LANES)
+    for c in (0..m).step_by(GEV_LANES) {
+        for l in 0..GEV_LANES {
+            sums.total_w[l] += w[c + l];
         }
     }
+    for k in 0..GEV_SUMS {
+        let acc = &mut sums.acc[k];
+        for c in (0..m).step_by(GEV_LANES) {
+            for l in 0..GEV_LANES {
+                acc[l] += w[c + l] * terms[k][c + l];
+            }
+        }
+    }
+}
+
+/// ln L, gradient and Hessian at θ from the partial sums (lanes added in a fixed order).
+fn gev_finish(sums: &GevSums, th: [f64; 3]) -> Option<LlEval> {
+    let sum = |v: &[f64; GEV_LANES]| (v[0] + v[1]) + (v[2] + v[3]);
+    let s: [f64; GEV_SUMS] = std::array::from_fn(|k| sum(&sums.acc[k]));
+    let tw = sum(&sums.total_w);
+    let tau = 1.0 / th[1];
+    let t2 = tau * tau;
+    let (hmm, hms, hss) = (-t2 * s[4], t2 * s[5], t2 * (tw + s[6]));
+    let (hmx, hsx, hxx) = (tau * s[7], tau * s[8], s[9]);
+    let ll = -tw * th[1].ln() - s[0];
+    ll.is_finite().then_some(LlEval {
+        ll,
+        grad: [tau * s[1], tau * (s[2] - tw), s[3]],
+        hess: Some([[hmm, hms, hmx], [hms, hss, hsx], [hmx, hsx, hxx]]),
+    })
+}
+
+/// The blocks of a pass over `len` points: (start, n, m) with the block's points
+/// `start..start + n`, padded to `m`, a whole number of lanes (the padding: points at μ of
+/// weight 0, finite values times 0).
+fn gev_blocks(len: usize) -> impl Iterator<Item = (usize, usize, usize)> {
+    (0..len).step_by(GEV_BLOCK).map(move |start| {
+        let n = (len - start).min(GEV_BLOCK);
+        (start, n, n.div_ceil(GEV_LANES) * GEV_LANES)
+    })
+}
+
+fn gev_feasible(th: [f64; 3]) -> bool {
+    th[1] > 0.0 && gev_in_range(th[2])
+}
+
+/// ln L, gradient and analytic Hessian of the GEV over points `x` with weights `w` (a bootstrap
+/// resample's distinct points and counts), in one pass; `None` outside the support or the ξ
+/// range. The per-point values are those of [`gev_point_terms`]; the sums are taken in
+/// [`GEV_LANES`] partial sums in a fixed order. Compiled for AVX-512F, AVX2 and the x86-64
+/// baseline, the best one the CPU has chosen at run time: all give the same bits (elementwise
+/// IEEE operations, no fused multiply–add, the same order of the sums).
+fn gev_counted_pass(x: &[f64], w: &[f64], th: [f64; 3]) -> Option<LlEval> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (checked just above).
+            return unsafe { gev_counted_pass_avx512(x, w, th) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { gev_counted_pass_avx2(x, w, th) };
+        }
+    }
+    gev_counted_pass_body(x, w, th)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn gev_counted_pass_avx512(x: &[f64], w: &[f64], th: [f64; 3]) -> Option<LlEval> {
+    gev_counted_pass_body(x, w, th)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn gev_counted_pass_avx2(x: &[f64], w: &[f64], th: [f64; 3]) -> Option<LlEval> {
+    gev_counted_pass_body(x, w, th)
+}
+
+#[inline(always)]
+fn gev_counted_pass_body(x: &[f64], w: &[f64], th: [f64; 3]) -> Option<LlEval> {
+    if !gev_feasible(th) || x.len() != w.len() {
+        return None;
+    }
+    let mut sums = GevSums::default();
+    let mut terms = [[0.0f64; GEV_BLOCK]; GEV_SUMS];
+    let (mut bx, mut bw) = ([0.0f64; GEV_BLOCK], [0.0f64; GEV_BLOCK]);
+    // (a loop, not a closure: a closure would be compiled without the caller's target features)
+    for (start, n, m) in gev_blocks(x.len()) {
+        bx[..n].copy_from_slice(&x[start..start + n]);
+        bw[..n].copy_from_slice(&w[start..start + n]);
+        bx[n..m].fill(th[0]);
+        bw[n..m].fill(0.0);
+        if gev_point_terms(&bx, m, th, &mut terms) > 0 {
+            return None;
+        }
+        gev_accumulate(&terms, &bw, m, &mut sums);
+    }
+    gev_finish(&sums, th)
+}
+
+/// The per-point values of every data point at one θ (the full-sample MLE), for the first
+/// pass of every bootstrap refit: that pass is at the same θ for every resample, so only its
+/// weights differ ([`gev_pass_from_values`]).
+fn gev_values_at(x: &[f64], th: [f64; 3]) -> Option<Vec<[f64; GEV_SUMS]>> {
+    if !gev_feasible(th) {
+        return None;
+    }
+    let mut out = vec![[0.0; GEV_SUMS]; x.len()];
+    let mut terms = [[0.0f64; GEV_BLOCK]; GEV_SUMS];
+    let mut bx = [0.0f64; GEV_BLOCK];
+    for (start, n, _) in gev_blocks(x.len()) {
+        bx[..n].copy_from_slice(&x[start..start + n]);
+        if gev_point_terms(&bx, n, th, &mut terms) > 0 {
+            return None;
+        }
+        for (j, o) in out[start..start + n].iter_mut().enumerate() {
+            *o = std::array::from_fn(|k| terms[k][j]);
+        }
+    }
+    Some(out)
+}
+
+/// The pass at the θ of `values` ([`gev_values_at`]) over the points `idx` with weights `w`:
+/// the same bits as [`gev_counted_pass`] over those points, without evaluating them again.
+fn gev_pass_from_values(
+    values: &[[f64; GEV_SUMS]],
+    idx: &[usize],
+    w: &[f64],
+    th: [f64; 3],
+) -> Option<LlEval> {
+    // the partial sums of gev_accumulate, point by point: point j in lane j mod GEV_LANES, each
+    // lane in increasing j, then the padding of the last block (weight 0 times the values of a
+    // point at μ)
+    let mut sums = GevSums::default();
+    for (j, (&i, &wj)) in idx.iter().zip(w).enumerate() {
+        let l = j % GEV_LANES;
+        sums.total_w[l] += wj;
+        for k in 0..GEV_SUMS {
+            sums.acc[k][l] += wj * values[i][k];
+        }
+    }
+    let mut at_mu = [0.0f64; GEV_BLOCK];
+    at_mu[0] = th[0];
+    let mut pad = [[0.0f64; GEV_BLOCK]; GEV_SUMS];
+    gev_point_terms(&at_mu, 1, th, &mut pad);
+    for j in idx.len()..idx.len().div_ceil(GEV_LANES) * GEV_LANES {
+        let l = j % GEV_LANES;
+        sums.total_w[l] += 0.0;
+        for k in 0..GEV_SUMS {
+            sums.acc[k][l] += 0.0 * pad[k][0];
+        }
+    }
+    gev_finish(&sums, th)
 }
 
 /// Nelder–Mead minimiser (Lagarias et al. 1998 coefficients 1, 2, ½, ½). Stops when the spread of
@@ -671,7 +904,13 @@ pub fn fit_gev(data: &[f64]) -> Result<Fit, StatsError> {
     let s1 = p1[1].exp();
     let (p2, _) = nelder_mead(nll, p1, [0.05 * s1, 0.05, 0.02], 1e-11, 2000);
     let th = [p2[0], p2[1].exp(), p2[2]];
-    let (th, ll) = match gev_newton(unweighted(data), th, None, 1e-10, 50) {
+    let (th, ll) = match gev_newton(
+        plain_eval(data),
+        |t| gev_hessian(unweighted(data), t),
+        th,
+        1e-10,
+        50,
+    ) {
         Some(r) => r,
         // At the ξ bound or with an indefinite Hessian, keep the simplex optimum.
         None => (th, gev_ll(data, th)),
@@ -691,9 +930,9 @@ pub fn fit_gev(data: &[f64]) -> Result<Fit, StatsError> {
 pub fn fit_gev_from(data: &[f64], start: &Gev) -> Result<Fit, StatsError> {
     check_data(data, 3)?;
     match gev_newton(
-        unweighted(data),
+        plain_eval(data),
+        |t| gev_hessian(unweighted(data), t),
         [start.mu, start.sigma, start.xi],
-        None,
         1e-10,
         50,
     ) {
@@ -711,29 +950,34 @@ pub fn fit_gev_from(data: &[f64], start: &Gev) -> Result<Fit, StatsError> {
 /// A resample is given as multinomial counts over the original points ([`Refitter::fit_counts`]),
 /// so every family fits a weighted likelihood over the distinct points, with the logarithms of the
 /// data computed once. Normal and LogNormal are closed forms, Gumbel and Weibull the safeguarded
-/// Newton of [`fit_gumbel`]/[`fit_weibull`]. For the GEV each refit is a quasi-Newton (BFGS)
-/// iteration from the full-sample MLE, started with the full-sample Hessian (resamples have the
-/// same n, so it is close): one gradient pass per step, converged to steps below 1e-9σ (μ, σ) and
-/// 1e-9 (ξ); [`fit_gev`] on the expanded resample is the fallback.
+/// Newton of [`fit_gumbel`]/[`fit_weibull`]. For the GEV each refit is Newton's method from the
+/// full-sample MLE (a resample's MLE is within a few standard errors of it) with the analytic
+/// Hessian, one [`gev_counted_pass`] per step, converged to steps below 1e-9σ (μ, σ) and 1e-9
+/// (ξ): about four passes from the warm start, the first of them (at the full-sample MLE, the
+/// same θ for every resample) from per-point values computed once; [`fit_gev`] on the expanded
+/// resample is the fallback (a step that does not raise ln L, or a Hessian that is not negative
+/// definite).
 #[derive(Debug, Clone)]
 pub struct Refitter {
     family: Family,
     logs: Vec<f64>,
-    gev: Option<([f64; 3], [[f64; 3]; 3])>,
+    /// The full-sample GEV parameters (μ, σ, ξ), the refits' start.
+    gev: Option<[f64; 3]>,
+    /// The per-point values of the GEV pass at that start, for every data point (the first pass
+    /// of every refit: [`gev_pass_from_values`]); empty when not a GEV.
+    gev_values: Vec<[f64; GEV_SUMS]>,
 }
 
 impl Refitter {
     /// Prepares refits of `full.family()` around the full-sample fit `full` of `data`.
     pub fn new(full: &Fit, data: &[f64]) -> Self {
         let gev = match full.dist {
-            Distribution::Gev(g) => {
-                let th = [g.mu, g.sigma, g.xi];
-                gev_hessian(unweighted(data), th)
-                    .filter(negative_definite)
-                    .map(|h| (th, h))
-            }
+            Distribution::Gev(g) => Some([g.mu, g.sigma, g.xi]),
             _ => None,
         };
+        let gev_values = gev
+            .and_then(|th| gev_values_at(data, th))
+            .unwrap_or_default();
         let logs = match full.family() {
             Family::LogNormal | Family::Weibull if data.iter().all(|&v| v > 0.0) => {
                 data.iter().map(|v| v.ln()).collect()
@@ -744,6 +988,7 @@ impl Refitter {
             family: full.family(),
             logs,
             gev,
+            gev_values,
         }
     }
 
@@ -760,16 +1005,27 @@ impl Refitter {
         if n < needed {
             return Err(StatsError::TooFewPoints { needed, got: n });
         }
-        let (mut xs, mut ws, mut ls) = (Vec::new(), Vec::new(), Vec::new());
+        // the drawn points, compacted without a branch per point (which of them is drawn is
+        // random: a branch would be mispredicted a third of the time)
+        let (mut xs, mut ws) = (vec![0.0; data.len()], vec![0.0; data.len()]);
+        let mut ls = vec![0.0; self.logs.len()];
+        let mut idx = vec![0usize; self.gev_values.len()];
+        let mut k = 0;
         for (i, (&x, &c)) in data.iter().zip(counts).enumerate() {
-            if c > 0 {
-                xs.push(x);
-                ws.push(c as f64);
-                if !self.logs.is_empty() {
-                    ls.push(self.logs[i]);
-                }
+            xs[k] = x;
+            ws[k] = c as f64;
+            if let Some(l) = self.logs.get(i) {
+                ls[k] = *l;
             }
+            if let Some(j) = idx.get_mut(k) {
+                *j = i;
+            }
+            k += (c > 0) as usize;
         }
+        xs.truncate(k);
+        ws.truncate(k);
+        ls.truncate(k.min(ls.len()));
+        idx.truncate(k.min(idx.len()));
         check_data(&xs, 1)?;
         let sample = Weighted {
             x: &xs,
@@ -792,8 +1048,16 @@ impl Refitter {
             Family::LogNormal => lognormal_from_logs(logs),
             Family::Weibull => weibull_from_logs(logs),
             Family::Gev => {
-                if let Some((th, h)) = &self.gev {
-                    if let Some((t, ll)) = gev_newton(sample, *th, Some(h), 1e-9, 100) {
+                if let Some(th) = self.gev {
+                    // the first pass is at the start θ: from the values computed once
+                    let pass = |t: [f64; 3]| {
+                        if t == th && idx.len() == xs.len() {
+                            gev_pass_from_values(&self.gev_values, &idx, &ws, t)
+                        } else {
+                            gev_counted_pass(&xs, &ws, t)
+                        }
+                    };
+                    if let Some((t, ll)) = gev_newton(pass, |_| None, th, 1e-9, 50) {
                         return Ok(Fit::new(Gev::new(t[0], t[1], t[2])?.into(), ll, n));
                     }
                 }
@@ -919,6 +1183,92 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The bootstrap's one-pass kernel against the libm gradient and the finite-difference
+    /// Hessian of that gradient, on count-weighted points, across ξ = 0 and the series switches;
+    /// and the AVX2 build of the kernel gives the bits of the baseline build.
+    #[test]
+    fn counted_pass_matches_gradient_and_hessian_and_every_build() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let d = Gev::new(1.1, 0.04, -0.15).unwrap();
+        // 301 points: the last block is padded
+        let x = d.sample_n(301, &mut rng);
+        let w: Vec<f64> = (0..x.len()).map(|i| (i % 4) as f64).collect();
+        let data = Weighted { x: &x, w: Some(&w) };
+        for th in [
+            [1.1, 0.04, -0.15],
+            [1.095, 0.045, 0.1],
+            [1.1, 0.04, 0.0],
+            [1.1, 0.04, 2e-5],
+            [1.1, 0.04, -3e-3],
+        ] {
+            let e = gev_counted_pass(&x, &w, th).unwrap();
+            let (ll, g) = gev_ll_grad(data, th).unwrap();
+            // the libm and branch-free functions differ by ≤ 2 ulp per point
+            assert!(
+                (e.ll - ll).abs() <= 1e-12 * ll.abs(),
+                "θ={th:?}: {} vs {ll}",
+                e.ll
+            );
+            for j in 0..3 {
+                assert!(
+                    (e.grad[j] - g[j]).abs() <= 1e-9 * (1.0 + g[j].abs()),
+                    "θ={th:?} j={j}: {} vs {}",
+                    e.grad[j],
+                    g[j]
+                );
+            }
+            // central differences of the gradient: truncation O(h²) with h = 1e-4σ, 1e-4
+            let fd = gev_hessian(data, th).unwrap();
+            let h = e.hess.unwrap();
+            let scale = (0..3).map(|i| fd[i][i].abs()).fold(0.0, f64::max);
+            for i in 0..3 {
+                for j in 0..3 {
+                    assert!(
+                        (h[i][j] - fd[i][j]).abs() <= 1e-5 * scale,
+                        "θ={th:?} H[{i}][{j}]: {} vs {}",
+                        h[i][j],
+                        fd[i][j]
+                    );
+                }
+            }
+            // every build the CPU runs, and the pass from precomputed values, give the bits of
+            // the baseline build
+            let same = |a: &LlEval, what: &str| {
+                let bits = |e: &LlEval| {
+                    let mut v = vec![e.ll.to_bits()];
+                    v.extend(e.grad.iter().map(|g| g.to_bits()));
+                    v.extend(e.hess.unwrap().iter().flatten().map(|h| h.to_bits()));
+                    v
+                };
+                assert_eq!(bits(a), bits(&e), "θ={th:?}: {what}");
+            };
+            same(&gev_counted_pass_body(&x, &w, th).unwrap(), "baseline");
+            #[cfg(target_arch = "x86_64")]
+            {
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    same(
+                        &unsafe { gev_counted_pass_avx2(&x, &w, th) }.unwrap(),
+                        "AVX2",
+                    );
+                }
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    same(
+                        &unsafe { gev_counted_pass_avx512(&x, &w, th) }.unwrap(),
+                        "AVX-512",
+                    );
+                }
+            }
+            let values = gev_values_at(&x, th).unwrap();
+            let idx: Vec<usize> = (0..x.len()).collect();
+            same(
+                &gev_pass_from_values(&values, &idx, &w, th).unwrap(),
+                "precomputed",
+            );
+        }
+        // outside the support (a point below μ − σ/ξ for ξ > 0)
+        assert!(gev_counted_pass(&x, &w, [1.2, 0.04, 0.5]).is_none());
     }
 
     #[test]

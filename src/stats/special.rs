@@ -1,9 +1,15 @@
-//! Special functions: erf/erfc, the standard normal cdf and quantile, ln Γ and Γ.
+//! Special functions: erf/erfc, the standard normal cdf and quantile, ln Γ and Γ; branch-free
+//! e^x and ln(1 + v) for loops the compiler vectorises ([`exp_bf`], [`ln_1p_bf`]).
 //!
 //! `erf`/`erfc` are a port of FreeBSD msun `s_erf.c` (Sun Microsystems fdlibm, freely
 //! redistributable; as carried by the `libm` crate), accurate to about 1 ulp. The normal quantile
 //! is Wichura's AS 241 (PPND16, 1988), polished by one Newton step on `erfc`. ln Γ uses the
 //! Lanczos approximation (g = 7, n = 9), relative error ≈ 1e-15 for x > 0.
+//! [`exp_bf`] is Cody–Waite reduction by ln 2 and a degree-13 Taylor polynomial; [`ln_1p_bf`]
+//! the fdlibm `e_log.c` reduction and minimax polynomial with the ln(1 + v) correction term: both
+//! within 2 ulp of the libm functions (tested), written without branches or calls so that a loop
+//! over them runs in vector registers (the libm calls cannot). They use only +, −, ×, ÷ and bit
+//! operations, so they give the same bits in every instruction-set build.
 
 // The published coefficients are kept digit for digit.
 #![allow(clippy::excessive_precision)]
@@ -329,6 +335,101 @@ pub fn gamma(x: f64) -> f64 {
     ln_gamma(x).exp()
 }
 
+const LOG2_E: f64 = std::f64::consts::LOG2_E;
+/// ln 2 split for Cody–Waite: `LN2_HI` has 32 trailing zero bits, so k·LN2_HI is exact for |k| < 2²⁰.
+const LN2_HI: f64 = 6.93147180369123816490e-01;
+const LN2_LO: f64 = 1.90821492927058770002e-10;
+/// 1.5·2⁵²: adding and subtracting it rounds to the nearest integer (|y| < 2⁵¹).
+const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
+
+/// e^x without branches (see the module docs): +∞ above 709.78, 0 below −707 (where e^x is
+/// below 1e-307), NaN for NaN.
+#[inline(always)]
+pub fn exp_bf(x: f64) -> f64 {
+    let xc = x.clamp(-707.0, 709.78);
+    let y = xc * LOG2_E + ROUND_MAGIC;
+    let k = y - ROUND_MAGIC;
+    let r = (xc - k * LN2_HI) - k * LN2_LO;
+    // Taylor to r¹³/13! on |r| ≤ ln2/2 (truncation below 4e-18), by Estrin's scheme (a short
+    // dependency chain)
+    const C: [f64; 14] = [
+        1.0,
+        1.0,
+        0.5,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5_040.0,
+        1.0 / 40_320.0,
+        1.0 / 362_880.0,
+        1.0 / 3_628_800.0,
+        1.0 / 39_916_800.0,
+        1.0 / 479_001_600.0,
+        1.0 / 6_227_020_800.0,
+    ];
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let a: [f64; 7] = std::array::from_fn(|i| C[2 * i] + C[2 * i + 1] * r);
+    let b0 = a[0] + a[1] * r2;
+    let b1 = a[2] + a[3] * r2;
+    let b2 = a[4] + a[5] * r2;
+    let p = (b0 + b1 * r4) + (b2 + a[6] * r4) * r8;
+    // 2^(k − 1) from the low bits of y (k − 1 + 1023 in 2..=2046), then × 2
+    let scale = f64::from_bits(y.to_bits().wrapping_add(1022) << 52);
+    let e = p * scale * 2.0;
+    if x > 709.78 {
+        f64::INFINITY
+    } else if x < -707.0 {
+        0.0
+    } else if x.is_nan() {
+        x
+    } else {
+        e
+    }
+}
+
+const LG1: f64 = 6.666666666666735130e-01;
+const LG2: f64 = 3.999999999940941908e-01;
+const LG3: f64 = 2.857142874366239149e-01;
+const LG4: f64 = 2.222219843214978396e-01;
+const LG5: f64 = 1.818357216161805012e-01;
+const LG6: f64 = 1.531383769920937332e-01;
+const LG7: f64 = 1.479819860511658591e-01;
+
+/// ln(1 + v) without branches for v > −1 with 1 + v a normal number and v finite (see the
+/// module docs); NaN for v ≤ −1 is not promised (the caller checks the support).
+#[inline(always)]
+pub fn ln_1p_bf(v: f64) -> f64 {
+    ln_1p_bf_inv(v, 1.0 / (1.0 + v))
+}
+
+/// [`ln_1p_bf`] given p = 1/(1 + v), for callers that need p anyway (one division fewer).
+#[inline(always)]
+pub fn ln_1p_bf_inv(v: f64, p: f64) -> f64 {
+    let u = 1.0 + v;
+    // the part of v that 1 + v lost to rounding, as a first-order term: ln(1 + v) ≈ ln u + c/u
+    let c = (v - (u - 1.0)) * p;
+    let bits = u.to_bits();
+    // u = 2^e·m, m in [√½, √2): take m from [1, 2) and halve it above √2
+    let m1 = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    let e1 = f64::from_bits(((bits >> 52) & 0x7ff) | 0x4330_0000_0000_0000)
+        - (4_503_599_627_370_496.0 + 1023.0);
+    let big = m1 > std::f64::consts::SQRT_2;
+    let m = if big { 0.5 * m1 } else { m1 };
+    let e = if big { e1 + 1.0 } else { e1 };
+    let f = m - 1.0;
+    let s = f / (2.0 + f);
+    let z = s * s;
+    let w = z * z;
+    let t1 = w * (LG2 + w * (LG4 + w * LG6));
+    let t2 = z * (LG1 + w * (LG3 + w * (LG5 + w * LG7)));
+    let r = t2 + t1;
+    let hfsq = 0.5 * f * f;
+    e * LN2_HI - ((hfsq - (s * (hfsq + r) + (e * LN2_LO + c))) - f)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -377,5 +478,43 @@ mod tests {
         assert!((gamma(0.5) - PI.sqrt()).abs() < 1e-14);
         assert!((ln_gamma(100.0) - 359.134_205_369_575_4).abs() < 1e-10);
         assert!((gamma(1.0 + 1.0 / 25.0) - 0.978_438_200_914_244_7).abs() < 1e-13);
+    }
+
+    /// Distance in units in the last place between two finite doubles of the same sign.
+    fn ulps(a: f64, b: f64) -> u64 {
+        (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs()
+    }
+
+    #[test]
+    fn branch_free_exp_and_ln_1p_are_within_two_ulp_of_libm() {
+        // a deterministic sweep (golden-ratio steps) over the ranges the GEV refits use
+        let mut worst = (0, 0);
+        for i in 0..200_000u32 {
+            let q = (i as f64 * 0.618_033_988_749_895).fract();
+            let x = -707.0 + q * 1416.7;
+            worst.0 = worst.0.max(ulps(exp_bf(x), x.exp()));
+            let small = (q - 0.5) * 1e-3;
+            worst.0 = worst.0.max(ulps(exp_bf(small), small.exp()));
+            for v in [
+                q * 0.999_999 - 0.999_99,
+                (q - 0.5) * 1e-6,
+                q * 50.0,
+                (q - 0.5) * 0.6,
+                1e-300 * q,
+            ] {
+                let (a, b) = (ln_1p_bf(v), v.ln_1p());
+                assert!(a.signum() == b.signum() || b == 0.0, "v={v}: {a} vs {b}");
+                worst.1 = worst.1.max(ulps(a, b));
+            }
+        }
+        assert!(
+            worst.0 <= 2 && worst.1 <= 2,
+            "worst ulps (exp, ln_1p) = {worst:?}"
+        );
+        assert_eq!(exp_bf(0.0), 1.0);
+        assert_eq!(ln_1p_bf(0.0), 0.0);
+        assert_eq!(exp_bf(710.0), f64::INFINITY);
+        assert_eq!(exp_bf(-800.0), 0.0);
+        assert!(exp_bf(f64::NAN).is_nan());
     }
 }
