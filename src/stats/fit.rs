@@ -745,6 +745,9 @@ fn gev_counted_pass_body(x: &[f64], w: &[f64], th: [f64; 3]) -> Option<LlEval> {
     gev_finish(&sums, th)
 }
 
+/// Data sets up to this size keep the per-point values of [`gev_values_at`] (2 MB).
+const GEV_VALUES_MAX_POINTS: usize = 25_000;
+
 /// The per-point values of every data point at one θ (the full-sample MLE), for the first
 /// pass of every bootstrap refit: that pass is at the same θ for every resample, so only its
 /// weights differ ([`gev_pass_from_values`]).
@@ -954,7 +957,8 @@ pub fn fit_gev_from(data: &[f64], start: &Gev) -> Result<Fit, StatsError> {
 /// full-sample MLE (a resample's MLE is within a few standard errors of it) with the analytic
 /// Hessian, one [`gev_counted_pass`] per step, converged to steps below 1e-9σ (μ, σ) and 1e-9
 /// (ξ): about four passes from the warm start, the first of them (at the full-sample MLE, the
-/// same θ for every resample) from per-point values computed once; [`fit_gev`] on the expanded
+/// same θ for every resample) from per-point values computed once (for data sets of up to
+/// [`GEV_VALUES_MAX_POINTS`]; the same bits either way); [`fit_gev`] on the expanded
 /// resample is the fallback (a step that does not raise ln L, or a Hessian that is not negative
 /// definite).
 #[derive(Debug, Clone)]
@@ -975,7 +979,10 @@ impl Refitter {
             Distribution::Gev(g) => Some([g.mu, g.sigma, g.xi]),
             _ => None,
         };
+        // only while they stay in a core's L2 cache (2 MB, 80 bytes per point): from memory,
+        // weighting the stored values is slower than evaluating the points again
         let gev_values = gev
+            .filter(|_| data.len() <= GEV_VALUES_MAX_POINTS)
             .and_then(|th| gev_values_at(data, th))
             .unwrap_or_default();
         let logs = match full.family() {
