@@ -1431,6 +1431,7 @@ fn moving_forces_with_wind_superpose_on_the_wind_only_run() {
             &event,
             &road,
             &base,
+            None,
         )
         .unwrap();
     // the traffic alone with the same matrices, on the same grid, from rest
@@ -1474,6 +1475,7 @@ fn moving_forces_with_wind_superpose_on_the_wind_only_run() {
                 &event,
                 &road,
                 &base,
+                None,
             )
             .unwrap();
         let still_air = windless(&ModalExtras {
@@ -1496,6 +1498,261 @@ fn moving_forces_with_wind_superpose_on_the_wind_only_run() {
             }
         }
     }
+}
+
+/// The hand-over of the spin-up (`WindSetup::run_event`): the coupled run resumed from the
+/// wind-only run's state one step before the event (q, q̇, q̈ and the lag states) equals, bit
+/// for bit, the coupled run that spins up itself on the same grid with the full wind-only run
+/// as its baseline: before the first vehicle starts the coupled step adds exact zeros. Checked
+/// for a moving force and a sprung mass (coupling iterations), implicit and explicit
+/// self-excited forces.
+#[test]
+fn the_handed_over_spin_up_gives_the_bits_of_a_coupled_spin_up() {
+    let sprung = "[[vehicles]]\nname = \"sprung\"\nspeed = 25.0\n[vehicles.model]\nkind = \"sprung_mass\"\nmass = 20e3\nk = 2e6\n";
+    for (vehicle, explicit) in [(None, false), (Some(sprung), false), (None, true)] {
+        let mut sc = gb_with_traffic(8.0);
+        if let Some(v) = vehicle {
+            let mut other = parse(v).unwrap();
+            other.base_dir = sc.base_dir.clone();
+            other.wind = sc.wind.clone();
+            sc = other;
+        }
+        sc.wind.as_mut().unwrap().spin_up_s = 20.0;
+        if explicit {
+            sc.wind.as_mut().unwrap().deck.as_mut().unwrap().coupling =
+                wvb::scenario::wind::AeroCoupling::Explicit;
+        }
+        let basis = sc.modal_basis().unwrap();
+        let event = sc.event().unwrap();
+        let base = sc.solver_options(&basis, &event.models).unwrap();
+        let road = RoadProfile::smooth();
+        let setup = WindSetup::new(&sc, &basis, None).unwrap().unwrap();
+        let extras = setup.extras();
+        assert!(!extras.lags.is_empty() && setup.spin_up_steps(base.dt) > 2);
+        let plan = setup.plan(setup.run_length(&basis, &event, &base)).unwrap();
+        let o = setup
+            .run_event(
+                &mut Scratch::default(),
+                &basis,
+                &extras,
+                &plan,
+                7,
+                &event,
+                &road,
+                &base,
+                None,
+            )
+            .unwrap();
+        // the same event without the hand-over: both runs over the whole spin-up
+        let mut opts = setup.event_options(&basis, &event, &base);
+        opts.record_responses = true;
+        let mut wind = setup.sample(&plan, 7, opts.t_start.unwrap()).unwrap();
+        let wind_only =
+            wvb::solver::simulate_bridge_only(&basis, &extras, &opts, &mut wind).unwrap();
+        opts.record_responses = false;
+        opts.baselines = wvb::solver::Baselines {
+            series: Some(wind_only.responses.clone()),
+            offset: Some(setup.mean_response.clone()),
+        };
+        let coupled = simulate(&basis, &extras, &event, &road, &opts, &mut wind).unwrap();
+        assert_eq!(o.wind_only.responses, wind_only.responses);
+        assert_eq!(o.coupled.peaks, coupled.peaks);
+        assert_eq!(o.coupled.peaks_sub, coupled.peaks_sub);
+        assert_eq!(o.coupled.peaks_tot, coupled.peaks_tot);
+        assert_eq!(
+            o.coupled.max_vehicle_acceleration,
+            coupled.max_vehicle_acceleration
+        );
+        assert_eq!(o.coupled.min_contact_force, coupled.min_contact_force);
+        assert!(
+            o.coupled.steps < coupled.steps,
+            "the hand-over must save the spin-up steps"
+        );
+        assert!(o.stats[0].rms > 0.0);
+    }
+}
+
+/// `SolverOptions::resume` refuses what it cannot continue, naming the problem: a state off the
+/// grid, `initial` given as well, a vehicle that starts before the handed-over state.
+#[test]
+fn resume_refuses_states_it_cannot_continue() {
+    let sc = gb_with_traffic(8.0);
+    let basis = sc.modal_basis().unwrap();
+    let event = sc.event().unwrap();
+    let base = sc.solver_options(&basis, &event.models).unwrap();
+    let setup = WindSetup::new(&sc, &basis, None).unwrap().unwrap();
+    let extras = setup.extras();
+    let opts = setup.event_options(&basis, &event, &base);
+    let plan = setup.plan(setup.run_length(&basis, &event, &base)).unwrap();
+    let mut wind = setup.sample(&plan, 7, opts.t_start.unwrap()).unwrap();
+    let mut scratch = Scratch::default();
+    let piece = SolverOptions {
+        stop_after_step: Some(10),
+        ..opts.clone()
+    };
+    wvb::solver::simulate_in(
+        &mut scratch,
+        &basis,
+        &extras,
+        &Event::default(),
+        &RoadProfile::smooth(),
+        &piece,
+        &mut wind,
+    )
+    .unwrap();
+    let handed = scratch.state().clone();
+    assert_eq!(handed.t, opts.t_start.unwrap() + 10.0 * opts.dt);
+    let err = |o: SolverOptions, ev: &Event| {
+        wvb::solver::simulate(
+            &basis,
+            &extras,
+            ev,
+            &RoadProfile::smooth(),
+            &o,
+            &mut wind.clone(),
+        )
+        .unwrap_err()
+        .to_string()
+    };
+    let mut off = handed.clone();
+    off.t += 0.3 * opts.dt;
+    let bridge = Event::default();
+    let e = err(
+        SolverOptions {
+            resume: Some(off),
+            initial: None,
+            ..opts.clone()
+        },
+        &bridge,
+    );
+    assert!(e.contains("not a time t_start + k·Δt"), "{e}");
+    let e = err(
+        SolverOptions {
+            resume: Some(handed.clone()),
+            ..opts.clone()
+        },
+        &bridge,
+    );
+    assert!(
+        e.contains("`initial` and `resume` exclude each other"),
+        "{e}"
+    );
+    let mut late = handed.clone();
+    late.t = opts.t_start.unwrap() + 1e4 * opts.dt;
+    let e = err(
+        SolverOptions {
+            resume: Some(late),
+            initial: None,
+            ..opts.clone()
+        },
+        &event,
+    );
+    assert!(e.contains("not after the resumed state"), "{e}");
+}
+
+/// Issue 12, turbulent wind at the vehicle: a 3-D truck with the T1 class on the Great Belt deck
+/// reads the deck's own record. In a steady uniform record (u = w = 0) its body loads are bit
+/// for bit those of `SteadyVehicleWind` at the record's mean speed; in a record linear in X and t
+/// (which the bilinear interpolation reproduces exactly) the loads at a fixed point and time are
+/// those of the hand-evaluated relative wind U + u, w there.
+#[test]
+fn vehicles_read_the_deck_wind_record_at_their_position() {
+    use wvb::scenario::vehicle_wind::SteadyVehicleWind;
+    use wvb::scenario::wind::{point_wind, VehicleWind};
+    use wvb::solver::ExternalLoads;
+    use wvb::vehicle::wind::{BodyDofs, RelativeWind};
+    let base = std::fs::read_to_string(GB)
+        .unwrap()
+        .replace("dt = 0.05", "dt = 0.02");
+    let mut sc = Scenario::parse(&format!("{base}\n{}",
+        "[[vehicles]]\nname = \"truck\"\nspeed = 20.0\ndirection = \"decreasing\"\n[vehicles.model]\nkind = \"truck3d\"\naxle_weights = [60e3, 120e3]\naxle_spacings = [5.0]\ntrack_width = 1.8\n[vehicle_wind]\n[vehicle_wind.classes.t1]\ncoefficients = \"T1\"\nvehicles = [\"truck\"]\n"), "test.toml")
+    .unwrap();
+    sc.base_dir = Path::new(GB).parent().unwrap().to_path_buf();
+    sc.wind
+        .as_mut()
+        .unwrap()
+        .deck
+        .as_mut()
+        .unwrap()
+        .load_spacing_m = Spacing::Metres(50.0);
+    let basis = sc.modal_basis().unwrap();
+    let event = sc.event().unwrap();
+    let opts = sc.solver_options(&basis, &event.models).unwrap();
+    let setup = WindSetup::new(&sc, &basis, None).unwrap().unwrap();
+    let plan = setup.plan(setup.run_length(&basis, &event, &opts)).unwrap();
+    let t0 = -30.0;
+    let mut wind = setup.sample(&plan, 3, t0).unwrap();
+    wind.vehicles = VehicleWind::for_scenario(&sc, &event).unwrap();
+    let n = event.models[0].n_dof();
+    let (s_w, mean) = (setup.aero.grid.s_w, wind.field.mean);
+    // steady and uniform: u = w = 0 everywhere
+    wind.field.u.iter_mut().for_each(|v| *v = 0.0);
+    wind.field.w.iter_mut().for_each(|v| *v = 0.0);
+    let mut steady = SteadyVehicleWind::for_scenario(&sc, &event, mean, s_w).unwrap();
+    for (t, x) in [(0.0, 800.0), (13.37, 1624.0), (40.0, -20.0)] {
+        let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+        wind.vehicle(t, 0, x, &mut a);
+        steady.vehicle(t, 0, x, &mut b);
+        assert_eq!(a, b);
+        assert!(a.iter().any(|v| *v != 0.0));
+    }
+    // a record linear in X and t: u = 2 + 0.003 X − 0.05 t', w = −1 + 0.001 X + 0.02 t'
+    // (t' = t − t0, the record's own time)
+    let (nt, dt) = (wind.field.n_t, wind.field.dt);
+    let xs = wind.field.x.clone();
+    let uf = |x: f64, tr: f64| 2.0 + 0.003 * x - 0.05 * tr;
+    let wf = |x: f64, tr: f64| -1.0 + 0.001 * x + 0.02 * tr;
+    for (j, &x) in xs.iter().enumerate() {
+        for i in 0..nt {
+            wind.field.u[j * nt + i] = uf(x, i as f64 * dt);
+            wind.field.w[j * nt + i] = wf(x, i as f64 * dt);
+        }
+    }
+    let half_base = 2.5; // half the 5 m wheelbase: the wind is read there
+    let (t, x_front) = (17.3, 911.0);
+    let x = x_front + half_base; // travelling towards −X: the middle of the wheelbase is behind, at larger X
+    let (u, w) = point_wind(&wind.field, t0, t, x);
+    let (uh, wh) = (uf(x, t - t0), wf(x, t - t0));
+    assert!(
+        (u - uh).abs() < 1e-12 && (w - wh).abs() < 1e-12,
+        "{u} {uh} {w} {wh}"
+    );
+    let mut got = vec![0.0; n];
+    wind.vehicle(t, 0, x_front, &mut got);
+    let p = wind.vehicles.as_ref().unwrap().placed[0].clone().unwrap();
+    let rw = RelativeWind::crosswind(20.0, -1.0, s_w, mean + uh, wh, 0.0, 0.0);
+    // the hand relative wind: V from the front, the crosswind (U + u) towards s_w·Y seen in the
+    // axes of a vehicle heading −X (its +y is −Y), w up
+    assert_eq!((rw.ux, rw.uy), (20.0, -s_w * (mean + uh)));
+    let mut want = vec![0.0; n];
+    BodyDofs::of(&event.models[0], sc.vehicles[0].model.suspension.cg_height)
+        .add(&p.aero.loads(&rw), &mut want);
+    for (a, b) in got.iter().zip(&want) {
+        assert!((a - b).abs() <= 1e-9 * b.abs().max(1.0), "{got:?} {want:?}");
+    }
+    // the wind-on event carries it into the coupled run only: the wind-only run is unchanged,
+    // the truck's wheels feel the crosswind
+    let run = |vehicles: Option<VehicleWind>| {
+        setup
+            .run_event(
+                &mut Scratch::default(),
+                &basis,
+                &setup.extras(),
+                &plan,
+                3,
+                &event,
+                &RoadProfile::smooth(),
+                &opts,
+                vehicles,
+            )
+            .unwrap()
+    };
+    let (calm, windy) = (
+        run(None),
+        run(VehicleWind::for_scenario(&sc, &event).unwrap()),
+    );
+    assert_eq!(calm.wind_only.responses, windy.wind_only.responses);
+    assert!(windy.coupled.min_contact_force < calm.coupled.min_contact_force - 1e3);
 }
 
 /// `wvb simulate` with `[wind]`: summary rows carry the wind-on impact factors and wind-only
