@@ -3,6 +3,7 @@
 //! (see the crate documentation for axes and signs).
 
 pub mod campaign;
+pub mod track;
 pub mod vehicle_wind;
 pub mod wind;
 
@@ -96,6 +97,12 @@ pub struct Scenario {
     /// Wind on vehicles: coefficient classes, lane factors (`scenario::vehicle_wind`, docs/vehicles.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub vehicle_wind: Option<vehicle_wind::VehicleWindConfig>,
+    /// Rail track irregularity (`field::track`, docs/rail.md); a perfect track when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub track: Option<crate::field::track::TrackConfig>,
+    /// Trains of a single rail event (`wvb simulate`, docs/rail.md).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub trains: Vec<track::TrainEntry>,
     /// Directory for relative paths (not a key: set on load).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -217,6 +224,10 @@ impl Scenario {
         if let Some(w) = &self.wind {
             w.validate()?;
         }
+        if let Some(t) = &self.track {
+            track::validate(t)?;
+        }
+        self.validate_trains()?;
         if let Some(w) = &self.vehicle_wind {
             let names: Vec<String> = (0..self.vehicles.len())
                 .map(|i| self.vehicle_name(i))
