@@ -425,9 +425,12 @@ impl DiagonalBridge {
     }
 }
 
-/// A = V D V⁻¹ with V real: (V, diag, off, partner) of the 2×2-block D (faer's dense
-/// non-symmetric eigen-decomposition, sequential so the result does not depend on threads).
-fn decompose(a: MatRef<'_, f64>) -> Result<(Mat<f64>, Vec<f64>, Vec<f64>, Vec<usize>)> {
+/// V and the 2×2-block D of A = V D V⁻¹ as (V, diag, off, partner).
+type Decomposition = (Mat<f64>, Vec<f64>, Vec<f64>, Vec<usize>);
+
+/// A = V D V⁻¹ with V real (faer's dense non-symmetric eigen-decomposition, sequential so the
+/// result does not depend on threads).
+fn decompose(a: MatRef<'_, f64>) -> Result<Decomposition> {
     let ns = a.nrows();
     let mut v = Mat::<f64>::zeros(ns, ns);
     let mut s_re = faer::diag::Diag::<f64>::zeros(ns);
