@@ -68,6 +68,11 @@ enum Cmd {
         /// Time the Sutong rush-hour window (sutong_day_80, heaviest window) instead.
         #[arg(long)]
         sutong_rush: bool,
+        /// With --sutong-rush: also time the window with a steady T1 crosswind of this speed
+        /// (m/s) on every truck and unilateral tyres, interleaved with the plain runs
+        /// (docs/vehicles.md).
+        #[arg(long, requires = "sutong_rush", value_name = "MPS")]
+        vehicle_wind: Option<f64>,
     },
     /// Run the built-in validation suite (closed forms, published benchmarks, convergence).
     Validate,
@@ -126,8 +131,9 @@ fn main() -> ExitCode {
         Cmd::Bench {
             sutong_rush: true,
             repeats,
+            vehicle_wind,
             ..
-        } => cli::bench::sutong_rush(repeats),
+        } => cli::bench::sutong_rush(repeats, vehicle_wind),
         Cmd::Bench { repeats, .. } => cli::bench::run(repeats),
         Cmd::Validate => cli::validate::run(),
         Cmd::Field(c) => cli::field::run(c),

@@ -101,6 +101,16 @@ pub struct Histories {
     pub body_acceleration: Vec<Vec<f64>>,
     /// Bridge modal energy ½Σ(q̇² + ω²q²) (J, with mass-normalised modes).
     pub modal_energy: Vec<f64>,
+    /// Per axle with a left and a right wheel: the load-transfer ratio |P_l − P_r|/(P_l + P_r)
+    /// (0 while the vehicle is off the simulated road), labelled (vehicle index, axle).
+    pub axle_ltr: Vec<Vec<f64>>,
+    pub ltr_labels: Vec<(usize, usize)>,
+    /// Per vehicle: friction utilisation |ΣH|/ΣP, lateral offset (m) and yaw (rad) of the body,
+    /// and the driver-seat accelerations x, y, z in vehicle axes (m/s², unweighted).
+    pub friction_utilisation: Vec<Vec<f64>>,
+    pub lateral_offset: Vec<Vec<f64>>,
+    pub yaw: Vec<Vec<f64>>,
+    pub seat_acceleration: Vec<[Vec<f64>; 3]>,
 }
 
 #[cfg(test)]

@@ -30,7 +30,7 @@ use crate::field::roughness::RoughnessPlan;
 use crate::field::RoadProfile;
 use crate::output::samples::{
     has_column, rows_above, samples_table, Factor, ResponseLabel, RowPeaks, SampleRecord,
-    SampleStatus, SampleWind, WindPeaks,
+    SampleStatus, SampleVehicles, SampleWind, WindPeaks,
 };
 use crate::output::table::Table;
 use crate::scenario::{plausible, CampaignConfig, Scenario};
@@ -408,6 +408,7 @@ impl Campaign {
                 speed_mps: w.setups[k].speed,
                 rows: vec![WindPeaks::default(); self.basis.responses.len()],
             }),
+            vehicles: self.scenario.vehicle_outputs().then(SampleVehicles::none),
         };
         if window.vehicles.is_empty() {
             res.status = SampleStatus::Empty;
@@ -459,6 +460,9 @@ impl Campaign {
                     };
                 }
                 res.mean_iterations = r.mean_iterations;
+                if let Some(v) = res.vehicles.as_mut() {
+                    *v = SampleVehicles::of(&r.vehicles);
+                }
                 if event.models.iter().any(|m| m.body_vertical.is_some()) {
                     res.max_body_acc_mps2 = r
                         .max_vehicle_acceleration

@@ -143,6 +143,7 @@ fn synthetic_sample(seed: u64, i: u64, responses: usize) -> SampleRecord {
         cpu_s: 0.05 + 0.1 * open_unit(&mut r),
         mean_iterations: f64::NAN,
         max_body_acc_mps2: f64::NAN,
+        vehicles: None,
         peaks: vec![RowPeaks::default(); responses],
         wind: None,
     };

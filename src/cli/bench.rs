@@ -136,7 +136,10 @@ pub fn wind(samples: Option<u64>) -> Result<()> {
 /// `wvb bench --sutong-rush`: the heaviest 100 s window of scenarios/sutong_day_80.toml (9–11 h,
 /// 80 km/h, 70 modes, Δt = 0.01 s) exactly as its campaign sample runs it, on one thread: user
 /// CPU seconds per run (best and median), steps and coupling iterations.
-pub fn sutong_rush(repeats: usize) -> Result<()> {
+/// With `vehicle_wind` = U: every run is followed by one with a steady T1 crosswind of U m/s
+/// (towards +Y) on every truck and unilateral tyres, and both are reported (the cost of the
+/// vehicle loads, the contact law and the vehicle outputs).
+pub fn sutong_rush(repeats: usize, vehicle_wind: Option<f64>) -> Result<()> {
     use wvb::campaign::{Campaign, Overrides};
     use wvb::shared::os::thread_cpu_seconds;
     use wvb::solver::{simulate_in, Scratch};
@@ -166,7 +169,26 @@ pub fn sutong_rush(repeats: usize) -> Result<()> {
     let mut cpu = Vec::new();
     let mut wall = Vec::new();
     let mut last = None;
+    let windy = match vehicle_wind {
+        Some(u) => Some(windy_rush(&event, u, opts)?),
+        None => None,
+    };
+    let mut windy_cpu = Vec::new();
     for _ in 0..repeats.max(1) {
+        if let Some((loads, wopts)) = &windy {
+            let mut loads = loads.clone();
+            let c0 = thread_cpu_seconds();
+            let r = simulate_in(
+                &mut scratch,
+                basis,
+                &ModalExtras::default(),
+                &event,
+                &road,
+                wopts,
+                &mut loads,
+            )?;
+            windy_cpu.push((thread_cpu_seconds() - c0, r));
+        }
         let (t, c0) = (Instant::now(), thread_cpu_seconds());
         let r = simulate_in(
             &mut scratch,
@@ -205,7 +227,49 @@ pub fn sutong_rush(repeats: usize) -> Result<()> {
         cpu.len()
     );
     print_flops(&r, cpu[0]);
+    if !windy_cpu.is_empty() {
+        windy_cpu.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (best, r) = &windy_cpu[0];
+        let lifted = r.vehicles.iter().filter(|o| o.lift_off.is_some()).count();
+        println!(
+            "  with a {} m/s T1 crosswind on every truck and unilateral tyres: status {}, {:.2} iterations per step, {lifted} trucks lifted a wheel; CPU best {best:.3} s, median {:.3} s: {:+.1} % on the best plain run",
+            vehicle_wind.unwrap_or_default(),
+            r.status.label(),
+            r.mean_iterations,
+            windy_cpu[windy_cpu.len() / 2].0,
+            100.0 * (best / cpu[0] - 1.0)
+        );
+    }
     Ok(())
+}
+
+/// The steady T1 crosswind of `u` m/s (towards +Y) on every vehicle of `event` (centre of
+/// gravity 1.5 m, the truck default) and the options with unilateral tyres.
+fn windy_rush(
+    event: &wvb::solver::Event,
+    u: f64,
+    opts: &wvb::solver::SolverOptions,
+) -> Result<(
+    wvb::scenario::vehicle_wind::SteadyVehicleWind,
+    wvb::solver::SolverOptions,
+)> {
+    use wvb::scenario::vehicle_wind::{SteadyVehicleWind, VehicleWindConfig};
+    let cfg: VehicleWindConfig = toml::from_str("[classes.t1]\ncoefficients = \"T1\"\n")?;
+    let n = event.placements.len();
+    let loads = SteadyVehicleWind::for_event(
+        &cfg,
+        event,
+        &vec![Some("t1".to_string()); n],
+        &vec![None; n],
+        &vec![1.5; event.models.len()],
+        u,
+        1.0,
+    )?;
+    let opts = wvb::solver::SolverOptions {
+        contact: wvb::solver::ContactLaw::Unilateral,
+        ..opts.clone()
+    };
+    Ok((loads, opts))
 }
 
 /// The run's flops by the model of docs/performance.md and the rate they imply in `seconds`

@@ -3,7 +3,9 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use wvb::field::RoadProfile;
-use wvb::output::event::{add_wind_histories, histories_table, summary_json, WindRow};
+use wvb::output::event::{
+    add_vehicle_histories, add_wind_histories, histories_table, summary_json, WindRow,
+};
 use wvb::output::table::provenance;
 use wvb::scenario::wind::{WindOutcome, WindSetup};
 use wvb::scenario::{Scenario, DEFAULT_SCENARIO};
@@ -102,6 +104,15 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             .ok_or_else(|| anyhow::anyhow!("the wind-only run recorded no histories"))?;
         add_wind_histories(&mut table, &basis, hw);
     }
+    let models: Vec<&wvb::vehicle::VehicleModel> = event
+        .placements
+        .iter()
+        .map(|p| &event.models[p.model])
+        .collect();
+    let vehicle_outputs = sc.vehicle_outputs();
+    if vehicle_outputs {
+        add_vehicle_histories(&mut table, h, &name);
+    }
     let mut meta = vec![
         ("wvb_scenario_hash", scenario_hash(&sc)?),
         ("wvb_roughness_seed", a.seed.to_string()),
@@ -114,8 +125,14 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     table.write_parquet(&out.join("histories.parquet"))?;
     write_atomic(
         &out.join("summary.json"),
-        serde_json::to_string_pretty(&summary_json(&basis, &r, wind_rows.as_deref(), &name))?
-            .as_bytes(),
+        serde_json::to_string_pretty(&summary_json(
+            &basis,
+            &r,
+            wind_rows.as_deref(),
+            &name,
+            vehicle_outputs.then_some(&models[..]),
+        ))?
+        .as_bytes(),
     )?;
     println!(
         "{}: {} steps of {} s, {} modes, {:.3} s wall, {:.2} coupling iterations per step",

@@ -55,6 +55,17 @@ pub fn print(dir: &Path) -> Result<()> {
     for w in &m.warnings {
         println!("warning: {w}");
     }
+    if let Some(rates) =
+        wvb::output::samples::accident_rates(&read_parquet(&dir.join("samples.parquet"))?)?
+    {
+        println!("vehicle accidents per sample (ok samples; 95 % Wilson score intervals):");
+        for r in rates {
+            println!(
+                "  {:<12} {:>6} of {:<6} {:.4}  [{:.4}, {:.4}]",
+                r.kind, r.events, r.samples, r.rate, r.lower, r.upper
+            );
+        }
+    }
     if let Some(w) = &m.wind {
         let opt = |v: Option<f64>| v.map_or("none".to_string(), |v| format!("{v:.2} m/s"));
         println!(

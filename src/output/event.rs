@@ -4,7 +4,12 @@
 //! `<point>_<quantity>_static_<unit>` and `<point>_<quantity>_dynamic_<unit>` (unit `m` for
 //! displacement, `nm` for moment, N·m); per wheel `<vehicle>_axle<k>_<left|right|centre>_force_n`
 //! (force on the deck, N, downward, 0 while the wheel is off the simulated road); per vehicle
-//! `<vehicle>_body_acc_mps2` (body vertical acceleration, m/s²).
+//! `<vehicle>_body_acc_mps2` (body vertical acceleration, m/s²); per axle with two wheels
+//! `<vehicle>_axle<k>_ltr` (load-transfer ratio |P_l − P_r|/(P_l + P_r)); per vehicle
+//! `<vehicle>_friction_utilisation` (|ΣH|/ΣP), `<vehicle>_lateral_offset_m`, `<vehicle>_yaw_rad`
+//! (body; 0 for models without the DOF) and `<vehicle>_seat_acc_{x,y,z}_mps2` (unweighted, vehicle
+//! axes, at the seat offset); these vehicle columns only with vehicle outputs (`[vehicle_wind]`
+//! or `contact = "unilateral"`). Columns of vehicles never in the simulation read 0.
 //!
 //! With `[wind]` the histories gain `<point>_<quantity>_wind_<unit>`: the wind-only response R_w
 //! on the same grid (the run starts `spin_up_s` before the event; docs/wind.md).
@@ -12,11 +17,16 @@
 //! `summary.json`: a list with one object per response point and quantity (`point`, `span`,
 //! `quantity`, `unit`, `static_peak`, `dynamic_peak`, `impact_factor`, `t_dynamic_peak_s`; with
 //! `[wind]` also `impact_factor_sub`, `impact_factor_tot`, `wind_mean`, `wind_rms`, `wind_peak`)
-//! and one per vehicle (`vehicle`, `max_vehicle_acceleration` in m/s²).
+//! and one per vehicle (`vehicle`, `max_vehicle_acceleration` in m/s², and its safety and
+//! comfort: `min_wheel_force_n`, `lift_off_wheel` (`axle<k>_<side>` or null), `lift_off_t_s`,
+//! `max_ltr`, `max_friction_utilisation`, `max_lateral_offset_m`, `max_yaw_rad`, `a_wx_mps2`,
+//! `a_wy_mps2`, `a_wz_mps2`, `a_v_mps2`, `comfort_level`, `accident_overturning`,
+//! `accident_side_slip`, `accident_yaw`; docs/vehicles.md; with vehicle outputs only).
 use crate::bridge::{ModalBasis, Quantity};
 use crate::output::table::{Column, Table};
 use crate::response::Histories;
 use crate::solver::SimResult;
+use crate::vehicle::VehicleModel;
 
 /// Unit of a response quantity in column names (`m`, `nm`).
 fn name_unit(q: Quantity) -> &'static str {
@@ -45,13 +55,7 @@ pub fn histories_table(
         );
     }
     for (c, &(v, axle, lat)) in h.contact_labels.iter().enumerate() {
-        let side = if lat > 0.0 {
-            "left"
-        } else if lat < 0.0 {
-            "right"
-        } else {
-            "centre"
-        };
+        let side = side_name(lat);
         t.push(
             &format!("{}_axle{}_{side}_force_n", vehicle_name(v), axle + 1),
             Column::F64(h.contact_force[c].clone()),
@@ -64,6 +68,41 @@ pub fn histories_table(
         );
     }
     t
+}
+
+/// Adds the vehicle safety and comfort histories (scenarios with vehicle outputs: `[vehicle_wind]`
+/// or unilateral tyres).
+pub fn add_vehicle_histories(t: &mut Table, h: &Histories, vehicle_name: &dyn Fn(usize) -> String) {
+    for (k, &(v, axle)) in h.ltr_labels.iter().enumerate() {
+        t.push(
+            &format!("{}_axle{}_ltr", vehicle_name(v), axle + 1),
+            Column::F64(h.axle_ltr[k].clone()),
+        );
+    }
+    for v in 0..h.friction_utilisation.len() {
+        let name = vehicle_name(v);
+        for (key, x) in [
+            ("friction_utilisation", &h.friction_utilisation[v]),
+            ("lateral_offset_m", &h.lateral_offset[v]),
+            ("yaw_rad", &h.yaw[v]),
+            ("seat_acc_x_mps2", &h.seat_acceleration[v][0]),
+            ("seat_acc_y_mps2", &h.seat_acceleration[v][1]),
+            ("seat_acc_z_mps2", &h.seat_acceleration[v][2]),
+        ] {
+            t.push(&format!("{name}_{key}"), Column::F64(x.clone()));
+        }
+    }
+}
+
+/// `left`, `right` or `centre` for a wheel's lateral offset (vehicle axes).
+fn side_name(lat: f64) -> &'static str {
+    if lat > 0.0 {
+        "left"
+    } else if lat < 0.0 {
+        "right"
+    } else {
+        "centre"
+    }
 }
 
 /// Adds the wind-only response R_w of every response shape (`h`: the wind-only run's histories
@@ -94,12 +133,14 @@ pub struct WindRow {
     pub peak: f64,
 }
 
-/// The summary list of `summary.json`; `wind`: one row per response shape of a wind-on run.
+/// The summary list of `summary.json`; `wind`: one row per response shape of a wind-on run;
+/// `models`: with vehicle outputs, each placement's vehicle model (for the wheel names).
 pub fn summary_json(
     basis: &ModalBasis,
     r: &SimResult,
     wind: Option<&[WindRow]>,
     vehicle_name: &dyn Fn(usize) -> String,
+    models: Option<&[&VehicleModel]>,
 ) -> serde_json::Value {
     let mut summary: Vec<serde_json::Value> = basis
         .responses
@@ -128,9 +169,41 @@ pub fn summary_json(
         })
         .collect();
     for (v, acc) in r.max_vehicle_acceleration.iter().enumerate() {
-        summary.push(
-            serde_json::json!({ "vehicle": vehicle_name(v), "max_vehicle_acceleration": acc }),
-        );
+        let mut row =
+            serde_json::json!({ "vehicle": vehicle_name(v), "max_vehicle_acceleration": acc });
+        if let (Some(o), Some(m)) = (r.vehicles.get(v), models.and_then(|m| m.get(v))) {
+            let wheel = o.lift_off.map(|(c, _)| {
+                let c = &m.contacts[c];
+                format!("axle{}_{}", c.axle + 1, side_name(c.lateral))
+            });
+            let a = o.accidents;
+            for (k, x) in [
+                ("min_wheel_force_n", serde_json::json!(o.min_wheel_force)),
+                ("lift_off_wheel", serde_json::json!(wheel)),
+                (
+                    "lift_off_t_s",
+                    serde_json::json!(o.lift_off.map(|(_, t)| t)),
+                ),
+                ("max_ltr", serde_json::json!(o.max_ltr)),
+                (
+                    "max_friction_utilisation",
+                    serde_json::json!(o.max_friction),
+                ),
+                ("max_lateral_offset_m", serde_json::json!(o.max_offset)),
+                ("max_yaw_rad", serde_json::json!(o.max_yaw)),
+                ("a_wx_mps2", serde_json::json!(o.a_w[0])),
+                ("a_wy_mps2", serde_json::json!(o.a_w[1])),
+                ("a_wz_mps2", serde_json::json!(o.a_w[2])),
+                ("a_v_mps2", serde_json::json!(o.a_v)),
+                ("comfort_level", serde_json::json!(o.comfort_level)),
+                ("accident_overturning", serde_json::json!(a.overturning)),
+                ("accident_side_slip", serde_json::json!(a.side_slip)),
+                ("accident_yaw", serde_json::json!(a.yaw)),
+            ] {
+                row[k] = x;
+            }
+        }
+        summary.push(row);
     }
     serde_json::Value::Array(summary)
 }

@@ -18,6 +18,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::bridge::Quantity;
 use crate::output::table::{Column, Table};
+use crate::response::comfort::comfort_level;
+use crate::solver::record::VehicleOutcome;
+use crate::stats::summary::{wilson_interval, Z_95};
 
 /// Why a row is (or is not) a valid (1 + I).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -114,6 +117,82 @@ pub struct SampleRecord {
     pub peaks: Vec<RowPeaks>,
     /// The wind of a sample of a wind-on campaign (every sample of one has it).
     pub wind: Option<SampleWind>,
+    /// Vehicle safety and comfort of a campaign with vehicle outputs (every sample of one has
+    /// it: scenarios with `[vehicle_wind]` or `contact = "unilateral"`).
+    pub vehicles: Option<SampleVehicles>,
+}
+
+/// The vehicle safety and comfort of a sample over all its vehicles (docs/vehicles.md).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleVehicles {
+    /// Smallest wheel force of any vehicle (N; NaN when nothing was simulated).
+    pub min_wheel_force_n: f64,
+    /// A wheel force reached 0 (lift-off; with bilateral tyres: tension).
+    pub lift_off: bool,
+    /// Largest axle load-transfer ratio.
+    pub max_ltr: f64,
+    /// Largest ISO 2631-1 total value a_v at a driver's seat (m/s²) and its Annex C level (1–6).
+    pub max_av_mps2: f64,
+    pub comfort_level: u32,
+    /// The accident types that occurred (`overturning`, `side_slip`, `yaw` joined by `+`, or
+    /// `none`).
+    pub accident: String,
+}
+
+impl SampleVehicles {
+    /// The extremes over a sample's vehicles (`accident`: the types any vehicle had).
+    pub fn of(v: &[VehicleOutcome]) -> Self {
+        let finite_min = |a: f64, b: f64| if b.is_nan() { a } else { a.min(b) };
+        let max_av = v.iter().map(|o| o.a_v).fold(f64::NAN, f64::max);
+        Self {
+            min_wheel_force_n: v
+                .iter()
+                .map(|o| o.min_wheel_force)
+                .fold(f64::NAN, finite_min),
+            lift_off: v.iter().any(|o| o.lift_off.is_some()),
+            max_ltr: v.iter().map(|o| o.max_ltr).fold(f64::NAN, f64::max),
+            max_av_mps2: max_av,
+            comfort_level: if max_av.is_nan() {
+                0
+            } else {
+                comfort_level(max_av) as u32
+            },
+            accident: accident_label(
+                v.iter().any(|o| o.accidents.overturning),
+                v.iter().any(|o| o.accidents.side_slip),
+                v.iter().any(|o| o.accidents.yaw),
+            ),
+        }
+    }
+
+    /// Nothing simulated.
+    pub fn none() -> Self {
+        Self {
+            min_wheel_force_n: f64::NAN,
+            lift_off: false,
+            max_ltr: f64::NAN,
+            max_av_mps2: f64::NAN,
+            comfort_level: 0,
+            accident: "none".into(),
+        }
+    }
+}
+
+/// The `accident` label of a set of flags: the types in a fixed order joined by `+`, or `none`.
+pub fn accident_label(overturning: bool, side_slip: bool, yaw: bool) -> String {
+    let names: Vec<&str> = [
+        (overturning, "overturning"),
+        (side_slip, "side_slip"),
+        (yaw, "yaw"),
+    ]
+    .into_iter()
+    .filter_map(|(on, n)| on.then_some(n))
+    .collect();
+    if names.is_empty() {
+        "none".into()
+    } else {
+        names.join("+")
+    }
 }
 
 /// The wind-on numbers of a sample (docs/wind.md, docs/campaign.md).
@@ -213,6 +292,8 @@ pub fn samples_table(
     let mut c = Rows::default();
     let windy = samples.iter().any(|s| s.wind.is_some());
     let mut w = WindRows::default();
+    let vehicular = samples.iter().any(|s| s.vehicles.is_some());
+    let mut v = VehicleRows::default();
     for s in samples {
         for &j in order {
             let r = &responses[j];
@@ -253,6 +334,15 @@ pub fn samples_table(
                 w.rms.push(r.rms);
                 w.peak.push(r.peak);
             }
+            if vehicular {
+                let x = s.vehicles.clone().unwrap_or_else(SampleVehicles::none);
+                v.min_force.push(x.min_wheel_force_n);
+                v.lift_off.push(x.lift_off);
+                v.max_ltr.push(x.max_ltr);
+                v.max_av.push(x.max_av_mps2);
+                v.level.push(x.comfort_level);
+                v.accident.push(x.accident);
+            }
         }
     }
     let mut t = Table::new()
@@ -287,6 +377,14 @@ pub fn samples_table(
             t.push(k, Column::F64(v));
         }
     }
+    if vehicular {
+        t.push("min_wheel_force_n", Column::F64(v.min_force));
+        t.push("lift_off", Column::Bool(v.lift_off));
+        t.push("max_ltr", Column::F64(v.max_ltr));
+        t.push("max_av_mps2", Column::F64(v.max_av));
+        t.push("comfort_level", Column::U32(v.level));
+        t.push("accident", Column::Cat(v.accident));
+    }
     for (k, v) in factors {
         t.push(
             k,
@@ -320,6 +418,88 @@ struct Rows {
     cpu_s: Vec<f64>,
     mean_iterations: Vec<f64>,
     max_body_acc: Vec<f64>,
+}
+
+/// The rate of one accident type (or of lift-off) over the samples that finished `ok`, with its
+/// Wilson score interval (95 %, `stats::summary::wilson_interval`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AccidentRate {
+    /// `overturning`, `side_slip`, `yaw`, `any` (any of the three) or `lift_off`.
+    pub kind: &'static str,
+    pub events: u64,
+    pub samples: u64,
+    pub rate: f64,
+    pub lower: f64,
+    pub upper: f64,
+}
+
+/// Accident and lift-off rates per sample of a samples table with the vehicle columns (None
+/// without them). A sample counts once (its rows repeat the sample's values) when its status is
+/// `ok`.
+pub fn accident_rates(t: &Table) -> Result<Option<Vec<AccidentRate>>> {
+    if t.column("accident").is_none() {
+        return Ok(None);
+    }
+    let (id, st, acc, lift) = (
+        t.u64s("sample_id")?,
+        t.strs("status")?,
+        t.strs("accident")?,
+        t.bools("lift_off")?,
+    );
+    let kinds = ["overturning", "side_slip", "yaw", "any", "lift_off"];
+    let mut events = [0u64; 5];
+    let mut n = 0u64;
+    let mut k = 0;
+    while k < id.len() {
+        let mut e = k;
+        let mut ok = true;
+        while e < id.len() && id[e] == id[k] {
+            ok &= st[e] == SampleStatus::Ok.as_str();
+            e += 1;
+        }
+        if ok {
+            n += 1;
+            let types: Vec<&str> = acc[k].split('+').collect();
+            for (j, kind) in kinds.iter().enumerate().take(3) {
+                events[j] += types.contains(kind) as u64;
+            }
+            events[3] += (acc[k] != "none") as u64;
+            events[4] += lift[k] as u64;
+        }
+        k = e;
+    }
+    Ok(Some(
+        kinds
+            .iter()
+            .zip(events)
+            .map(|(&kind, ev)| {
+                let (lower, upper) = wilson_interval(ev, n, Z_95);
+                AccidentRate {
+                    kind,
+                    events: ev,
+                    samples: n,
+                    rate: if n > 0 {
+                        ev as f64 / n as f64
+                    } else {
+                        f64::NAN
+                    },
+                    lower,
+                    upper,
+                }
+            })
+            .collect(),
+    ))
+}
+
+/// The vehicle columns (one value per row).
+#[derive(Default)]
+struct VehicleRows {
+    min_force: Vec<f64>,
+    lift_off: Vec<bool>,
+    max_ltr: Vec<f64>,
+    max_av: Vec<f64>,
+    level: Vec<u32>,
+    accident: Vec<String>,
 }
 
 /// The wind-on columns (one value per row).
@@ -602,6 +782,7 @@ mod tests {
             cpu_s: 0.1,
             mean_iterations: 2.0,
             max_body_acc_mps2: 0.3,
+            vehicles: None,
             peaks,
             wind: None,
         }

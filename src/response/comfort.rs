@@ -194,3 +194,99 @@ pub fn assess(ax: &[f64], ay: &[f64], az: &[f64], dt: f64) -> Assessment {
         a_v_health: total_value(&a_w, &[1.4, 1.4, 1.0]),
     }
 }
+
+/// A second-order digital section y = (B₀ + B₁z⁻¹ + B₂z⁻²)/(1 + A₁z⁻¹ + A₂z⁻²) x, direct form II
+/// transposed (two state values).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Biquad {
+    b: [f64; 3],
+    a: [f64; 2],
+    s: [f64; 2],
+}
+
+impl Biquad {
+    /// The bilinear transform s = K(z − 1)/(z + 1) of the analogue section
+    /// (b₀ + b₁s + b₂s²)/(a₀ + a₁s + a₂s²).
+    fn bilinear(b: [f64; 3], a: [f64; 3], k: f64) -> Self {
+        let k2 = k * k;
+        let num = [
+            b[0] + b[1] * k + b[2] * k2,
+            2.0 * (b[0] - b[2] * k2),
+            b[0] - b[1] * k + b[2] * k2,
+        ];
+        let den = [
+            a[0] + a[1] * k + a[2] * k2,
+            2.0 * (a[0] - a[2] * k2),
+            a[0] - a[1] * k + a[2] * k2,
+        ];
+        Self {
+            b: num.map(|v| v / den[0]),
+            a: [den[1] / den[0], den[2] / den[0]],
+            s: [0.0; 2],
+        }
+    }
+
+    #[inline(always)]
+    fn step(&mut self, x: f64) -> f64 {
+        let y = self.b[0] * x + self.s[0];
+        self.s[0] = self.b[1] * x - self.a[0] * y + self.s[1];
+        self.s[1] = self.b[2] * x - self.a[1] * y;
+        y
+    }
+}
+
+/// A weighting as a causal digital filter for records too long to keep (the campaigns' driver
+/// seats, weighted step by step): each analogue section of the module comment mapped by the
+/// bilinear transform, prewarped at its own corner frequency (ω₁ for the high pass, ω₄ for the
+/// transition, ω₆ for the step) so that the corners stay where the standard puts them. The low
+/// pass at f₂ = 100 Hz is mapped without prewarping (it may lie at or above the Nyquist
+/// frequency): below 20 Hz it changes |W| by less than 1e-3. The filter starts at rest, so
+/// the first seconds (the high pass's memory, about 1/f₁) carry a start-up transient; elsewhere
+/// it follows the frequency-domain weighting [`weight`] to the bilinear transform's frequency
+/// warping (tests/comfort_online.rs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OnlineWeighting {
+    sections: [Biquad; 4],
+    n: usize,
+}
+
+impl OnlineWeighting {
+    /// The filter of `w` at time step `dt` (s).
+    pub fn new(w: Weighting, dt: f64) -> Self {
+        let p = w.parameters();
+        let om = |f: f64| 2.0 * PI * f;
+        let warp = |w: f64| w / (w * dt / 2.0).tan();
+        let plain = 2.0 / dt;
+        let (w1, w2, w3, w4) = (om(p.f1), om(p.f2), om(p.f3), om(p.f4));
+        let mut sections = [Biquad::default(); 4];
+        sections[0] = Biquad::bilinear([0.0, 0.0, 1.0], [w1 * w1, SQRT_2 * w1, 1.0], warp(w1));
+        sections[1] = Biquad::bilinear([1.0, 0.0, 0.0], [1.0, SQRT_2 / w2, 1.0 / (w2 * w2)], plain);
+        sections[2] = Biquad::bilinear(
+            [1.0, 1.0 / w3, 0.0],
+            [1.0, 1.0 / (p.q4 * w4), 1.0 / (w4 * w4)],
+            warp(w4),
+        );
+        let mut n = 3;
+        if let Some((f5, q5, f6, q6)) = p.step {
+            let (w5, w6) = (om(f5), om(f6));
+            let g = (w5 / w6).powi(2);
+            sections[3] = Biquad::bilinear(
+                [g, g / (q5 * w5), g / (w5 * w5)],
+                [1.0, 1.0 / (q6 * w6), 1.0 / (w6 * w6)],
+                warp(w6),
+            );
+            n = 4;
+        }
+        Self { sections, n }
+    }
+
+    /// The weighted value of the next sample `x`.
+    #[inline]
+    pub fn step(&mut self, x: f64) -> f64 {
+        let mut y = x;
+        for s in &mut self.sections[..self.n] {
+            y = s.step(y);
+        }
+        y
+    }
+}

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::bridge::{BridgeConfig, ModalBasis, Quantity};
 use crate::field::roughness::{wheel_paths, RoughnessConfig, RoughnessPlan};
 use crate::shared::{Direction, DEFAULT_TRACK_WIDTH_M};
-use crate::solver::{Coupling, Event, Placement, SolverOptions};
+use crate::solver::{ContactLaw, Coupling, Event, Placement, SolverOptions};
 use crate::traffic::WindowConfig;
 use crate::vehicle::library::VehicleSpec;
 use crate::vehicle::VehicleModel;
@@ -44,6 +44,11 @@ pub struct SolverConfig {
     /// Frequency (Hz) up to which bridge modes must be resolved by the time step (ω·Δt ≤ 1);
     /// default max(30 Hz, 1.5 × the highest vehicle frequency).
     pub resolve_hz: Option<f64>,
+    /// Vertical tyre law: `"bilateral"` (default) or `"unilateral"` (wheels lift off at zero
+    /// force; docs/vehicles.md). Left out of the serialised scenario when bilateral, so the
+    /// hashes of earlier scenarios stay.
+    #[serde(default, skip_serializing_if = "ContactLaw::is_bilateral")]
+    pub contact: ContactLaw,
 }
 
 fn default_tol() -> f64 {
@@ -466,6 +471,7 @@ impl Scenario {
             tolerance: sv.tolerance,
             max_iterations: sv.max_iterations,
             coupling: sv.coupling,
+            contact: sv.contact,
             ..Default::default()
         })
     }

@@ -369,4 +369,21 @@ impl ExternalLoads for SteadyVehicleWind {
             p.dofs.add(&p.aero.loads(&rw), force);
         }
     }
+
+    /// The wind comes from −toward·Y, which is −dir·toward in the vehicle's y.
+    fn windward(&self, instance: usize) -> Option<f64> {
+        match self.placed.get(instance) {
+            Some(Some(p)) => Some(-p.dir * self.toward),
+            _ => None,
+        }
+    }
+}
+
+impl super::Scenario {
+    /// Whether runs of this scenario report vehicle safety and comfort (simulate's vehicle
+    /// histories and summary keys, the campaign's vehicle columns): with `[vehicle_wind]` or
+    /// unilateral tyres. Without either the outputs are as before these existed.
+    pub fn vehicle_outputs(&self) -> bool {
+        self.vehicle_wind.is_some() || self.solver.contact == crate::solver::ContactLaw::Unilateral
+    }
 }

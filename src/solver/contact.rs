@@ -17,16 +17,35 @@
 //! The monolithic assembly reads the law's linear coefficients from [`Tyre`] (W, m, k_z, c_z,
 //! k_y, c_y, d).
 //!
-//! Extension points (a later issue): a unilateral tyre clamps P at 0 when the wheel lifts off —
-//! `forces` then returns the clamped P, `load_vehicle` adds the difference (P_clamped − P_linear)
-//! to the wheel so the vehicle sees the same force, and the monolithic assembly takes zero k_z,
-//! c_z for a lifted tyre (an active-set iteration); slip-angle lateral forces replace the lateral
-//! spring by a law in the wheel's lateral velocity relative to the deck, here and nowhere else.
+//! Unilateral tyres ([`ContactLaw::Unilateral`], `[solver] contact = "unilateral"`): the vertical
+//! force of a tyre with a vertical spring is P_c = max(P, 0). The linear law above stays the
+//! iterate of the partitioned coupling; a lifted tyre (P < 0) loads the deck with 0 and its wheel
+//! with the correction P_c − P = −P on top of the linear spring force in K ([`Tyre::release`]),
+//! so the wheel is free until P is positive again. The lateral spring stays attached while the
+//! wheel is in the air (a spring has no memory-free way to re-grip on landing; a slip-angle law
+//! would replace it here and nowhere else). Moving forces and moving masses have no spring and
+//! never lift. The monolithic check has no active-set iteration and refuses unilateral tyres.
 
 use super::kernels::{dot, dots};
 use super::kinematics::{ContactGeom, ContactShapes, Kinematics};
 use super::newmark::Newmark;
 use crate::vehicle::{Contact, ContactSpring};
+
+/// Vertical tyre law: a bilateral spring (tension allowed: the default, the model of every
+/// earlier result) or a unilateral one that lifts off at P = 0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ContactLaw {
+    #[default]
+    Bilateral,
+    Unilateral,
+}
+
+impl ContactLaw {
+    pub fn is_bilateral(&self) -> bool {
+        *self == ContactLaw::Bilateral
+    }
+}
 
 /// Deck motion under one contact (m, m/s, m/s²).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -212,6 +231,24 @@ impl Tyre {
             None => 0.0,
         };
         (pv, pl)
+    }
+
+    /// True when a unilateral tyre with linear vertical force `pv` (N) is in the air.
+    #[inline(always)]
+    pub fn lifted(&self, pv: f64) -> bool {
+        self.vertical.is_some() && pv < 0.0
+    }
+
+    /// A unilateral tyre's correction to its wheel's right-hand side `rhs` (local DOF numbering)
+    /// for the linear vertical force `pv`: −pv when lifted (the wheel then feels P_c − W = −W on
+    /// top of its springs), nothing in contact.
+    #[inline(always)]
+    pub fn release(&self, pv: f64, rhs: &mut [f64]) {
+        if let Some(sp) = self.vertical {
+            if pv < 0.0 {
+                rhs[sp.dof] -= pv;
+            }
+        }
     }
 
     /// Adds the deck-motion input to the vehicle's right-hand side `rhs` (the vehicle's local

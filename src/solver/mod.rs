@@ -36,6 +36,7 @@ use crate::response::{Histories, Peaks};
 use crate::vehicle::VehicleModel;
 
 pub use crate::shared::Direction;
+pub use contact::ContactLaw;
 pub use monolithic::MonolithicStepper;
 pub use partitioned::{Isa, PartitionedStepper};
 pub use state::State;
@@ -116,6 +117,8 @@ pub struct SolverOptions {
     /// (`SimResult::responses`), e.g. to serve as the baseline of another run.
     pub record_responses: bool,
     pub baselines: Baselines,
+    /// Vertical tyre law (partitioned coupling only for `Unilateral`).
+    pub contact: ContactLaw,
 }
 
 impl Default for SolverOptions {
@@ -134,6 +137,7 @@ impl Default for SolverOptions {
             initial: None,
             record_responses: false,
             baselines: Baselines::default(),
+            contact: ContactLaw::Bilateral,
         }
     }
 }
@@ -185,6 +189,11 @@ pub trait ExternalLoads {
     fn modal(&mut self, t: f64, q: &[f64], qd: &[f64], q_force: &mut [f64]);
     /// Adds forces on vehicle `instance`'s DOFs at time t, its front axle at X.
     fn vehicle(&mut self, t: f64, instance: usize, x_front: f64, force: &mut [f64]);
+    /// The side the wind comes from for vehicle `instance`, in vehicle axes (+1 its left, −1
+    /// its right), when these loads put wind on it: the windward wheels of the overturning flag.
+    fn windward(&self, _instance: usize) -> Option<f64> {
+        None
+    }
 }
 
 /// No external loads.
@@ -247,6 +256,8 @@ pub struct SimResult {
     /// Floating-point operations of the coupled steps by the flop model of
     /// docs/performance.md (partitioned coupling; 0 for the monolithic check).
     pub flops: f64,
+    /// Safety and comfort of each placement (docs/vehicles.md), in placement order.
+    pub vehicles: Vec<record::VehicleOutcome>,
 }
 
 /// Working memory kept between runs: a worker running many samples reuses the allocations of

@@ -7,7 +7,7 @@
 
 use anyhow::Result;
 
-use super::contact::DeckMotion;
+use super::contact::{ContactLaw, DeckMotion};
 use super::modes::Matrices;
 use super::state::State;
 use super::stepper::{Problem, StepOutcome, Stepper};
@@ -42,6 +42,11 @@ impl<'a> MonolithicStepper<'a> {
         road: &'a RoadProfile,
         opts: &SolverOptions,
     ) -> Result<Self> {
+        if opts.contact == ContactLaw::Unilateral {
+            anyhow::bail!(
+                "[solver] contact = \"unilateral\" needs coupling = \"partitioned\": the monolithic check assembles one linear system per step and has no active-set iteration for wheels that lift off"
+            );
+        }
         let pb = Problem::new(basis, extras, event, road, opts);
         let nm = basis.n_modes();
         let nt = nm + pb.kin.n_vehicle_dofs;

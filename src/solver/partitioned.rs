@@ -5,6 +5,12 @@
 //! A step that does not converge in `max_iterations` returns `StepOutcome::NotConverged`.
 //! A step allocates nothing.
 //!
+//! Unilateral tyres (`ContactLaw::Unilateral`, module `contact`): the iterate stays the linear
+//! vertical force P; a tyre with P < 0 loads the deck with 0 and its wheel with −P
+//! (`Tyre::release`), and the vertical forces of tyres off the deck are iterated too (their
+//! wheel correction depends on the iterate). The fixed point is the clamped law at the end of
+//! the step; the committed forces are max(P, 0).
+//!
 //! Cost (docs/performance.md): per step the contact shapes (kinematics), the step's history
 //! dots φ·h_c, ψ·h_c per contact and the vehicles' history products; per iteration the force
 //! projection Σ P φ, the bridge solve, three shape dots φ·q₁, φ'·q₁, ψ·q₁ per contact (the
@@ -15,7 +21,7 @@
 
 use anyhow::Result;
 
-use super::contact::{DeckMotion, HistoryDots, ShapeDots, Tyre};
+use super::contact::{ContactLaw, DeckMotion, HistoryDots, ShapeDots, Tyre};
 use super::kernels;
 use super::modes::{mul_add, Modal};
 use super::state::{zero, State};
@@ -224,6 +230,8 @@ pub struct PartitionedStepper<'a> {
     w_max: f64,
     tol: f64,
     max_iterations: usize,
+    /// Unilateral tyres (`ContactLaw::Unilateral`).
+    unilateral: bool,
     /// The build of the step to run (the widest the CPU has).
     isa: Isa,
     /// Floating-point operations of the steps so far, by the flop model of docs/performance.md.
@@ -323,6 +331,7 @@ impl<'a> PartitionedStepper<'a> {
             w_max,
             tol: opts.tolerance * w_max,
             max_iterations: opts.max_iterations,
+            unilateral: opts.contact == ContactLaw::Unilateral,
             isa: Isa::detect(),
             flops: 0.0,
             w,
@@ -373,6 +382,7 @@ impl<'a> PartitionedStepper<'a> {
         let nm = modal.n;
         let nc = kin.geom.len();
         let nbk = modal.nb;
+        let unilateral = self.unilateral;
         // every buffer as a slice, so the hot loops keep their pointers in registers
         let (geom, shapes, instances) = (&kin.geom[..], kin.shapes(), &kin.instances[..]);
         let tyres: &[Tyre] = tyres;
@@ -469,7 +479,10 @@ impl<'a> PartitionedStepper<'a> {
                 if !g.on_deck {
                     continue;
                 }
-                let (pv, pl) = (p[ci], p[nc + ci]);
+                let (mut pv, pl) = (p[ci], p[nc + ci]);
+                if unilateral && tyres[ci].lifted(pv) {
+                    pv = 0.0;
+                }
                 let phi = shapes.phi(ci);
                 if pl != 0.0 {
                     let psi = shapes.psi(ci);
@@ -507,6 +520,9 @@ impl<'a> PartitionedStepper<'a> {
                 for k in 0..m.contacts.len() {
                     let ci = inst.first_contact + k;
                     tyres[ci].load_vehicle(&deck[ci], rhs);
+                    if unilateral {
+                        tyres[ci].release(p[ci], rhs);
+                    }
                 }
                 kernels::mul(&self.vinv[inst.model], rhs, &mut u1[o..o + n]);
                 for i in o..o + n {
@@ -524,6 +540,8 @@ impl<'a> PartitionedStepper<'a> {
                 pn[nc + ci] = pl;
                 if g.on_deck {
                     r_max = r_max.max((pv - p[ci]).abs()).max((pl - p[nc + ci]).abs());
+                } else if unilateral && g.active {
+                    r_max = r_max.max((pv - p[ci]).abs());
                 }
             }
             last_res = r_max;
@@ -534,8 +552,14 @@ impl<'a> PartitionedStepper<'a> {
             // Aitken relaxation on the on-deck residual
             let (mut num, mut den) = (0.0, 0.0);
             for (ci, g) in geom.iter().enumerate() {
+                // off the deck only a unilateral tyre's vertical force is iterated
+                let road = unilateral && g.active && !g.on_deck;
                 for k in [ci, nc + ci] {
-                    res[k] = if g.on_deck { pn[k] - p[k] } else { 0.0 };
+                    res[k] = if g.on_deck || (road && k == ci) {
+                        pn[k] - p[k]
+                    } else {
+                        0.0
+                    };
                     if it > 1 {
                         let d = res[k] - res_old[k];
                         num += res_old[k] * d;
@@ -563,6 +587,13 @@ impl<'a> PartitionedStepper<'a> {
         }
         if !q1.iter().chain(u1.iter()).all(|v| v.is_finite()) {
             return StepOutcome::Diverged;
+        }
+        if unilateral {
+            for (ci, g) in geom.iter().enumerate() {
+                if g.active && tyres[ci].lifted(pn[ci]) {
+                    pn[ci] = 0.0;
+                }
+            }
         }
         // commit: bridge velocities and accelerations, lag states (from q̇₀ and q̇₁), bridge,
         // active vehicles, contact forces

@@ -1,5 +1,6 @@
 //! Per-step recording shared by both integrators: response peaks (raw and against baselines),
-//! response series, histories, vehicle accelerations and contact-force extremes.
+//! response series, histories, vehicle accelerations and contact-force extremes, and each
+//! vehicle's safety and comfort ([`VehicleOutcome`], docs/vehicles.md).
 
 use anyhow::{bail, Result};
 
@@ -9,7 +10,150 @@ use super::state::State;
 use super::stepper::Grid;
 use super::{Event, SimResult, SolverOptions, Status};
 use crate::bridge::ModalBasis;
+use crate::response::comfort::{comfort_level, total_value, OnlineWeighting, Weighting};
 use crate::response::{Histories, Peaks};
+use crate::vehicle::VehicleModel;
+
+/// Accident thresholds (Coleman & Baker, seed 001): lateral offset (m) and yaw (rad).
+pub const SIDE_SLIP_OFFSET_M: f64 = 0.5;
+pub const YAW_LIMIT_RAD: f64 = 0.2;
+
+/// Accident flags of one vehicle.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Accidents {
+    /// A windward wheel's force reached 0 (only with vehicle wind, which names the windward side).
+    pub overturning: bool,
+    /// |lateral offset| > 0.5 m.
+    pub side_slip: bool,
+    /// |yaw| > 0.2 rad.
+    pub yaw: bool,
+}
+
+impl Accidents {
+    pub fn any(&self) -> bool {
+        self.overturning || self.side_slip || self.yaw
+    }
+}
+
+/// Safety and comfort of one vehicle over the steps it is in the simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleOutcome {
+    /// Smallest force of any of its wheels with a tyre spring (N; NaN without such wheels or
+    /// steps).
+    pub min_wheel_force: f64,
+    /// The first wheel force ≤ 0 (lifted, or in tension with bilateral tyres): the contact's
+    /// index in the model and the time (s).
+    pub lift_off: Option<(usize, f64)>,
+    /// Largest load-transfer ratio |P_l − P_r|/(P_l + P_r) of its axles with two wheels (0
+    /// without such axles).
+    pub max_ltr: f64,
+    /// Largest friction utilisation |ΣH|/ΣP (the friction coefficient its tyres need against
+    /// the lateral forces; 0 without lateral tyre springs).
+    pub max_friction: f64,
+    /// Largest |lane offset| (m) and |yaw| (rad): 0, because no vehicle model has free lateral
+    /// motion yet (the 3-D truck's lateral DOFs hang on its tyre springs; their sway is not a
+    /// lane offset). The side-slip and yaw flags read these.
+    pub max_offset: f64,
+    pub max_yaw: f64,
+    /// ISO 2631-1 weighted RMS a_wx, a_wy (W_d) and a_wz (W_k) at the seat (m/s²), the total
+    /// value a_v (k = 1) and its Annex C level.
+    pub a_w: [f64; 3],
+    pub a_v: f64,
+    pub comfort_level: usize,
+    pub accidents: Accidents,
+}
+
+/// The body DOFs the seat acceleration reads (model-local indices, by name).
+#[derive(Debug, Clone, Copy, Default)]
+struct BodyIndex {
+    z: Option<usize>,
+    y: Option<usize>,
+    roll: Option<usize>,
+    pitch: Option<usize>,
+    yaw: Option<usize>,
+}
+
+impl BodyIndex {
+    fn of(m: &VehicleModel) -> Self {
+        let find = |name: &str| m.dof_names.iter().position(|n| n == name);
+        Self {
+            z: find("body_z"),
+            y: find("body_y"),
+            roll: find("body_roll"),
+            pitch: find("body_pitch"),
+            yaw: find("body_yaw"),
+        }
+    }
+}
+
+/// Per placement: what the outcome accumulates (allocated once per run).
+#[derive(Debug, Clone)]
+struct VehicleTrack {
+    body: BodyIndex,
+    /// Contact pairs (model-local indices: left, right) of the axles with two wheels.
+    axles: Vec<(usize, usize)>,
+    /// The windward side in vehicle axes (+1 left), if vehicle wind names it.
+    windward: Option<f64>,
+    filters: [OnlineWeighting; 3],
+    sum_sq: [f64; 3],
+    n: usize,
+    out: VehicleOutcome,
+}
+
+impl VehicleTrack {
+    fn new(m: &VehicleModel, windward: Option<f64>, dt: f64) -> Self {
+        let mut axles = Vec::new();
+        for (i, a) in m.contacts.iter().enumerate() {
+            if a.lateral > 0.0 {
+                if let Some(j) = m
+                    .contacts
+                    .iter()
+                    .position(|b| b.axle == a.axle && b.lateral < 0.0)
+                {
+                    axles.push((i, j));
+                }
+            }
+        }
+        Self {
+            body: BodyIndex::of(m),
+            axles,
+            windward,
+            filters: [
+                OnlineWeighting::new(Weighting::Wd, dt),
+                OnlineWeighting::new(Weighting::Wd, dt),
+                OnlineWeighting::new(Weighting::Wk, dt),
+            ],
+            sum_sq: [0.0; 3],
+            n: 0,
+            out: VehicleOutcome {
+                min_wheel_force: f64::INFINITY,
+                lift_off: None,
+                max_ltr: 0.0,
+                max_friction: 0.0,
+                max_offset: 0.0,
+                max_yaw: 0.0,
+                a_w: [0.0; 3],
+                a_v: 0.0,
+                comfort_level: 1,
+                accidents: Accidents::default(),
+            },
+        }
+    }
+
+    /// The seat acceleration in vehicle axes from the body's translations and small rotations
+    /// ω = (roll, −pitch, yaw) (pitch nose-up): a = ü_cg + ω̈ × r, r the seat offset.
+    fn seat(&self, m: &VehicleModel, udd: &[f64]) -> [f64; 3] {
+        let g = |i: Option<usize>| i.map_or(0.0, |i| udd[i]);
+        let b = &self.body;
+        let (roll, pitch, yaw) = (g(b.roll), g(b.pitch), g(b.yaw));
+        let [x, y, z] = m.seat;
+        [
+            -z * pitch - y * yaw,
+            g(b.y) + x * yaw - z * roll,
+            g(b.z) + y * roll + x * pitch,
+        ]
+    }
+}
 
 pub struct Recorder<'o> {
     peaks: Vec<Peaks>,
@@ -29,16 +173,19 @@ pub struct Recorder<'o> {
     worst_iter: usize,
     steps: usize,
     window: Option<(f64, f64)>,
+    tracks: Vec<VehicleTrack>,
 }
 
 impl<'o> Recorder<'o> {
     /// Fails when a baseline series does not have one value per step of the peak window.
+    /// `windward`: per placement, the side the wind comes from (`ExternalLoads::windward`).
     pub fn new(
         basis: &ModalBasis,
         kin: &Kinematics,
         event: &Event,
         opts: &'o SolverOptions,
         grid: &Grid,
+        windward: &[Option<f64>],
     ) -> Result<Self> {
         let n_resp = basis.responses.len();
         let nc = kin.geom.len();
@@ -74,6 +221,33 @@ impl<'o> Recorder<'o> {
             body_acceleration: vec![Vec::new(); kin.instances.len()],
             ..Default::default()
         });
+        let tracks: Vec<VehicleTrack> = kin
+            .instances
+            .iter()
+            .enumerate()
+            .map(|(i, inst)| {
+                VehicleTrack::new(
+                    &event.models[inst.model],
+                    windward.get(i).copied().flatten(),
+                    opts.dt,
+                )
+            })
+            .collect();
+        let mut hist = hist;
+        if let Some(h) = hist.as_mut() {
+            for (i, t) in tracks.iter().enumerate() {
+                for &(l, _) in &t.axles {
+                    h.ltr_labels
+                        .push((i, event.models[kin.instances[i].model].contacts[l].axle));
+                    h.axle_ltr.push(Vec::new());
+                }
+            }
+            let nv = kin.instances.len();
+            h.friction_utilisation = vec![Vec::new(); nv];
+            h.lateral_offset = vec![Vec::new(); nv];
+            h.yaw = vec![Vec::new(); nv];
+            h.seat_acceleration = vec![[Vec::new(), Vec::new(), Vec::new()]; nv];
+        }
         let peaks_if = |on: bool| vec![Peaks::default(); if on { n_resp } else { 0 }];
         Ok(Self {
             peaks: vec![Peaks::default(); n_resp],
@@ -92,6 +266,7 @@ impl<'o> Recorder<'o> {
             worst_iter: 0,
             steps: 0,
             window,
+            tracks,
         })
     }
 
@@ -146,12 +321,90 @@ impl<'o> Recorder<'o> {
                 h.contact_force[ci].push(if g.active { s.p[ci] } else { 0.0 });
             }
         }
+        self.record_vehicles(kin, event, s);
         if let Some(h) = self.hist.as_mut() {
             h.time.push(t);
             let e: f64 = (0..s.q.len())
                 .map(|i| 0.5 * (s.qd[i] * s.qd[i] + (basis.omega[i] * s.q[i]).powi(2)))
                 .sum();
             h.modal_energy.push(e);
+        }
+    }
+
+    /// Each vehicle's wheel forces, load transfer, friction, offset, yaw and seat acceleration
+    /// at the committed state (no allocation but the histories' own).
+    fn record_vehicles(&mut self, kin: &Kinematics, event: &Event, s: &State) {
+        let t = s.t;
+        let nc = kin.geom.len();
+        let mut ltr_k = 0;
+        for (ii, inst) in kin.instances.iter().enumerate() {
+            let m = &event.models[inst.model];
+            let tr = &mut self.tracks[ii];
+            let active = inst.active(t);
+            let fc = inst.first_contact;
+            let (mut sum_p, mut sum_h) = (0.0, 0.0);
+            let mut seat = [0.0; 3];
+            // lane offset and yaw: none of today's models moves freely sideways (see
+            // `VehicleOutcome::max_offset`)
+            let (offset, yaw) = (0.0f64, 0.0f64);
+            if active {
+                let o = &mut tr.out;
+                for (k, c) in m.contacts.iter().enumerate() {
+                    let (pv, pl) = (s.p[fc + k], s.p[nc + fc + k]);
+                    sum_p += pv;
+                    sum_h += pl;
+                    if c.vertical.is_none() {
+                        continue;
+                    }
+                    o.min_wheel_force = o.min_wheel_force.min(pv);
+                    if pv <= 0.0 {
+                        if o.lift_off.is_none() {
+                            o.lift_off = Some((k, t));
+                        }
+                        if tr.windward.is_some_and(|w| w * c.lateral > 0.0) {
+                            o.accidents.overturning = true;
+                        }
+                    }
+                }
+                let udd = &s.udd[inst.first_dof..inst.first_dof + m.n_dof()];
+                o.max_offset = o.max_offset.max(offset.abs());
+                o.max_yaw = o.max_yaw.max(yaw.abs());
+                o.accidents.side_slip |= offset.abs() > SIDE_SLIP_OFFSET_M;
+                o.accidents.yaw |= yaw.abs() > YAW_LIMIT_RAD;
+                seat = tr.seat(m, udd);
+                for a in 0..3 {
+                    let w = tr.filters[a].step(seat[a]);
+                    tr.sum_sq[a] += w * w;
+                }
+                tr.n += 1;
+            }
+            let friction = if active && sum_p > 0.0 {
+                sum_h.abs() / sum_p
+            } else {
+                0.0
+            };
+            tr.out.max_friction = tr.out.max_friction.max(friction);
+            for &(l, r) in &tr.axles {
+                let (pl, pr) = (s.p[fc + l], s.p[fc + r]);
+                let ltr = if active && pl + pr > 0.0 {
+                    (pl - pr).abs() / (pl + pr)
+                } else {
+                    0.0
+                };
+                tr.out.max_ltr = tr.out.max_ltr.max(ltr);
+                if let Some(h) = self.hist.as_mut() {
+                    h.axle_ltr[ltr_k].push(ltr);
+                }
+                ltr_k += 1;
+            }
+            if let Some(h) = self.hist.as_mut() {
+                h.friction_utilisation[ii].push(friction);
+                h.lateral_offset[ii].push(offset);
+                h.yaw[ii].push(yaw);
+                for a in 0..3 {
+                    h.seat_acceleration[ii][a].push(seat[a]);
+                }
+            }
         }
     }
 
@@ -186,6 +439,22 @@ impl<'o> Recorder<'o> {
                 0.0
             },
             flops: 0.0,
+            vehicles: self
+                .tracks
+                .into_iter()
+                .map(|tr| {
+                    let mut o = tr.out;
+                    if tr.n > 0 {
+                        o.a_w = tr.sum_sq.map(|v| (v / tr.n as f64).sqrt());
+                    }
+                    o.a_v = total_value(&o.a_w, &[1.0, 1.0, 1.0]);
+                    o.comfort_level = comfort_level(o.a_v);
+                    if !o.min_wheel_force.is_finite() {
+                        o.min_wheel_force = f64::NAN;
+                    }
+                    o
+                })
+                .collect(),
         }
     }
 }

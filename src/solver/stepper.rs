@@ -195,7 +195,10 @@ pub fn drive<'a, S: Stepper<'a>>(
     }
     let pb = stepper.problem();
     let grid = Grid::of(&pb.kin, opts.dt);
-    let mut rec = match Recorder::new(pb.basis, &pb.kin, pb.event, opts, &grid) {
+    let windward: Vec<Option<f64>> = (0..pb.kin.instances.len())
+        .map(|i| loads.windward(i))
+        .collect();
+    let mut rec = match Recorder::new(pb.basis, &pb.kin, pb.event, opts, &grid, &windward) {
         Ok(r) => r,
         Err(e) => return (Err(e), state),
     };

@@ -278,9 +278,41 @@ pub fn bootstrap_fractile(
     })
 }
 
+/// The Wilson score interval of a binomial proportion: k events in n trials at the two-sided
+/// normal quantile z (1.959964 for 95 %): (k + z²/2)/(n + z²) ± z/(n + z²)·√(k(n − k)/n + z²/4).
+/// Unlike the Wald interval it stays inside [0, 1] and is not empty at k = 0 or k = n (for
+/// k = 0 the upper bound is z²/(n + z²)). Returns (lower, upper); (0, 1) for n = 0.
+pub fn wilson_interval(k: u64, n: u64, z: f64) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let (k, n, z2) = (k as f64, n as f64, z * z);
+    let centre = (k + z2 / 2.0) / (n + z2);
+    let half = z / (n + z2) * (k * (n - k) / n + z2 / 4.0).sqrt();
+    ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
+/// The two-sided 95 % normal quantile.
+pub const Z_95: f64 = 1.959_963_984_540_054;
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn wilson_interval_matches_hand_values() {
+        // k = 0, n = 100: upper = z²/(n + z²) = 3.8415/103.8415
+        let (lo, hi) = wilson_interval(0, 100, Z_95);
+        assert_eq!(lo, 0.0);
+        assert!((hi - Z_95 * Z_95 / (100.0 + Z_95 * Z_95)).abs() < 1e-15);
+        // k = 5, n = 20 by hand: centre 6.92073/23.8415, half-width 0.0822·2.1703 → 0.1119–0.4687
+        let (lo, hi) = wilson_interval(5, 20, Z_95);
+        assert!(
+            (lo - 0.1119).abs() < 5e-5 && (hi - 0.4687).abs() < 5e-5,
+            "{lo} {hi}"
+        );
+        assert_eq!(wilson_interval(0, 0, Z_95), (0.0, 1.0));
+    }
 
     #[test]
     fn type7_matches_numpy() {

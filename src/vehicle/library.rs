@@ -142,6 +142,11 @@ pub struct VehicleSpec {
     /// Truck suspension (defaults: seed 004 Table 3).
     #[serde(default)]
     pub suspension: TruckSuspension,
+    /// The driver's seat from the body's centre of gravity in vehicle axes (x forward, y left,
+    /// z up; m), for the seat accelerations and ISO 2631-1 comfort (default: at the centre of
+    /// gravity).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seat_offset_m: Option<[f64; 3]>,
 }
 
 impl VehicleSpec {
@@ -160,6 +165,7 @@ impl VehicleSpec {
             tyre_c: None,
             pitch_inertia: None,
             suspension: TruckSuspension::default(),
+            seat_offset_m: None,
         }
     }
 
@@ -235,6 +241,7 @@ impl VehicleSpec {
                     k: DMat::zeros(0, 0),
                     contacts,
                     body_vertical: None,
+                    seat: [0.0; 3],
                 }
             }
             ModelKind::SprungMass => {
@@ -265,6 +272,17 @@ impl VehicleSpec {
             ModelKind::HalfCar => self.half_car(name, &need, &positive)?,
             ModelKind::Truck3d => self.truck(name)?,
         };
+        let mut model = model;
+        if let Some(seat) = self.seat_offset_m {
+            if !seat.iter().all(|v| v.is_finite()) {
+                return Err(bad(
+                    name,
+                    "seat_offset_m",
+                    format!("must be finite (m), got {seat:?}"),
+                ));
+            }
+            model.seat = seat;
+        }
         model.check()?;
         Ok(model)
     }
@@ -551,6 +569,7 @@ impl Builder {
             k: self.k,
             contacts: self.contacts,
             body_vertical,
+            seat: [0.0; 3],
         })
     }
 }

@@ -78,6 +78,8 @@ pub struct VehicleModel {
     pub contacts: Vec<Contact>,
     /// The body's vertical DOF (for ride acceleration), if the model has one.
     pub body_vertical: Option<usize>,
+    /// The driver's seat from the body's centre of gravity, vehicle axes (m).
+    pub seat: [f64; 3],
 }
 
 impl VehicleModel {
