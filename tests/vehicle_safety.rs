@@ -281,3 +281,64 @@ fn options_off_simulate_outputs_are_unchanged() {
         std::fs::read_to_string(reference.join("summary.json")).unwrap()
     );
 }
+
+/// A campaign with unilateral tyres (tests/data/campaign_small.toml, 6 samples): the vehicle
+/// columns, one value per sample, sane values, identical over 1 and 2 threads, and the accident
+/// rates with their Wilson intervals in `wvb summary`.
+#[test]
+fn campaign_vehicle_columns_and_accident_rates() {
+    let text = std::fs::read_to_string(common::repo("tests/data/campaign_small.toml"))
+        .unwrap()
+        .replace(
+            "free_vibration = 0.5",
+            "free_vibration = 0.5\ncontact = \"unilateral\"",
+        )
+        .replace(
+            "../../traffic_data/sutong_day.csv",
+            common::repo("traffic_data/sutong_day.csv").to_str().unwrap(),
+        );
+    let dir = tmp("vehicle_campaign");
+    std::fs::create_dir_all(&dir).unwrap();
+    let sc = dir.join("scenario.toml");
+    std::fs::write(&sc, text).unwrap();
+    let run = |out: &str, threads: &str| {
+        let out = dir.join(out);
+        common::ok(
+            wvb()
+                .arg("run")
+                .arg(&sc)
+                .args(["--quiet", "--samples", "6", "--threads", threads, "--out"])
+                .arg(&out),
+        );
+        out
+    };
+    let (a, b) = (run("t1", "1"), run("t2", "2"));
+    let ta = common::samples(&a);
+    common::assert_same_results(&ta, &common::samples(&b), "vehicle columns: threads 1 vs 2");
+    let (id, status) = (ta.u64s("sample_id").unwrap(), ta.strs("status").unwrap());
+    let (fmin, ltr) = (
+        ta.f64s("min_wheel_force_n").unwrap(),
+        ta.f64s("max_ltr").unwrap(),
+    );
+    let (av, level) = (
+        ta.f64s("max_av_mps2").unwrap(),
+        ta.u32s("comfort_level").unwrap(),
+    );
+    let (lift, acc) = (ta.bools("lift_off").unwrap(), ta.strs("accident").unwrap());
+    for k in 0..ta.n_rows() {
+        // one value per sample on all its rows
+        let first = id.iter().position(|&i| i == id[k]).unwrap();
+        assert_eq!(fmin[k].to_bits(), fmin[first].to_bits());
+        if status[k] != "ok" {
+            continue;
+        }
+        assert!(fmin[k] >= 0.0 && (ltr[k] >= 0.0 && ltr[k] <= 1.0), "row {k}");
+        assert_eq!(lift[k], fmin[k] == 0.0, "row {k}: lift-off iff a zero wheel force");
+        assert!(av[k] >= 0.0 && level[k] as usize == wvb::response::comfort::comfort_level(av[k]));
+        // no vehicle wind in campaigns, no free lateral motion: no accident flag can be set
+        assert_eq!(acc[k], "none");
+    }
+    let text = common::ok(wvb().arg("summary").arg(&a));
+    assert!(text.contains("Wilson") && text.contains("lift_off"), "{text}");
+    eprintln!("{text}");
+}
