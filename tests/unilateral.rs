@@ -1,14 +1,15 @@
 //! Unilateral tyres (`[solver] contact = "unilateral"`, docs/vehicles.md): lift-off of a 3-D
 //! truck on a rigid road in a slowly ramped crosswind at the quasi-static overturning wind of the
 //! accident tool; the vehicle's vertical momentum balance and its energy over bounces; results
-//! independent of the thread count; the monolithic check refuses unilateral tyres.
+//! independent of the thread count; the partitioned coupling against the monolithic active-set
+//! check through lift-off on the deck.
 
 use rayon::prelude::*;
 use wvb::scenario::vehicle_wind::SteadyVehicleWind;
 use wvb::scenario::Scenario;
 use wvb::solver::{
-    simulate, ContactLaw, Coupling, ExternalLoads, ModalExtras, PartitionedStepper, State,
-    StepOutcome, Stepper,
+    simulate, ContactLaw, ExternalLoads, ModalExtras, PartitionedStepper, State, StepOutcome,
+    Stepper,
 };
 use wvb::vehicle::DofRole;
 
@@ -359,28 +360,87 @@ fn lift_off_runs_are_bit_identical_over_thread_counts() {
     assert_eq!(one, on(3));
 }
 
-#[test]
-fn the_monolithic_check_refuses_unilateral_tyres() {
-    let text = SCENARIO.replace(
-        "contact = \"unilateral\"",
-        "contact = \"unilateral\"\ncoupling = \"monolithic\"",
-    );
+/// The truck of `SCENARIO` on the deck (entering at t = 0, no approach) under the roll pulse,
+/// with coupling `coupling`: its contact forces and the bridge responses, step by step.
+fn on_deck_bounce(coupling: &str) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, usize) {
+    let text = SCENARIO
+        .replace("approach = 6000.0", "approach = 0.0")
+        .replace("entry_time = 300.0", "entry_time = 0.0")
+        .replace(
+            "contact = \"unilateral\"",
+            &format!("contact = \"unilateral\"\ncoupling = \"{coupling}\""),
+        );
     let sc = Scenario::parse(&text, "test").unwrap();
     let basis = sc.modal_basis().unwrap();
     let event = sc.event().unwrap();
-    let opts = sc.solver_options(&basis, &event.models).unwrap();
-    assert_eq!(opts.coupling, Coupling::Monolithic);
-    let e = simulate(
+    let mut opts = sc.solver_options(&basis, &event.models).unwrap();
+    opts.dt = 0.001;
+    opts.t_end = Some(1.6);
+    opts.record_histories = true;
+    let roll_dof = event.models[0]
+        .dof_names
+        .iter()
+        .position(|n| n == "body_roll")
+        .unwrap();
+    let mut loads = RollPulse {
+        m0: 250e3,
+        t0: 0.2,
+        width: 0.3,
+        roll_dof,
+    };
+    let r = simulate(
         &basis,
         &ModalExtras::default(),
         &event,
         &wvb::field::RoadProfile::smooth(),
         &opts,
-        &mut wvb::solver::NoLoads,
+        &mut loads,
     )
-    .unwrap_err();
-    assert!(e.to_string().contains("partitioned"), "{e}");
-    // an unknown law names the key's values
+    .unwrap();
+    assert_eq!(r.status, wvb::solver::Status::Ok, "{}", r.status.label());
+    let h = r.histories.unwrap();
+    let lifted = (0..h.time.len())
+        .filter(|&k| h.contact_force.iter().any(|f| f[k] == 0.0))
+        .count();
+    (h.contact_force, h.dynamic_values, lifted)
+}
+
+#[test]
+fn partitioned_and_monolithic_agree_through_lift_off_on_the_deck() {
+    let (pf, pr, lifted) = on_deck_bounce("partitioned");
+    let (mf, mr, mlifted) = on_deck_bounce("monolithic");
+    assert!(lifted > 20, "no lift-off on the deck ({lifted} steps)");
+    let scale_f = 30e3;
+    let df = pf
+        .iter()
+        .flatten()
+        .zip(mf.iter().flatten())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    let (mut dr, mut scale_r) = (0.0f64, 0.0f64);
+    for (a, b) in pr.iter().zip(&mr) {
+        let s = a.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        scale_r = scale_r.max(s);
+        dr = dr.max(
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs() / s.max(f64::MIN_POSITIVE))
+                .fold(0.0, f64::max),
+        );
+    }
+    eprintln!(
+        "on the deck: {lifted} / {mlifted} steps with a wheel in the air (partitioned / monolithic); largest force difference {df:.2e} N ({:.2e} of the largest static wheel load), response difference {dr:.2e} of each response's peak",
+        df / scale_f
+    );
+    // the same discrete equations: the partitioned forces converge to 1e-9 of the largest
+    // static wheel load per step; 1e-6 leaves room for their accumulation over 1600 steps
+    assert_eq!(lifted, mlifted);
+    assert!(df < 1e-6 * scale_f, "forces differ by {df} N");
+    assert!(dr < 1e-6, "responses differ by {dr}");
+}
+
+#[test]
+fn an_unknown_contact_law_names_the_choices() {
     let bad = SCENARIO.replace("contact = \"unilateral\"", "contact = \"sticky\"");
     let e = Scenario::parse(&bad, "test").unwrap_err();
     assert!(format!("{e:#}").contains("unilateral"), "{e:#}");

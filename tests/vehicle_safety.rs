@@ -295,7 +295,9 @@ fn campaign_vehicle_columns_and_accident_rates() {
         )
         .replace(
             "../../traffic_data/sutong_day.csv",
-            common::repo("traffic_data/sutong_day.csv").to_str().unwrap(),
+            common::repo("traffic_data/sutong_day.csv")
+                .to_str()
+                .unwrap(),
         );
     let dir = tmp("vehicle_campaign");
     std::fs::create_dir_all(&dir).unwrap();
@@ -332,13 +334,23 @@ fn campaign_vehicle_columns_and_accident_rates() {
         if status[k] != "ok" {
             continue;
         }
-        assert!(fmin[k] >= 0.0 && (ltr[k] >= 0.0 && ltr[k] <= 1.0), "row {k}");
-        assert_eq!(lift[k], fmin[k] == 0.0, "row {k}: lift-off iff a zero wheel force");
+        assert!(
+            fmin[k] >= 0.0 && (ltr[k] >= 0.0 && ltr[k] <= 1.0),
+            "row {k}"
+        );
+        assert_eq!(
+            lift[k],
+            fmin[k] == 0.0,
+            "row {k}: lift-off iff a zero wheel force"
+        );
         assert!(av[k] >= 0.0 && level[k] as usize == wvb::response::comfort::comfort_level(av[k]));
         // no vehicle wind in campaigns, no free lateral motion: no accident flag can be set
         assert_eq!(acc[k], "none");
     }
     let text = common::ok(wvb().arg("summary").arg(&a));
-    assert!(text.contains("Wilson") && text.contains("lift_off"), "{text}");
+    assert!(
+        text.contains("Wilson") && text.contains("lift_off"),
+        "{text}"
+    );
     eprintln!("{text}");
 }

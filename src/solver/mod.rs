@@ -117,7 +117,7 @@ pub struct SolverOptions {
     /// (`SimResult::responses`), e.g. to serve as the baseline of another run.
     pub record_responses: bool,
     pub baselines: Baselines,
-    /// Vertical tyre law (partitioned coupling only for `Unilateral`).
+    /// Vertical tyre law: bilateral springs (default) or unilateral tyres that lift off.
     pub contact: ContactLaw,
 }
 

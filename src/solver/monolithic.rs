@@ -4,6 +4,12 @@
 //! LU). The modal block carries the same extras as the partitioned step (added mass, damping,
 //! stiffness, implicit lag states or the explicit load). It solves the same discrete equations as
 //! the partitioned scheme without iteration, and exists to verify it.
+//!
+//! Unilateral tyres: an active-set iteration per step. A tyre in the air has its spring and
+//! dashpot taken out of the system and its static load taken off its wheel (the wheel then feels
+//! max(P, 0) − W = −W), and loads the deck with nothing; the set starts from the step before and
+//! is updated to the tyres whose linear force P at the solution is negative until it holds
+//! (`Converged { iterations }` counts the passes).
 
 use anyhow::Result;
 
@@ -27,11 +33,20 @@ pub struct MonolithicStepper<'a> {
     keff: DMat,
     lu: Lu,
     f: Vec<f64>,
+    /// The step's external loads (modal and vehicle), evaluated once per step.
+    fext: Vec<f64>,
     hm: Vec<f64>,
     hc: Vec<f64>,
     work: Vec<f64>,
+    /// The solved end-of-step state (x, ẋ, ẍ), committed once the active set holds.
+    x: Vec<f64>,
+    xd: Vec<f64>,
+    xdd: Vec<f64>,
     qd0: Vec<f64>,
     tmp: Vec<f64>,
+    /// Unilateral tyres, and which tyres are in the air in the current pass.
+    unilateral: bool,
+    lifted: Vec<bool>,
 }
 
 impl<'a> MonolithicStepper<'a> {
@@ -42,14 +57,10 @@ impl<'a> MonolithicStepper<'a> {
         road: &'a RoadProfile,
         opts: &SolverOptions,
     ) -> Result<Self> {
-        if opts.contact == ContactLaw::Unilateral {
-            anyhow::bail!(
-                "[solver] contact = \"unilateral\" needs coupling = \"partitioned\": the monolithic check assembles one linear system per step and has no active-set iteration for wheels that lift off"
-            );
-        }
         let pb = Problem::new(basis, extras, event, road, opts);
         let nm = basis.n_modes();
         let nt = nm + pb.kin.n_vehicle_dofs;
+        let nc = pb.kin.geom.len();
         Ok(Self {
             bm: pb.modal.matrices(basis),
             pb,
@@ -59,26 +70,23 @@ impl<'a> MonolithicStepper<'a> {
             keff: DMat::zeros(nt, nt),
             lu: Lu::new(&DMat::identity(nt))?,
             f: vec![0.0; nt],
+            fext: vec![0.0; nt],
             hm: vec![0.0; nt],
             hc: vec![0.0; nt],
             work: vec![0.0; nt],
+            x: vec![0.0; nt],
+            xd: vec![0.0; nt],
+            xdd: vec![0.0; nt],
             qd0: vec![0.0; nm],
             tmp: vec![0.0; nm],
+            unilateral: opts.contact == ContactLaw::Unilateral,
+            lifted: vec![false; nc],
         })
     }
-}
 
-impl<'a> Stepper<'a> for MonolithicStepper<'a> {
-    fn problem(&self) -> &Problem<'a> {
-        &self.pb
-    }
-
-    fn problem_mut(&mut self) -> &mut Problem<'a> {
-        &mut self.pb
-    }
-
-    fn step(&mut self, s: &mut State, t1: f64, loads: &mut dyn ExternalLoads) -> StepOutcome {
-        self.pb.update(t1);
+    /// Assembles the step's system with the tyres in `lifted` in the air and solves it: the
+    /// end-of-step (x, ẋ, ẍ) into `x`, `xd`, `xdd`. False when it is singular or not finite.
+    fn solve(&mut self, s: &State) -> bool {
         let Problem {
             event,
             kin,
@@ -95,7 +103,7 @@ impl<'a> Stepper<'a> for MonolithicStepper<'a> {
         for a in [&mut *mt, &mut *ct, &mut *kt] {
             a.data.iter_mut().for_each(|v| *v = 0.0);
         }
-        f.iter_mut().for_each(|v| *v = 0.0);
+        f.copy_from_slice(&self.fext);
         for i in 0..nm {
             for j in 0..nm {
                 mt[(i, j)] = bm.mass[(i, j)];
@@ -103,9 +111,7 @@ impl<'a> Stepper<'a> for MonolithicStepper<'a> {
                 kt[(i, j)] = bm.stiffness[(i, j)];
             }
         }
-        loads.modal(t1, &s.q, &s.qd, &mut f[..nm]);
-        modal.add_explicit_load((&s.q, &s.qd, &s.qdd), &s.y, &mut self.tmp, &mut f[..nm]);
-        for (ii, inst) in kin.instances.iter().enumerate() {
+        for inst in &kin.instances {
             let m = &event.models[inst.model];
             let o = nm + inst.first_dof;
             for i in 0..m.n_dof() {
@@ -114,9 +120,6 @@ impl<'a> Stepper<'a> for MonolithicStepper<'a> {
                     ct[(o + i, o + j)] = m.c[(i, j)];
                     kt[(o + i, o + j)] = m.k[(i, j)];
                 }
-            }
-            if inst.active(t1) && m.n_dof() > 0 {
-                loads.vehicle(t1, ii, inst.x_front(t1), &mut f[o..o + m.n_dof()]);
             }
         }
         // contact coupling: the law's linear form
@@ -130,34 +133,47 @@ impl<'a> Stepper<'a> for MonolithicStepper<'a> {
             let dphi = &kin.dphi[ci * nm..(ci + 1) * nm];
             let psi = &kin.phil[ci * nm..(ci + 1) * nm];
             let road_k = |sp: crate::vehicle::ContactSpring| sp.k * g.r + sp.c * g.vx * g.r_x;
+            let lifted = self.lifted[ci];
+            if lifted {
+                // a wheel in the air: its tyre spring and dashpot (part of K and C) taken out,
+                // the static load W taken off the wheel; the deck feels nothing vertically
+                let sp = law.vertical.expect("only tyres with a spring lift off");
+                let wd = o + sp.dof;
+                kt[(wd, wd)] -= sp.k;
+                ct[(wd, wd)] -= sp.c;
+                f[wd] -= law.static_load;
+            }
             if !g.on_deck {
-                if let Some(sp) = law.vertical {
+                if let (Some(sp), false) = (law.vertical, lifted) {
                     f[o + sp.dof] += road_k(sp);
                 }
                 continue;
             }
-            // bridge rows: P = W + k(φq + r − u_w) + c(φq̇ + vx φ'q + vx r' − u̇_w) + m φq̈, load −Pφ
-            for i in 0..nm {
-                f[i] -= phi[i] * law.static_load;
-                for j in 0..nm {
-                    mt[(i, j)] += law.mass * phi[i] * phi[j];
-                }
-            }
-            if let Some(sp) = law.vertical {
-                let wd = o + sp.dof;
+            if !lifted {
+                // bridge rows: P = W + k(φq + r − u_w) + c(φq̇ + vx φ'q + vx r' − u̇_w) + m φq̈,
+                // load −Pφ
                 for i in 0..nm {
-                    f[i] -= phi[i] * road_k(sp);
+                    f[i] -= phi[i] * law.static_load;
                     for j in 0..nm {
-                        ct[(i, j)] += sp.c * phi[i] * phi[j];
-                        kt[(i, j)] += sp.k * phi[i] * phi[j] + sp.c * g.vx * phi[i] * dphi[j];
+                        mt[(i, j)] += law.mass * phi[i] * phi[j];
                     }
-                    kt[(i, wd)] -= sp.k * phi[i];
-                    ct[(i, wd)] -= sp.c * phi[i];
-                    // vehicle row: − k z − c ż moved to the left
-                    kt[(wd, i)] -= sp.k * phi[i] + sp.c * g.vx * dphi[i];
-                    ct[(wd, i)] -= sp.c * phi[i];
                 }
-                f[wd] += road_k(sp);
+                if let Some(sp) = law.vertical {
+                    let wd = o + sp.dof;
+                    for i in 0..nm {
+                        f[i] -= phi[i] * road_k(sp);
+                        for j in 0..nm {
+                            ct[(i, j)] += sp.c * phi[i] * phi[j];
+                            kt[(i, j)] += sp.k * phi[i] * phi[j] + sp.c * g.vx * phi[i] * dphi[j];
+                        }
+                        kt[(i, wd)] -= sp.k * phi[i];
+                        ct[(i, wd)] -= sp.c * phi[i];
+                        // vehicle row: − k z − c ż moved to the left
+                        kt[(wd, i)] -= sp.k * phi[i] + sp.c * g.vx * dphi[i];
+                        ct[(wd, i)] -= sp.c * phi[i];
+                    }
+                    f[wd] += road_k(sp);
+                }
             }
             if let Some(sp) = law.lateral {
                 // H = dir(k(u_y − dir v) + c(u̇_y − dir v̇)), load +Hψ; vehicle input dir(k v + c v̇)
@@ -193,39 +209,147 @@ impl<'a> Stepper<'a> for MonolithicStepper<'a> {
         self.keff.add_scaled(nb.a1, ct);
         modal.add_lag_effective(&mut self.keff);
         if self.lu.refactor(&self.keff).is_err() {
-            return StepOutcome::Diverged;
+            return false;
         }
         self.lu.solve_in_place(f, &mut self.work);
         if !f.iter().all(|v| v.is_finite()) {
-            return StepOutcome::Diverged;
+            return false;
+        }
+        for i in 0..nt {
+            let (x, xd, xdd) = if i < nm {
+                (s.q[i], s.qd[i], s.qdd[i])
+            } else {
+                (s.u[i - nm], s.ud[i - nm], s.udd[i - nm])
+            };
+            let (v, a) = nb.update(x, xd, xdd, f[i]);
+            (self.x[i], self.xd[i], self.xdd[i]) = (f[i], v, a);
+        }
+        true
+    }
+
+    /// The linear contact forces (P, H) of active contact `ci` at the solved end of the step.
+    fn forces(&self, ci: usize) -> (f64, f64) {
+        let kin = &self.pb.kin;
+        let nm = self.pb.modal.n;
+        let tyre = &self.pb.tyres[ci];
+        let d = DeckMotion::under(
+            &kin.geom[ci],
+            &kin.shapes(),
+            ci,
+            tyre.lateral.is_some(),
+            (&self.x[..nm], &self.xd[..nm], &self.xdd[..nm]),
+        );
+        tyre.forces(&d, &self.x[nm..], &self.xd[nm..])
+    }
+}
+
+/// Passes of the active-set iteration for unilateral tyres before a step gives up.
+const MAX_ACTIVE_SET_PASSES: usize = 50;
+
+impl<'a> Stepper<'a> for MonolithicStepper<'a> {
+    fn problem(&self) -> &Problem<'a> {
+        &self.pb
+    }
+
+    fn problem_mut(&mut self) -> &mut Problem<'a> {
+        &mut self.pb
+    }
+
+    fn step(&mut self, s: &mut State, t1: f64, loads: &mut dyn ExternalLoads) -> StepOutcome {
+        self.pb.update(t1);
+        let nm = self.pb.modal.n;
+        // the external loads of the step, once
+        self.fext.iter_mut().for_each(|v| *v = 0.0);
+        loads.modal(t1, &s.q, &s.qd, &mut self.fext[..nm]);
+        self.pb.modal.add_explicit_load(
+            (&s.q, &s.qd, &s.qdd),
+            &s.y,
+            &mut self.tmp,
+            &mut self.fext[..nm],
+        );
+        for (ii, inst) in self.pb.kin.instances.iter().enumerate() {
+            let n = self.pb.event.models[inst.model].n_dof();
+            if inst.active(t1) && n > 0 {
+                let o = nm + inst.first_dof;
+                loads.vehicle(t1, ii, inst.x_front(t1), &mut self.fext[o..o + n]);
+            }
+        }
+        // unilateral tyres: an active-set iteration from the set of the step before, until
+        // the tyres in the air are those whose linear force is negative
+        let nc = self.pb.kin.geom.len();
+        for ci in 0..nc {
+            self.lifted[ci] = self.unilateral
+                && s.active[ci]
+                && self.pb.tyres[ci].vertical.is_some()
+                && s.p[ci] == 0.0;
+        }
+        let mut pass = 0;
+        loop {
+            if !self.solve(s) {
+                return StepOutcome::Diverged;
+            }
+            if !self.unilateral {
+                break;
+            }
+            let mut changed = 0.0f64;
+            for ci in 0..nc {
+                if !self.pb.kin.geom[ci].active || self.pb.tyres[ci].vertical.is_none() {
+                    continue;
+                }
+                let pv = self.forces(ci).0;
+                let now = pv < 0.0;
+                if now != self.lifted[ci] {
+                    self.lifted[ci] = now;
+                    changed = changed.max(pv.abs());
+                }
+            }
+            if changed == 0.0 {
+                break;
+            }
+            pass += 1;
+            if pass == MAX_ACTIVE_SET_PASSES {
+                let w_max = self
+                    .pb
+                    .tyres
+                    .iter()
+                    .map(|t| t.static_load)
+                    .fold(1.0, f64::max);
+                return StepOutcome::NotConverged {
+                    residual: changed / w_max,
+                };
+            }
         }
         // commit
         self.qd0.copy_from_slice(&s.qd);
+        let nt = self.x.len();
         for i in 0..nt {
             let (x, xd, xdd) = if i < nm {
                 (&mut s.q[i], &mut s.qd[i], &mut s.qdd[i])
             } else {
                 (&mut s.u[i - nm], &mut s.ud[i - nm], &mut s.udd[i - nm])
             };
-            let (v, a) = nb.update(*x, *xd, *xdd, f[i]);
-            *x = f[i];
-            *xd = v;
-            *xdd = a;
+            (*x, *xd, *xdd) = (self.x[i], self.xd[i], self.xdd[i]);
         }
-        modal.advance_lags(&mut s.y, &self.qd0, &s.qd, &mut self.tmp);
-        // contact forces for the record, from the law
-        let nc = kin.geom.len();
+        self.pb
+            .modal
+            .advance_lags(&mut s.y, &self.qd0, &s.qd, &mut self.tmp);
+        // contact forces for the record, from the law (clamped for tyres in the air)
+        let kin = &self.pb.kin;
         let shapes = kin.shapes();
         for (ci, g) in kin.geom.iter().enumerate() {
             s.active[ci] = g.active;
             if g.active {
-                let tyre = &tyres[ci];
+                let tyre = &self.pb.tyres[ci];
                 let lateral = tyre.lateral.is_some();
                 let d = DeckMotion::under(g, &shapes, ci, lateral, (&s.q, &s.qd, &s.qdd));
-                (s.p[ci], s.p[nc + ci]) = tyre.forces(&d, &s.u, &s.ud);
+                let (pv, pl) = tyre.forces(&d, &s.u, &s.ud);
+                s.p[ci] = if self.lifted[ci] { 0.0 } else { pv };
+                s.p[nc + ci] = pl;
             }
         }
         s.t = t1;
-        StepOutcome::Converged { iterations: 1 }
+        StepOutcome::Converged {
+            iterations: pass + 1,
+        }
     }
 }
