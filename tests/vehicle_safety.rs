@@ -354,3 +354,75 @@ fn campaign_vehicle_columns_and_accident_rates() {
     );
     eprintln!("{text}");
 }
+
+/// The recorder's seat comfort (online digital weighting over the vehicle's steps) against the
+/// frequency-domain weighting of `wvb comfort` (`comfort::weight`, the analogue W(f) bin by bin)
+/// of the recorded seat accelerations: a 3-D truck on a class B road, seat 2 m ahead of, 0.5 m
+/// left of and 1 m above the centre of gravity.
+#[test]
+fn seat_comfort_agrees_with_the_frequency_domain_weighting() {
+    let text = std::fs::read_to_string(common::repo("tests/data/options_off.toml"))
+        .unwrap()
+        .replace("dt = 0.005", "dt = 0.005\ncontact = \"unilateral\"")
+        .replace("class = \"B\"", "class = \"B\"\napproach_m = 200.0")
+        .replace(
+            "track_width = 1.8\n\n[[vehicles]]",
+            "track_width = 1.8\nseat_offset_m = [2.0, 0.5, 1.0]\n\n[[vehicles]]",
+        );
+    let sc = Scenario::parse(&text, "test").unwrap();
+    assert!(sc.vehicle_outputs());
+    let basis = sc.modal_basis().unwrap();
+    let event = sc.event().unwrap();
+    assert_eq!(event.models[0].seat, [2.0, 0.5, 1.0]);
+    let mut opts = sc.solver_options(&basis, &event.models).unwrap();
+    opts.record_histories = true;
+    let road = sc.roughness_plan(&basis).unwrap().unwrap().generate(3);
+    let r = simulate(
+        &basis,
+        &ModalExtras::default(),
+        &event,
+        &road,
+        &opts,
+        &mut wvb::solver::NoLoads,
+    )
+    .unwrap();
+    let h = r.histories.as_ref().unwrap();
+    let dt = opts.dt;
+    for v in 0..2 {
+        let o = &r.vehicles[v];
+        // the vehicle's steps: where its seat history is not exactly 0
+        let seat = &h.seat_acceleration[v];
+        let on: Vec<usize> = (0..h.time.len())
+            .filter(|&k| seat.iter().any(|a| a[k] != 0.0))
+            .collect();
+        let (k0, k1) = (on[0], on[on.len() - 1]);
+        let n = k1 - k0 + 1;
+        // the record followed by 60 s of zeros: the periodic DFT weighting is then the linear
+        // (causal) filtering of the record, its wrap-around decayed (e^{−ω₁·60/√2})
+        let pad = (60.0 / dt) as usize;
+        let mut worst: f64 = 0.0;
+        for (a, w) in [(0, Weighting::Wd), (1, Weighting::Wd), (2, Weighting::Wk)] {
+            let mut x = seat[a][k0..=k1].to_vec();
+            x.resize(n + pad, 0.0);
+            let y = wvb::response::comfort::weight(&x, dt, w);
+            let fd = (y[..n].iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
+            if fd == 0.0 {
+                // a seat at the centre of gravity (vehicle 1, the default offset) has
+                // a_x = −r_z θ̈ − r_y ψ̈ = 0 exactly: both must read 0
+                assert_eq!(o.a_w[a], 0.0, "vehicle {v}, axis {a}");
+                continue;
+            }
+            let e = (o.a_w[a] / fd - 1.0).abs();
+            worst = worst.max(e);
+            eprintln!(
+                "vehicle {v}, axis {a}: online a_w {:.6} vs frequency domain {fd:.6} m/s² ({e:.2e}) over {:.1} s",
+                o.a_w[a],
+                n as f64 * dt
+            );
+        }
+        // the digital filter's gain is within 2.1 % of |W| up to 16 Hz at this dt (the test
+        // above); the seat accelerations (body modes 1–3 Hz, wheel hop ~10 Hz) lie below that
+        assert!(worst < 0.021, "vehicle {v}: {worst}");
+        assert!(o.a_v > 0.0 && o.comfort_level >= 1);
+    }
+}
