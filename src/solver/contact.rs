@@ -24,7 +24,8 @@
 //! so the wheel is free until P is positive again. The lateral spring stays attached while the
 //! wheel is in the air (a spring has no memory-free way to re-grip on landing; a slip-angle law
 //! would replace it here and nowhere else). Moving forces and moving masses have no spring and
-//! never lift. The monolithic check has no active-set iteration and refuses unilateral tyres.
+//! never lift. The monolithic check takes a lifted tyre's spring and dashpot out of its system
+//! and its static load off the wheel, in an active-set iteration per step.
 
 use super::kernels::{dot, dots};
 use super::kinematics::{ContactGeom, ContactShapes, Kinematics};
