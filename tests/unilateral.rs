@@ -4,8 +4,11 @@
 //! independent of the thread count; the partitioned coupling against the monolithic active-set
 //! check through lift-off on the deck.
 
+mod common;
+
+use common::rigid_road::Case;
+
 use rayon::prelude::*;
-use wvb::scenario::vehicle_wind::SteadyVehicleWind;
 use wvb::scenario::Scenario;
 use wvb::solver::{
     simulate, ContactLaw, ExternalLoads, ModalExtras, PartitionedStepper, State, StepOutcome,
@@ -13,65 +16,20 @@ use wvb::solver::{
 };
 use wvb::vehicle::DofRole;
 
-/// A single-span girder; the truck (lane 1, 20 m/s) starts 6 km before the deck and stays on the
-/// rigid, smooth approach road for the whole run. The lateral springs sit at road level
-/// (`lateral_spring_height = 0`), so the side force reaches the road where the accident tool's
-/// moment is taken (docs/vehicles.md, B-2 note), and the axle stiffnesses scale with the axle
-/// loads, so every windward wheel unloads in proportion to its static load.
-const SCENARIO: &str = r#"
-name = "unilateral_rigid_road"
-[bridge]
-lanes = [-1.75, 1.75]
-[bridge.girder]
-spans = [30.0]
-elements_per_span = 10
-[bridge.girder.section]
-e = 3.45e10
-a = 6.0
-iy = 3.2
-iz = 60.0
-j = 8.0
-mass_per_length = 16000.0
-mass_inertia_per_length = 250000.0
-[bridge.modes]
-n_modes = 2
-[bridge.damping]
-type = "constant"
-ratio = 0.02
-[solver]
-dt = 0.005
-approach = 6000.0
-contact = "unilateral"
-[[vehicles]]
-name = "truck"
-lane = 1
-speed = 20.0
-entry_time = 300.0
-[vehicles.model]
-kind = "truck3d"
-axle_weights = [30e3, 60e3]
-axle_spacings = [5.0]
-track_width = 1.8
-[vehicles.model.suspension]
-lateral_spring_height = 0.0
-[vehicle_wind]
-[vehicle_wind.classes.t1]
-coefficients = "T1"
-weight_n = 90e3
-track_m = 1.8
-vehicles = ["truck"]
-"#;
+/// The rigid-road truck with unilateral tyres (tests/common/rigid_road.rs).
+fn scenario() -> String {
+    common::rigid_road::scenario("unilateral")
+}
 
 /// The ramp of the crosswind: U(t) = U_max (1 − cos πτ)/2, τ = (t − t₀)/(t₁ − t₀).
 const RAMP: (f64, f64) = (5.0, 125.0);
 
 #[test]
 fn lift_off_in_a_ramped_crosswind_at_the_quasi_static_wind() {
-    let sc = Scenario::parse(SCENARIO, "test").unwrap();
-    assert_eq!(sc.solver.contact, ContactLaw::Unilateral);
-    let basis = sc.modal_basis().unwrap();
-    let event = sc.event().unwrap();
-    let truck = &sc
+    let mut case = Case::new(&scenario(), 0.0);
+    assert_eq!(case.sc.solver.contact, ContactLaw::Unilateral);
+    let truck = &case
+        .sc
         .vehicle_wind
         .as_ref()
         .unwrap()
@@ -81,25 +39,13 @@ fn lift_off_in_a_ramped_crosswind_at_the_quasi_static_wind() {
     let u_c = truck
         .overturn_wind(20.0, std::f64::consts::FRAC_PI_2, 100.0)
         .unwrap();
-    let model = &event.models[0];
+    let model = case.event.models[0].clone();
     for toward in [1.0, -1.0] {
         let u_max = 1.2 * u_c;
-        let mut loads = SteadyVehicleWind::for_scenario(&sc, &event, u_max, toward).unwrap();
-        loads.ramp = Some(RAMP);
         // stop a little after the critical wind (the truck then overturns)
         let tau = |u: f64| (1.0 - 2.0 * u / u_max).acos() / std::f64::consts::PI;
-        let mut opts = sc.solver_options(&basis, &event.models).unwrap();
-        opts.t_end = Some(RAMP.0 + (RAMP.1 - RAMP.0) * tau(1.03 * u_c));
-        opts.record_histories = true;
-        let r = simulate(
-            &basis,
-            &ModalExtras::default(),
-            &event,
-            &wvb::field::RoadProfile::smooth(),
-            &opts,
-            &mut loads,
-        )
-        .unwrap();
+        case.opts.t_end = Some(RAMP.0 + (RAMP.1 - RAMP.0) * tau(1.03 * u_c));
+        let (r, loads) = case.crosswind(u_max, toward, RAMP);
         assert_eq!(r.status, wvb::solver::Status::Ok, "{}", r.status.label());
         let h = r.histories.unwrap();
         // first step with a wheel force at zero (the clamp gives exactly 0)
@@ -158,13 +104,13 @@ struct Bounce {
     energy: (f64, f64, f64),
 }
 
-/// Runs the truck of `SCENARIO` under a roll pulse on the rigid road with the partitioned
+/// Runs the truck of `scenario()` under a roll pulse on the rigid road with the partitioned
 /// stepper, step by step (`damped`: the library's dampers, else every damper 0).
 fn bounce(damped: bool) -> Bounce {
     let text = if damped {
-        SCENARIO.to_string()
+        scenario()
     } else {
-        SCENARIO.replace(
+        scenario().replace(
             "lateral_spring_height = 0.0",
             "lateral_spring_height = 0.0\nupper_cz = 0.0\nupper_cy = 0.0\ntyre_cz = 0.0\ntyre_cy = 0.0",
         )
@@ -316,24 +262,9 @@ fn a_bounce_keeps_the_momentum_balance_and_gains_no_energy() {
 
 #[test]
 fn lift_off_runs_are_bit_identical_over_thread_counts() {
-    let sc = Scenario::parse(SCENARIO, "test").unwrap();
-    let basis = sc.modal_basis().unwrap();
-    let event = sc.event().unwrap();
-    let mut opts = sc.solver_options(&basis, &event.models).unwrap();
-    opts.t_end = Some(40.0);
-    opts.record_histories = true;
+    let case = Case::new(&scenario(), 40.0);
     let run = |u: f64| {
-        let mut loads = SteadyVehicleWind::for_scenario(&sc, &event, u, 1.0).unwrap();
-        loads.ramp = Some((5.0, 35.0));
-        let r = simulate(
-            &basis,
-            &ModalExtras::default(),
-            &event,
-            &wvb::field::RoadProfile::smooth(),
-            &opts,
-            &mut loads,
-        )
-        .unwrap();
+        let (r, _) = case.crosswind(u, 1.0, (5.0, 35.0));
         let h = r.histories.unwrap();
         let lifted = h.contact_force.iter().flatten().any(|&p| p == 0.0);
         let bits = h
@@ -360,10 +291,10 @@ fn lift_off_runs_are_bit_identical_over_thread_counts() {
     assert_eq!(one, on(3));
 }
 
-/// The truck of `SCENARIO` on the deck (entering at t = 0, no approach) under the roll pulse,
+/// The truck of `scenario()` on the deck (entering at t = 0, no approach) under the roll pulse,
 /// with coupling `coupling`: its contact forces and the bridge responses, step by step.
 fn on_deck_bounce(coupling: &str) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, usize) {
-    let text = SCENARIO
+    let text = scenario()
         .replace("approach = 6000.0", "approach = 0.0")
         .replace("entry_time = 300.0", "entry_time = 0.0")
         .replace(
@@ -441,7 +372,7 @@ fn partitioned_and_monolithic_agree_through_lift_off_on_the_deck() {
 
 #[test]
 fn an_unknown_contact_law_names_the_choices() {
-    let bad = SCENARIO.replace("contact = \"unilateral\"", "contact = \"sticky\"");
+    let bad = scenario().replace("contact = \"unilateral\"", "contact = \"sticky\"");
     let e = Scenario::parse(&bad, "test").unwrap_err();
     assert!(format!("{e:#}").contains("unilateral"), "{e:#}");
 }

@@ -7,10 +7,10 @@ mod common;
 
 use std::f64::consts::{PI, SQRT_2};
 
+use common::rigid_road::Case;
 use common::{assert_same, tmp, wvb};
 use wvb::output::table::read_parquet;
 use wvb::response::comfort::{OnlineWeighting, Weighting};
-use wvb::scenario::vehicle_wind::SteadyVehicleWind;
 use wvb::scenario::Scenario;
 use wvb::solver::{simulate, ModalExtras};
 use wvb::vehicle::wind::{RelativeWind, VehicleAero};
@@ -104,78 +104,11 @@ fn online_weighting_matches_its_closed_form_and_the_standard() {
     }
 }
 
-/// The rigid-road truck of tests/unilateral.rs (lateral springs at road level, axle stiffnesses
-/// in proportion to the axle loads) with the contact law `law`.
-fn rigid_road(law: &str) -> Scenario {
-    let text = format!(
-        r#"
-name = "safety_rigid_road"
-[bridge]
-lanes = [-1.75, 1.75]
-[bridge.girder]
-spans = [30.0]
-elements_per_span = 10
-[bridge.girder.section]
-e = 3.45e10
-a = 6.0
-iy = 3.2
-iz = 60.0
-j = 8.0
-mass_per_length = 16000.0
-mass_inertia_per_length = 250000.0
-[bridge.modes]
-n_modes = 2
-[bridge.damping]
-type = "constant"
-ratio = 0.02
-[solver]
-dt = 0.005
-approach = 6000.0
-contact = "{law}"
-[[vehicles]]
-name = "truck"
-lane = 1
-speed = 20.0
-entry_time = 300.0
-[vehicles.model]
-kind = "truck3d"
-axle_weights = [30e3, 60e3]
-axle_spacings = [5.0]
-track_width = 1.8
-seat_offset_m = [2.0, 0.5, 1.0]
-[vehicles.model.suspension]
-lateral_spring_height = 0.0
-[vehicle_wind]
-[vehicle_wind.classes.t1]
-coefficients = "T1"
-weight_n = 90e3
-track_m = 1.8
-vehicles = ["truck"]
-"#
-    );
-    Scenario::parse(&text, "test").unwrap()
-}
-
 #[test]
 fn load_transfer_in_a_steady_crosswind_equals_statics() {
-    let sc = rigid_road("bilateral");
-    let basis = sc.modal_basis().unwrap();
-    let event = sc.event().unwrap();
-    let mut opts = sc.solver_options(&basis, &event.models).unwrap();
-    opts.t_end = Some(200.0);
-    opts.record_histories = true;
+    let case = Case::new(&common::rigid_road::scenario("bilateral"), 200.0);
     let u = 30.0;
-    let mut loads = SteadyVehicleWind::for_scenario(&sc, &event, u, 1.0).unwrap();
-    loads.ramp = Some((5.0, 65.0));
-    let r = simulate(
-        &basis,
-        &ModalExtras::default(),
-        &event,
-        &wvb::field::RoadProfile::smooth(),
-        &opts,
-        &mut loads,
-    )
-    .unwrap();
+    let (r, loads) = case.crosswind(u, 1.0, (5.0, 65.0));
     let h = r.histories.as_ref().unwrap();
     // statics with the lateral springs at road level and proportional axles: each axle's
     // LTR = 2M_r/(b(W − F_z)), M_r = qAlC_R the road-level rolling moment, F_z the lift
@@ -212,24 +145,10 @@ fn load_transfer_in_a_steady_crosswind_equals_statics() {
 
 #[test]
 fn lift_off_sets_the_records_and_the_overturning_flag() {
-    let sc = rigid_road("unilateral");
-    let basis = sc.modal_basis().unwrap();
-    let event = sc.event().unwrap();
-    let mut opts = sc.solver_options(&basis, &event.models).unwrap();
-    opts.t_end = Some(40.0);
-    opts.record_histories = true;
+    let case = Case::new(&common::rigid_road::scenario("unilateral"), 40.0);
+    let event = &case.event;
     for toward in [1.0, -1.0] {
-        let mut loads = SteadyVehicleWind::for_scenario(&sc, &event, 46.0, toward).unwrap();
-        loads.ramp = Some((5.0, 35.0));
-        let r = simulate(
-            &basis,
-            &ModalExtras::default(),
-            &event,
-            &wvb::field::RoadProfile::smooth(),
-            &opts,
-            &mut loads,
-        )
-        .unwrap();
+        let (r, _) = case.crosswind(46.0, toward, (5.0, 35.0));
         let h = r.histories.as_ref().unwrap();
         let o = &r.vehicles[0];
         let (c, t) = o.lift_off.expect("no lift-off");

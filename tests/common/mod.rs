@@ -1,7 +1,9 @@
 //! Helpers shared by every integration test: running the real binary, scratch directories,
-//! comparing tables, and the spectral estimators of the field tests ([`spectral`]).
+//! comparing tables, the spectral estimators of the field tests ([`spectral`]) and the
+//! rigid-road truck of the vehicle tests ([`rigid_road`]).
 #![allow(dead_code)]
 
+pub mod rigid_road;
 pub mod spectral;
 
 use std::path::{Path, PathBuf};
