@@ -135,11 +135,11 @@ pub fn wind(samples: Option<u64>) -> Result<()> {
 
 /// `wvb bench --sutong-rush`: the heaviest 100 s window of scenarios/sutong_day_80.toml (9–11 h,
 /// 80 km/h, 70 modes, Δt = 0.01 s) exactly as its campaign sample runs it, on one thread: user
-/// CPU seconds per run (best and median), steps and coupling iterations.
-/// With `vehicle_wind` = U: every run is followed by one with a steady T1 crosswind of U m/s
-/// (towards +Y) on every truck and unilateral tyres, and both are reported (the cost of the
-/// vehicle loads, the contact law and the vehicle outputs).
-pub fn sutong_rush(repeats: usize, vehicle_wind: Option<f64>) -> Result<()> {
+/// CPU seconds per run (best and median), steps and coupling iterations; then the same with
+/// vehicle wind on every truck (issue 12's ≤ 20 % budget). With `unilateral_wind` = U also with
+/// a steady U m/s crosswind and unilateral tyres (the cost of lift-off and landing; U above about
+/// 40 m/s lifts the lighter trucks), each kind of run interleaved with the others.
+pub fn sutong_rush(repeats: usize, unilateral_wind: Option<f64>) -> Result<()> {
     use wvb::campaign::{Campaign, Overrides};
     use wvb::shared::os::thread_cpu_seconds;
     use wvb::solver::{simulate_in, Scratch};
@@ -169,43 +169,43 @@ pub fn sutong_rush(repeats: usize, vehicle_wind: Option<f64>) -> Result<()> {
     let mut cpu = Vec::new();
     let mut wall = Vec::new();
     let mut last = None;
-    let windy = match vehicle_wind {
-        Some(u) => Some(windy_rush(&event, u, opts)?),
+    let mut vehicle_wind = rush_vehicle_wind(&event, 20.0)?;
+    let mut cpu_wind = Vec::new();
+    let unilateral = match unilateral_wind {
+        Some(u) => Some((
+            rush_vehicle_wind(&event, u)?,
+            wvb::solver::SolverOptions {
+                contact: wvb::solver::ContactLaw::Unilateral,
+                ..opts.clone()
+            },
+        )),
         None => None,
     };
-    let mut windy_cpu = Vec::new();
+    let mut cpu_unilateral = Vec::new();
+    let mut run = |loads: &mut dyn wvb::solver::ExternalLoads,
+                   opts: &wvb::solver::SolverOptions| {
+        let extras = ModalExtras::default();
+        simulate_in(&mut scratch, basis, &extras, &event, &road, opts, loads)
+    };
     for _ in 0..repeats.max(1) {
-        if let Some((loads, wopts)) = &windy {
-            let mut loads = loads.clone();
-            let c0 = thread_cpu_seconds();
-            let r = simulate_in(
-                &mut scratch,
-                basis,
-                &ModalExtras::default(),
-                &event,
-                &road,
-                wopts,
-                &mut loads,
-            )?;
-            windy_cpu.push((thread_cpu_seconds() - c0, r));
-        }
         let (t, c0) = (Instant::now(), thread_cpu_seconds());
-        let r = simulate_in(
-            &mut scratch,
-            basis,
-            &ModalExtras::default(),
-            &event,
-            &road,
-            opts,
-            &mut NoLoads,
-        )?;
+        let r = run(&mut NoLoads, opts)?;
         cpu.push(thread_cpu_seconds() - c0);
         wall.push(t.elapsed().as_secs_f64());
         last = Some(r);
+        let c0 = thread_cpu_seconds();
+        run(&mut vehicle_wind, opts)?;
+        cpu_wind.push(thread_cpu_seconds() - c0);
+        if let Some((loads, uopts)) = &unilateral {
+            let c0 = thread_cpu_seconds();
+            let r = run(&mut loads.clone(), uopts)?;
+            cpu_unilateral.push((thread_cpu_seconds() - c0, r));
+        }
     }
     let r = last.unwrap();
     cpu.sort_by(f64::total_cmp);
     wall.sort_by(f64::total_cmp);
+    cpu_wind.sort_by(f64::total_cmp);
     println!(
         "Sutong rush hour: sample {i} of sutong_day_80 (80 km/h), {} trucks, {axles} axles, {} modes, {} steps of {} s (single thread)",
         event.placements.len(),
@@ -227,49 +227,43 @@ pub fn sutong_rush(repeats: usize, vehicle_wind: Option<f64>) -> Result<()> {
         cpu.len()
     );
     print_flops(&r, cpu[0]);
-    if !windy_cpu.is_empty() {
-        windy_cpu.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let (best, r) = &windy_cpu[0];
+    println!(
+        "  with vehicle wind (T1 placeholder class on every vehicle, steady 20 m/s crosswind): CPU best {:.3} s, median {:.3} s: +{:.1} % (best against best)",
+        cpu_wind[0],
+        cpu_wind[cpu_wind.len() / 2],
+        100.0 * (cpu_wind[0] / cpu[0] - 1.0)
+    );
+    if !cpu_unilateral.is_empty() {
+        cpu_unilateral.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (best, r) = &cpu_unilateral[0];
         let lifted = r.vehicles.iter().filter(|o| o.lift_off.is_some()).count();
         println!(
-            "  with a {} m/s T1 crosswind on every truck and unilateral tyres: status {}, {:.2} iterations per step, {lifted} trucks lifted a wheel; CPU best {best:.3} s, median {:.3} s: {:+.1} % on the best plain run",
-            vehicle_wind.unwrap_or_default(),
+            "  with a steady {} m/s crosswind and unilateral tyres: status {}, {:.2} iterations per step, {lifted} trucks lifted a wheel; CPU best {best:.3} s, median {:.3} s: {:+.1} % (best against best)",
+            unilateral_wind.unwrap_or_default(),
             r.status.label(),
             r.mean_iterations,
-            windy_cpu[windy_cpu.len() / 2].0,
+            cpu_unilateral[cpu_unilateral.len() / 2].0,
             100.0 * (best / cpu[0] - 1.0)
         );
     }
     Ok(())
 }
 
-/// The steady T1 crosswind of `u` m/s (towards +Y) on every vehicle of `event` (centre of
-/// gravity 1.5 m, the truck default) and the options with unilateral tyres.
-fn windy_rush(
+/// The vehicle-wind loads of the rush-hour bench: the T1 placeholder class (docs/vehicles.md)
+/// on every placement, lane factor 1, a steady crosswind of `u` m/s towards +Y, quasi-static. Per
+/// vehicle and step it does what the deck-record wind of `scenario::wind::VehicleWind` does but
+/// for the record's bilinear interpolation (a binary search and six products).
+fn rush_vehicle_wind(
     event: &wvb::solver::Event,
     u: f64,
-    opts: &wvb::solver::SolverOptions,
-) -> Result<(
-    wvb::scenario::vehicle_wind::SteadyVehicleWind,
-    wvb::solver::SolverOptions,
-)> {
+) -> Result<wvb::scenario::vehicle_wind::SteadyVehicleWind> {
     use wvb::scenario::vehicle_wind::{SteadyVehicleWind, VehicleWindConfig};
     let cfg: VehicleWindConfig = toml::from_str("[classes.t1]\ncoefficients = \"T1\"\n")?;
     let n = event.placements.len();
-    let loads = SteadyVehicleWind::for_event(
-        &cfg,
-        event,
-        &vec![Some("t1".to_string()); n],
-        &vec![None; n],
-        &vec![1.5; event.models.len()],
-        u,
-        1.0,
-    )?;
-    let opts = wvb::solver::SolverOptions {
-        contact: wvb::solver::ContactLaw::Unilateral,
-        ..opts.clone()
-    };
-    Ok((loads, opts))
+    let classes = vec![Some("t1".to_string()); n];
+    // the library trucks' centre-of-gravity height (m); the cost does not depend on it
+    let cg = vec![1.5; event.models.len()];
+    SteadyVehicleWind::for_event(&cfg, event, &classes, &vec![None; n], &cg, u, 1.0)
 }
 
 /// The run's flops by the model of docs/performance.md and the rate they imply in `seconds`
