@@ -176,6 +176,7 @@ pub fn sutong_rush(repeats: usize, unilateral_wind: Option<f64>) -> Result<()> {
             rush_vehicle_wind(&event, u)?,
             wvb::solver::SolverOptions {
                 contact: wvb::solver::ContactLaw::Unilateral,
+                vehicle_outputs: true,
                 ..opts.clone()
             },
         )),

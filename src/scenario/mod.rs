@@ -472,6 +472,7 @@ impl Scenario {
             max_iterations: sv.max_iterations,
             coupling: sv.coupling,
             contact: sv.contact,
+            vehicle_outputs: self.vehicle_outputs(),
             ..Default::default()
         })
     }

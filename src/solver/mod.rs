@@ -129,6 +129,9 @@ pub struct SolverOptions {
     pub stop_after_step: Option<usize>,
     /// Vertical tyre law: bilateral springs (default) or unilateral tyres that lift off.
     pub contact: ContactLaw,
+    /// Track each vehicle's safety and comfort (`SimResult::vehicles`, the vehicle histories);
+    /// off (default), `vehicles` is empty and the recorder skips that work.
+    pub vehicle_outputs: bool,
 }
 
 impl Default for SolverOptions {
@@ -150,6 +153,7 @@ impl Default for SolverOptions {
             resume: None,
             stop_after_step: None,
             contact: ContactLaw::Bilateral,
+            vehicle_outputs: false,
         }
     }
 }
@@ -268,7 +272,8 @@ pub struct SimResult {
     /// Floating-point operations of the coupled steps by the flop model of
     /// docs/performance.md (partitioned coupling; 0 for the monolithic check).
     pub flops: f64,
-    /// Safety and comfort of each placement (docs/vehicles.md), in placement order.
+    /// Safety and comfort of each placement (docs/vehicles.md), in placement order; empty
+    /// unless `SolverOptions::vehicle_outputs`.
     pub vehicles: Vec<record::VehicleOutcome>,
 }
 

@@ -221,20 +221,23 @@ impl<'o> Recorder<'o> {
             body_acceleration: vec![Vec::new(); kin.instances.len()],
             ..Default::default()
         });
-        let tracks: Vec<VehicleTrack> = kin
-            .instances
-            .iter()
-            .enumerate()
-            .map(|(i, inst)| {
-                VehicleTrack::new(
-                    &event.models[inst.model],
-                    windward.get(i).copied().flatten(),
-                    opts.dt,
-                )
-            })
-            .collect();
+        let tracks: Vec<VehicleTrack> = if opts.vehicle_outputs {
+            kin.instances
+                .iter()
+                .enumerate()
+                .map(|(i, inst)| {
+                    VehicleTrack::new(
+                        &event.models[inst.model],
+                        windward.get(i).copied().flatten(),
+                        opts.dt,
+                    )
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let mut hist = hist;
-        if let Some(h) = hist.as_mut() {
+        if let (Some(h), true) = (hist.as_mut(), opts.vehicle_outputs) {
             for (i, t) in tracks.iter().enumerate() {
                 for &(l, _) in &t.axles {
                     h.ltr_labels
@@ -321,7 +324,9 @@ impl<'o> Recorder<'o> {
                 h.contact_force[ci].push(if g.active { s.p[ci] } else { 0.0 });
             }
         }
-        self.record_vehicles(kin, event, s);
+        if !self.tracks.is_empty() {
+            self.record_vehicles(kin, event, s);
+        }
         if let Some(h) = self.hist.as_mut() {
             h.time.push(t);
             let e: f64 = (0..s.q.len())
