@@ -148,8 +148,10 @@ pub fn wind(samples: Option<u64>) -> Result<()> {
 /// `wvb bench --sutong-rush`: the heaviest 100 s window of scenarios/sutong_day_80.toml (9–11 h,
 /// 80 km/h, 70 modes, Δt = 0.01 s) exactly as its campaign sample runs it, on one thread: user
 /// CPU seconds per run (best and median), steps and coupling iterations; then the same with
-/// vehicle wind on every truck (issue 12's ≤ 20 % budget).
-pub fn sutong_rush(repeats: usize) -> Result<()> {
+/// vehicle wind on every truck (issue 12's ≤ 20 % budget). With `unilateral_wind` = U also with
+/// a steady U m/s crosswind and unilateral tyres (the cost of lift-off and landing; U above about
+/// 40 m/s lifts the lighter trucks), each kind of run interleaved with the others.
+pub fn sutong_rush(repeats: usize, unilateral_wind: Option<f64>) -> Result<()> {
     use wvb::campaign::{Campaign, Overrides};
     use wvb::shared::os::thread_cpu_seconds;
     use wvb::solver::{simulate_in, Scratch};
@@ -179,21 +181,39 @@ pub fn sutong_rush(repeats: usize) -> Result<()> {
     let mut cpu = Vec::new();
     let mut wall = Vec::new();
     let mut last = None;
-    let mut vehicle_wind = rush_vehicle_wind(&event)?;
+    let mut vehicle_wind = rush_vehicle_wind(&event, 20.0)?;
     let mut cpu_wind = Vec::new();
-    let mut run = |loads: &mut dyn wvb::solver::ExternalLoads| {
+    let unilateral = match unilateral_wind {
+        Some(u) => Some((
+            rush_vehicle_wind(&event, u)?,
+            wvb::solver::SolverOptions {
+                contact: wvb::solver::ContactLaw::Unilateral,
+                vehicle_outputs: true,
+                ..opts.clone()
+            },
+        )),
+        None => None,
+    };
+    let mut cpu_unilateral = Vec::new();
+    let mut run = |loads: &mut dyn wvb::solver::ExternalLoads,
+                   opts: &wvb::solver::SolverOptions| {
         let extras = ModalExtras::default();
         simulate_in(&mut scratch, basis, &extras, &event, &road, opts, loads)
     };
     for _ in 0..repeats.max(1) {
         let (t, c0) = (Instant::now(), thread_cpu_seconds());
-        let r = run(&mut NoLoads)?;
+        let r = run(&mut NoLoads, opts)?;
         cpu.push(thread_cpu_seconds() - c0);
         wall.push(t.elapsed().as_secs_f64());
         last = Some(r);
         let c0 = thread_cpu_seconds();
-        run(&mut vehicle_wind)?;
+        run(&mut vehicle_wind, opts)?;
         cpu_wind.push(thread_cpu_seconds() - c0);
+        if let Some((loads, uopts)) = &unilateral {
+            let c0 = thread_cpu_seconds();
+            let r = run(&mut loads.clone(), uopts)?;
+            cpu_unilateral.push((thread_cpu_seconds() - c0, r));
+        }
     }
     let r = last.unwrap();
     cpu.sort_by(f64::total_cmp);
@@ -226,15 +246,29 @@ pub fn sutong_rush(repeats: usize) -> Result<()> {
         cpu_wind[cpu_wind.len() / 2],
         100.0 * (cpu_wind[0] / cpu[0] - 1.0)
     );
+    if !cpu_unilateral.is_empty() {
+        cpu_unilateral.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (best, r) = &cpu_unilateral[0];
+        let lifted = r.vehicles.iter().filter(|o| o.lift_off.is_some()).count();
+        println!(
+            "  with a steady {} m/s crosswind and unilateral tyres: status {}, {:.2} iterations per step, {lifted} trucks lifted a wheel; CPU best {best:.3} s, median {:.3} s: {:+.1} % (best against best)",
+            unilateral_wind.unwrap_or_default(),
+            r.status.label(),
+            r.mean_iterations,
+            cpu_unilateral[cpu_unilateral.len() / 2].0,
+            100.0 * (best / cpu[0] - 1.0)
+        );
+    }
     Ok(())
 }
 
 /// The vehicle-wind loads of the rush-hour bench: the T1 placeholder class (docs/vehicles.md)
-/// on every placement, lane factor 1, a steady 20 m/s crosswind towards +Y, quasi-static. Per
+/// on every placement, lane factor 1, a steady crosswind of `u` m/s towards +Y, quasi-static. Per
 /// vehicle and step it does what the deck-record wind of `scenario::wind::VehicleWind` does but
 /// for the record's bilinear interpolation (a binary search and six products).
 fn rush_vehicle_wind(
     event: &wvb::solver::Event,
+    u: f64,
 ) -> Result<wvb::scenario::vehicle_wind::SteadyVehicleWind> {
     use wvb::scenario::vehicle_wind::{SteadyVehicleWind, VehicleWindConfig};
     let cfg: VehicleWindConfig = toml::from_str("[classes.t1]\ncoefficients = \"T1\"\n")?;
@@ -242,7 +276,7 @@ fn rush_vehicle_wind(
     let classes = vec![Some("t1".to_string()); n];
     // the library trucks' centre-of-gravity height (m); the cost does not depend on it
     let cg = vec![1.5; event.models.len()];
-    SteadyVehicleWind::for_event(&cfg, event, &classes, &vec![None; n], &cg, 20.0, 1.0)
+    SteadyVehicleWind::for_event(&cfg, event, &classes, &vec![None; n], &cg, u, 1.0)
 }
 
 /// The run's flops by the model of docs/performance.md and the rate they imply in `seconds`

@@ -1189,4 +1189,11 @@ impl ExternalLoads for WindSample<'_> {
         let rw = RelativeWind::crosswind(p.speed, p.dir, s_w, self.field.mean + u, w, 0.0, 0.0);
         p.dofs.add(&p.aero.loads(&rw), force);
     }
+
+    /// The mean wind comes from −s_w·Y: −dir·s_w in the vehicle's y (vehicles with a class).
+    fn windward(&self, instance: usize) -> Option<f64> {
+        let vw = self.vehicles.as_ref()?;
+        let p = vw.placed.get(instance)?.as_ref()?;
+        Some(-p.dir * self.setup.aero.grid.s_w)
+    }
 }

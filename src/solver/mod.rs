@@ -38,6 +38,7 @@ use crate::response::{Histories, Peaks};
 use crate::vehicle::VehicleModel;
 
 pub use crate::shared::Direction;
+pub use contact::ContactLaw;
 pub use monolithic::MonolithicStepper;
 pub use partitioned::{Isa, PartitionedStepper};
 pub use state::State;
@@ -128,6 +129,11 @@ pub struct SolverOptions {
     /// Stop after grid step k (t_start + k·Δt) instead of at `t_end`: the first piece of a run
     /// that is handed over (`resume`). None: run to `t_end`.
     pub stop_after_step: Option<usize>,
+    /// Vertical tyre law: bilateral springs (default) or unilateral tyres that lift off.
+    pub contact: ContactLaw,
+    /// Track each vehicle's safety and comfort (`SimResult::vehicles`, the vehicle histories);
+    /// off (default), `vehicles` is empty and the recorder skips that work.
+    pub vehicle_outputs: bool,
 }
 
 impl Default for SolverOptions {
@@ -148,6 +154,8 @@ impl Default for SolverOptions {
             baselines: Baselines::default(),
             resume: None,
             stop_after_step: None,
+            contact: ContactLaw::Bilateral,
+            vehicle_outputs: false,
         }
     }
 }
@@ -199,6 +207,11 @@ pub trait ExternalLoads {
     fn modal(&mut self, t: f64, q: &[f64], qd: &[f64], q_force: &mut [f64]);
     /// Adds forces on vehicle `instance`'s DOFs at time t, its front axle at X.
     fn vehicle(&mut self, t: f64, instance: usize, x_front: f64, force: &mut [f64]);
+    /// The side the wind comes from for vehicle `instance`, in vehicle axes (+1 its left, −1
+    /// its right), when these loads put wind on it: the windward wheels of the overturning flag.
+    fn windward(&self, _instance: usize) -> Option<f64> {
+        None
+    }
 }
 
 /// No external loads.
@@ -261,6 +274,9 @@ pub struct SimResult {
     /// Floating-point operations of the coupled steps by the flop model of
     /// docs/performance.md (partitioned coupling; 0 for the monolithic check).
     pub flops: f64,
+    /// Safety and comfort of each placement (docs/vehicles.md), in placement order; empty
+    /// unless `SolverOptions::vehicle_outputs`.
+    pub vehicles: Vec<record::VehicleOutcome>,
 }
 
 /// Working memory kept between runs: a worker running many samples reuses the allocations of

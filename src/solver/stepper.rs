@@ -244,7 +244,10 @@ pub fn drive<'a, S: Stepper<'a>>(
             to.copy_from_slice(from);
         }
     }
-    let mut rec = match Recorder::new(pb.basis, &pb.kin, pb.event, opts, &grid) {
+    let windward: Vec<Option<f64>> = (0..pb.kin.instances.len())
+        .map(|i| loads.windward(i))
+        .collect();
+    let mut rec = match Recorder::new(pb.basis, &pb.kin, pb.event, opts, &grid, &windward) {
         Ok(r) => r,
         Err(e) => return (Err(e), state),
     };
