@@ -786,4 +786,10 @@ fn simulate_runs_trains_and_reports_the_safety_indices() {
         let (_, err) = common::fails(common::wvb().args(["simulate", bad.to_str().unwrap()]));
         assert!(err.contains(needle), "{needle}: {err}");
     }
+    // a campaign does not run trains: refused, not run as road traffic without them
+    let text = std::fs::read_to_string(&sc).unwrap();
+    let camp = dir.join("campaign.toml");
+    std::fs::write(&camp, format!("{text}\n[campaign]\nsamples = 2\n")).unwrap();
+    let (_, err) = common::fails(common::wvb().args(["run", camp.to_str().unwrap()]));
+    assert!(err.contains("[[trains]]") && err.contains("wvb simulate"), "{err}");
 }

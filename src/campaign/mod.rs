@@ -126,6 +126,11 @@ impl Campaign {
         if let Some(s) = ov.seed {
             config.seed = s;
         }
+        if !scenario.trains.is_empty() {
+            bail!(
+                "{origin}: [[trains]] is set, but campaigns run road traffic only (rail runs are single simulations, docs/rail.md): run it with `wvb simulate`, or remove [[trains]] for a road campaign"
+            );
+        }
         if config.samples == 0 {
             bail!("{origin}: campaign.samples must be at least 1");
         }

@@ -148,20 +148,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         elapsed,
         r.mean_iterations
     );
-    println!(
-        "{:<12} {:<13} {:>14} {:>14} {:>8}",
-        "point", "quantity", "static peak", "dynamic peak", "1+I"
-    );
-    for (s, p) in basis.responses.iter().zip(&r.peaks) {
-        println!(
-            "{:<12} {:<13} {:>14.6e} {:>14.6e} {:>8.4}",
-            s.point,
-            s.quantity.as_str(),
-            p.static_peak(),
-            p.dynamic_peak(),
-            p.impact_factor()
-        );
-    }
+    print_peaks(&basis, &r.peaks);
     for (v, acc) in r.max_vehicle_acceleration.iter().enumerate() {
         println!(
             "vehicle {:<12} max body acceleration {:.4} m/s²",
@@ -279,20 +266,7 @@ fn run_trains(sc: &Scenario, a: SimulateArgs) -> Result<()> {
         elapsed,
         r.mean_iterations
     );
-    println!(
-        "{:<12} {:<13} {:>14} {:>14} {:>8}",
-        "point", "quantity", "static peak", "dynamic peak", "1+I"
-    );
-    for (s, p) in basis.responses.iter().zip(&r.peaks) {
-        println!(
-            "{:<12} {:<13} {:>14.6e} {:>14.6e} {:>8.4}",
-            s.point,
-            s.quantity.as_str(),
-            p.static_peak(),
-            p.dynamic_peak(),
-            p.impact_factor()
-        );
-    }
+    print_peaks(&basis, &r.peaks);
     println!(
         "{:<10} {:>6} {:>7} {:>8} {:>6} {:>8} {:>8} {:>5} {:>5}",
         "car", "Q/P", "ΔP/P̄", "H kN", "D", "a_z", "a_y", "W_z", "W_y"
@@ -316,4 +290,22 @@ fn run_trains(sc: &Scenario, a: SimulateArgs) -> Result<()> {
     }
     println!("wrote {}/histories.parquet and summary.json", out.display());
     Ok(())
+}
+
+/// The peak table of a run: static and dynamic peak and (1 + I) per response.
+fn print_peaks(basis: &wvb::bridge::ModalBasis, peaks: &[wvb::solver::record::Peaks]) {
+    println!(
+        "{:<12} {:<13} {:>14} {:>14} {:>8}",
+        "point", "quantity", "static peak", "dynamic peak", "1+I"
+    );
+    for (s, p) in basis.responses.iter().zip(peaks) {
+        println!(
+            "{:<12} {:<13} {:>14.6e} {:>14.6e} {:>8.4}",
+            s.point,
+            s.quantity.as_str(),
+            p.static_peak(),
+            p.dynamic_peak(),
+            p.impact_factor()
+        );
+    }
 }
