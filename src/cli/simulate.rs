@@ -293,7 +293,7 @@ fn run_trains(sc: &Scenario, a: SimulateArgs) -> Result<()> {
 }
 
 /// The peak table of a run: static and dynamic peak and (1 + I) per response.
-fn print_peaks(basis: &wvb::bridge::ModalBasis, peaks: &[wvb::solver::record::Peaks]) {
+fn print_peaks(basis: &wvb::bridge::ModalBasis, peaks: &[wvb::response::Peaks]) {
     println!(
         "{:<12} {:<13} {:>14} {:>14} {:>8}",
         "point", "quantity", "static peak", "dynamic peak", "1+I"
