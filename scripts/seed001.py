@@ -434,6 +434,7 @@ def plots():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    plt.rcParams["svg.hashsalt"] = "seed001"
     rows = list(csv.DictReader(open(OUT / "study.csv")))
     num = lambda r, k: float(r[k]) if r.get(k) not in (None, "") else float("nan")
     rough = [r for r in rows if r["roughness"] == "True" and r["simulate_rc"] == "0"]
@@ -441,8 +442,8 @@ def plots():
 
     def save(fig, name):
         fig.tight_layout()
-        for ext in ("png", "svg"):
-            fig.savefig(OUT / f"{name}.{ext}", dpi=110)
+        for ext in ("png", "svg"):  # no date in the files, fixed SVG ids: redrawing gives the same bytes
+            fig.savefig(OUT / f"{name}.{ext}", dpi=110, metadata={"Date": None} if ext == "svg" else {"Software": None})
         plt.close(fig)
 
     # finding 4: mid-span RMS per model against U
@@ -475,9 +476,13 @@ def plots():
     for m in models:
         for v, ls in zip(sorted({float(r["speed_kmh"]) for r in rough}), ["-", "--", ":"]):
             pts = sorted((float(r["wind_mps"]), num(r, "min_wheel_force_ratio"), num(r, "max_a_v_mps2"))
-                         for r in rough if r["model"] == m and float(r["speed_kmh"]) == v)
+                         for r in rough if r["model"] == m and float(r["speed_kmh"]) == v and r["seed"] == "1")
             axs[0].plot([p[0] for p in pts], [p[1] for p in pts], "o" + ls, label=f"{m} {v:g} km/h", ms=3)
             axs[1].plot([p[0] for p in pts], [p[2] for p in pts], "o" + ls, label=f"{m} {v:g} km/h", ms=3)
+    other = [r for r in rough if r["model"] == "lu" and r["seed"] != "1"]
+    for ax, k in zip(axs, ("min_wheel_force_ratio", "max_a_v_mps2")):
+        ax.plot([float(r["wind_mps"]) for r in other], [num(r, k) for r in other], "s", ms=5, mfc="none",
+                color="k", alpha=0.5, label="lu, realisations 2 and 3 (all speeds)")
     axs[0].set_ylabel("min wheel force / static (convoy)")
     axs[1].set_ylabel("max seat a_v over the convoy (m/s²)")
     for ax in axs:
