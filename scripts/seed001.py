@@ -15,6 +15,7 @@ The committed scenarios/seed001_case.toml (lu, 25 m/s, 80 km/h) and scenarios/se
 are written by the same functions (`--only-scenarios`). Histories (large Parquet files) stay in the
 work directory; only the table and the plots go to results/seed001/.
 """
+
 import argparse
 import concurrent.futures as cf
 import csv
@@ -50,7 +51,6 @@ MODELS = ["qs", "lqs", "lu", "mqs", "mbm"]
 CHI1 = ["lu_chi1", "mbm_chi1"]
 # "none": the same gusty wind on the vehicles, no wind load on the deck (the deck stays still in
 # the wind): the reference that separates the deck's wind-induced motion from the gusts
-
 
 
 def deck_block(model):
@@ -92,7 +92,7 @@ def scenario(model, u_mps, v_kmh, roughness=True, name=None, wind=True):
 # eccentricity {abs(LANE_Y)} m, {v_kmh:g} km/h, {f'gusty wind {u_mps:g} m/s (I_u = {I_U:.0%}), deck model "{model}"' if wind else "no wind"}.
 # Written by scripts/seed001.py; placeholders are marked (results/seed001/README.md).
 name = "{name}"
-description = "Great Belt East, 20 light trucks at {v_kmh:g} km/h, {f'wind {u_mps:g} m/s, deck model {model}' if wind else 'no wind'}"
+description = "Great Belt East, 20 light trucks at {v_kmh:g} km/h, {f"wind {u_mps:g} m/s, deck model {model}" if wind else "no wind"}"
 
 [bridge]
 lanes = [-6.6, -2.85, 2.85, 6.6]   # four 3.75 m lanes; the convoy in lane 1 (Y = -6.6 m, windward)
@@ -189,10 +189,17 @@ def run_case(args, model, u, v, roughness=True, seed=1):
     path.write_text(text)
     out = work / "runs" / name
     out.mkdir(parents=True, exist_ok=True)
-    row = {"model": model if wind else "none", "wind_mps": u, "speed_kmh": v, "roughness": roughness,
-           "seed": seed, "name": name}
-    rc, wall, cpu = timed([args.wvb, "simulate", str(path), "--out", str(out), "--seed", str(seed)],
-                          out / "simulate.log")
+    row = {
+        "model": model if wind else "none",
+        "wind_mps": u,
+        "speed_kmh": v,
+        "roughness": roughness,
+        "seed": seed,
+        "name": name,
+    }
+    rc, wall, cpu = timed(
+        [args.wvb, "simulate", str(path), "--out", str(out), "--seed", str(seed)], out / "simulate.log"
+    )
     row.update(simulate_rc=rc, simulate_wall_s=round(wall, 2), simulate_cpu_s=round(cpu, 2))
     if rc == 0:
         row.update(collect_simulate(out))
@@ -203,8 +210,7 @@ def run_case(args, model, u, v, roughness=True, seed=1):
     if wind and model != "none" and v == args.speeds[0] and roughness and seed == 1:
         bout = work / "buffeting" / f"{model}_{u:g}"
         bout.mkdir(parents=True, exist_ok=True)
-        rc, wall, cpu = timed([args.wvb, "wind", "buffeting", str(path), "--out", str(bout)],
-                              bout / "buffeting.log")
+        rc, wall, cpu = timed([args.wvb, "wind", "buffeting", str(path), "--out", str(bout)], bout / "buffeting.log")
         row.update(buffeting_rc=rc, buffeting_wall_s=round(wall, 2), buffeting_cpu_s=round(cpu, 2))
         if rc == 0:
             for r in json.loads((bout / "buffeting.json").read_text()):
@@ -221,8 +227,7 @@ def collect_simulate(out):
     for r in rows:
         if r.get("point") == "main_mid":
             q = r["quantity"]
-            for k in ("wind_rms", "wind_mean", "wind_peak", "impact_factor", "impact_factor_sub",
-                      "impact_factor_tot"):
+            for k in ("wind_rms", "wind_mean", "wind_peak", "impact_factor", "impact_factor_sub", "impact_factor_tot"):
                 if k in r:
                     row[f"td_{q}_{k}"] = r[k]
     veh = [r for r in rows if "vehicle" in r]
@@ -265,7 +270,8 @@ def main():
     # committed scenarios: the reference case and the rigid-road accident scenario
     (ROOT / "scenarios" / "seed001_case.toml").write_text(scenario("lu", 25, 80, name="seed001_case")[1])
     (ROOT / "scenarios" / "seed001_trucks.toml").write_text(
-        scenario("lu", 0, 80, roughness=False, wind=False, name="seed001_trucks")[1])
+        scenario("lu", 0, 80, roughness=False, wind=False, name="seed001_trucks")[1]
+    )
     if args.only_scenarios:
         return
     OUT.mkdir(parents=True, exist_ok=True)
@@ -273,15 +279,17 @@ def main():
     if not args.plot_only:
         fl = lambda t: [float(x) for x in t.split(",") if x]
         cases = [(m, u, v, True, 1) for m in models for u in winds for v in args.speeds]
-        cases += [(m, u, v, True, 1) for m in args.ext_models.split(",") if m for u in fl(args.ext_winds)
-                  for v in args.speeds]
+        cases += [
+            (m, u, v, True, 1) for m in args.ext_models.split(",") if m for u in fl(args.ext_winds) for v in args.speeds
+        ]
         if not args.no_extras:
             # finding 1: the convoy on the rough deck without wind, and on a smooth deck in the wind
             cases += [("lu", 0.0, v, True, 1) for v in args.speeds]
             cases += [("lu", u, v, False, 1) for u in winds for v in args.speeds]
             # sampling scatter of the vehicle criteria: other wind and roughness realisations
-            cases += [("lu", u, v, True, k) for k in [int(x) for x in fl(args.seeds)] for u in winds
-                      for v in args.speeds]
+            cases += [
+                ("lu", u, v, True, k) for k in [int(x) for x in fl(args.seeds)] for u in winds for v in args.speeds
+            ]
         cases.sort(key=lambda c: (c[0] != "qs", c[2]))  # the slow qs runs first
         t0 = time.monotonic()
         rows = []
@@ -290,19 +298,34 @@ def main():
             for f in cf.as_completed(futs):
                 r = f.result()
                 rows.append(r)
-                print(f"{r['name']}: rc {r['simulate_rc']} wall {r['simulate_wall_s']} s cpu {r['simulate_cpu_s']} s",
-                      flush=True)
+                print(
+                    f"{r['name']}: rc {r['simulate_rc']} wall {r['simulate_wall_s']} s cpu {r['simulate_cpu_s']} s",
+                    flush=True,
+                )
         # rigid road: wvb vehicle accident
         acc = pathlib.Path(args.work) / "accident"
-        rc, wall, cpu = timed([args.wvb, "vehicle", "accident", str(ROOT / "scenarios" / "seed001_trucks.toml"),
-                               "--speeds-kmh", ",".join(str(v) for v in range(0, 181, 10)), "--out", str(acc)],
-                              pathlib.Path(args.work) / "accident.log")
-        print(f"study wall {time.monotonic() - t0:.1f} s; vehicle accident rc {rc} wall {wall:.2f} s cpu {cpu:.2f} s",
-              flush=True)
+        rc, wall, cpu = timed(
+            [
+                args.wvb,
+                "vehicle",
+                "accident",
+                str(ROOT / "scenarios" / "seed001_trucks.toml"),
+                "--speeds-kmh",
+                ",".join(str(v) for v in range(0, 181, 10)),
+                "--out",
+                str(acc),
+            ],
+            pathlib.Path(args.work) / "accident.log",
+        )
+        print(
+            f"study wall {time.monotonic() - t0:.1f} s; vehicle accident rc {rc} wall {wall:.2f} s cpu {cpu:.2f} s",
+            flush=True,
+        )
         if table.exists():  # merge with an earlier pass: a run of the same name is replaced
             done = {r["name"] for r in rows}
-            rows += [{k: v for k, v in r.items() if v != ""} for r in csv.DictReader(open(table))
-                     if r["name"] not in done]
+            rows += [
+                {k: v for k, v in r.items() if v != ""} for r in csv.DictReader(open(table)) if r["name"] not in done
+            ]
             for r in rows:
                 r["wind_mps"], r["speed_kmh"], r["seed"] = float(r["wind_mps"]), float(r["speed_kmh"]), int(r["seed"])
                 r["roughness"] = r["roughness"] in (True, "True")
@@ -313,6 +336,7 @@ def main():
             w.writeheader()
             w.writerows(rows)
         import pyarrow.parquet as pq
+
         t = pq.read_table(acc / "accident.parquet").to_pylist()
         with open(OUT / "accident_road.csv", "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=["vehicle", "speed_kmh", "overturn_wind_mps", "sideslip_wind_mps"])
@@ -334,22 +358,35 @@ def tables():
     speeds = sorted({float(r["speed_kmh"]) for r in rows})
 
     out.append("## Mid-span RMS (main_mid), frequency domain (`wvb wind buffeting`); vertical also time domain\n")
-    out.append("U (m/s) | model | vertical fd (mm) | vertical td, 30 km/h run (mm) | lateral fd (mm) | torsion fd (mrad)")
+    out.append(
+        "U (m/s) | model | vertical fd (mm) | vertical td, 30 km/h run (mm) | lateral fd (mm) | torsion fd (mrad)"
+    )
     out.append("---|---|---|---|---|---")
     spread, spread_chi1 = {}, {}
     for u in winds:
         for m in models + [m for m in CHI1 if any(r["model"] == m for r in rows)]:
             fd = [r for r in rows if r["model"] == m and float(r["wind_mps"]) == u and r.get("fd_displacement_rms")]
-            td = [r for r in ok if r["model"] == m and float(r["wind_mps"]) == u and float(r["speed_kmh"]) == speeds[0]
-                  and r["roughness"] == "True" and r["seed"] == "1"]
+            td = [
+                r
+                for r in ok
+                if r["model"] == m
+                and float(r["wind_mps"]) == u
+                and float(r["speed_kmh"]) == speeds[0]
+                and r["roughness"] == "True"
+                and r["seed"] == "1"
+            ]
             if not fd and not td:
                 rr = [r for r in rows if r["model"] == m and float(r["wind_mps"]) == u and r["simulate_rc"] != "0"]
                 if rr:
                     out.append(f"{u:g} | {m} | refused: unstable | | |")
                 continue
             d = fd[0] if fd else {}
-            vals = [f(d, "fd_displacement_rms") * 1e3, f(td[0], "td_displacement_wind_rms") * 1e3 if td else float("nan"),
-                    f(d, "fd_lateral_rms") * 1e3, f(d, "fd_torsion_rms") * 1e3]
+            vals = [
+                f(d, "fd_displacement_rms") * 1e3,
+                f(td[0], "td_displacement_wind_rms") * 1e3 if td else float("nan"),
+                f(d, "fd_lateral_rms") * 1e3,
+                f(d, "fd_torsion_rms") * 1e3,
+            ]
             out.append(f"{u:g} | {m} | " + " | ".join(f"{x:.3g}" for x in vals))
             for q, x in zip(("vertical fd", "vertical td", "lateral fd", "torsion fd"), vals):
                 if x == x:
@@ -357,33 +394,52 @@ def tables():
                         spread.setdefault((u, q), []).append((x, m))
                     if m in ("qs", "lqs", "mqs") or m in CHI1:
                         spread_chi1.setdefault((u, q), []).append((x, m))
-    for title, sp in (("the five models as run (Sears admittance on lu and mbm)", spread),
-                      ("all with chi = 1: qs, lqs, mqs, lu_chi1, mbm_chi1", spread_chi1)):
+    for title, sp in (
+        ("the five models as run (Sears admittance on lu and mbm)", spread),
+        ("all with chi = 1: qs, lqs, mqs, lu_chi1, mbm_chi1", spread_chi1),
+    ):
         out.append(f"\n## Spread between the models, {title}: (max - min)/min of the mid-span RMS\n")
         out.append("U (m/s) | quantity | spread | min (model) | max (model)")
         out.append("---|---|---|---|---")
         for (u, q), xs in sorted(sp.items()):
             lo, hi = min(xs), max(xs)
-            out.append(f"{u:g} | {q} | {100 * (hi[0] / lo[0] - 1):.1f} % | {lo[0]:.3g} ({lo[1]}) | {hi[0]:.3g} ({hi[1]})")
+            out.append(
+                f"{u:g} | {q} | {100 * (hi[0] / lo[0] - 1):.1f} % | {lo[0]:.3g} ({lo[1]}) | {hi[0]:.3g} ({hi[1]})"
+            )
 
     out.append("\n## Vehicle criteria of the convoy (seed 1; lu seeds 1-3 in brackets: min-max)\n")
     out.append("U (m/s) | V (km/h) | " + " | ".join(models) + " | none (deck still) | lu seeds 1-3")
     out.append("---|---|" + "---|" * (len(models) + 2))
-    for crit, key, fmt in (("min wheel force / static", "min_wheel_force_ratio", "{:.3f}"),
-                           ("wheels lifted (of 20)", "n_lift_off", "{:.0f}"),
-                           ("max friction utilisation", "max_friction_utilisation", "{:.3f}"),
-                           ("convoy mean seat a_v (m/s²)", "mean_a_v_mps2", "{:.3f}"),
-                           ("max comfort level", "max_comfort_level", "{:.0f}")):
+    for crit, key, fmt in (
+        ("min wheel force / static", "min_wheel_force_ratio", "{:.3f}"),
+        ("wheels lifted (of 20)", "n_lift_off", "{:.0f}"),
+        ("max friction utilisation", "max_friction_utilisation", "{:.3f}"),
+        ("convoy mean seat a_v (m/s²)", "mean_a_v_mps2", "{:.3f}"),
+        ("max comfort level", "max_comfort_level", "{:.0f}"),
+    ):
         out.append(f"**{crit}** | | " + " | " * (len(models) + 1))
         for u in winds:
             for v in speeds:
                 cells = []
                 for m in models + ["none"]:
-                    r = [x for x in ok if x["model"] == m and float(x["wind_mps"]) == u and float(x["speed_kmh"]) == v
-                         and x["roughness"] == "True" and x["seed"] == "1"]
+                    r = [
+                        x
+                        for x in ok
+                        if x["model"] == m
+                        and float(x["wind_mps"]) == u
+                        and float(x["speed_kmh"]) == v
+                        and x["roughness"] == "True"
+                        and x["seed"] == "1"
+                    ]
                     cells.append(fmt.format(f(r[0], key)) if r else "–")
-                sd = [f(x, key) for x in ok if x["model"] == "lu" and float(x["wind_mps"]) == u and
-                      float(x["speed_kmh"]) == v and x["roughness"] == "True"]
+                sd = [
+                    f(x, key)
+                    for x in ok
+                    if x["model"] == "lu"
+                    and float(x["wind_mps"]) == u
+                    and float(x["speed_kmh"]) == v
+                    and x["roughness"] == "True"
+                ]
                 cells.append((fmt.format(min(sd)) + "–" + fmt.format(max(sd))) if len(sd) > 1 else "–")
                 out.append(f"{u:g} | {v:g} | " + " | ".join(cells))
 
@@ -392,11 +448,23 @@ def tables():
     out.append("---|---|---|---|---")
     for u in winds:
         for v in speeds:
+
             def cell(m, uu, rough):
-                r = [x for x in ok if x["model"] == m and float(x["wind_mps"]) == uu and float(x["speed_kmh"]) == v
-                     and x["roughness"] == rough and x["seed"] == "1"]
-                return (" / ".join(f"{f(r[0], k):.3f}" for k in ("mean_a_wz_mps2", "mean_a_wy_mps2", "mean_a_v_mps2"))
-                        if r else "–")
+                r = [
+                    x
+                    for x in ok
+                    if x["model"] == m
+                    and float(x["wind_mps"]) == uu
+                    and float(x["speed_kmh"]) == v
+                    and x["roughness"] == rough
+                    and x["seed"] == "1"
+                ]
+                return (
+                    " / ".join(f"{f(r[0], k):.3f}" for k in ("mean_a_wz_mps2", "mean_a_wy_mps2", "mean_a_v_mps2"))
+                    if r
+                    else "–"
+                )
+
             sm = cell("lu", u, "False")
             if sm == "–":
                 continue
@@ -404,36 +472,51 @@ def tables():
 
     out.append("\n## Accident driving speed against wind speed\n")
     road = [r for r in csv.DictReader(open(OUT / "accident_road.csv")) if r["vehicle"] == "light_truck"]
+
     def road_speed(u, col):
         pts = [(float(r["speed_kmh"]), float(r[col])) for r in road]
         for (v0, w0), (v1, w1) in zip(pts, pts[1:]):
             if w0 >= u >= w1:
                 return v0 + (v1 - v0) * (w0 - u) / (w0 - w1)
         return float("inf") if u < pts[-1][1] else 0.0
-    out.append("U (m/s) | road, overturning (km/h) | road, side-slip μ = 0.5 (km/h) | bridge: lowest V with a lifted "
-               "wheel, per model | bridge: lowest V with friction utilisation ≥ 0.5, per model")
+
+    out.append(
+        "U (m/s) | road, overturning (km/h) | road, side-slip μ = 0.5 (km/h) | bridge: lowest V with a lifted "
+        "wheel, per model | bridge: lowest V with friction utilisation ≥ 0.5, per model"
+    )
     out.append("---|---|---|---|---")
     fmtv = lambda x: "> 180" if x == float("inf") else f"{x:.0f}"
     for u in winds:
         lo, fr = [], []
         for m in models + ["none"]:
-            sub = [x for x in ok if x["model"] == m and float(x["wind_mps"]) == u and x["roughness"] == "True"
-                   and x["seed"] == "1"]
+            sub = [
+                x
+                for x in ok
+                if x["model"] == m and float(x["wind_mps"]) == u and x["roughness"] == "True" and x["seed"] == "1"
+            ]
             if not sub:
                 continue
             a = [float(x["speed_kmh"]) for x in sub if int(x["n_lift_off"]) > 0]
             b = [float(x["speed_kmh"]) for x in sub if f(x, "max_friction_utilisation") >= 0.5]
             lo.append(f"{m} {min(a):g}" if a else f"{m} none")
             fr.append(f"{m} {min(b):g}" if b else f"{m} none")
-        out.append(f"{u:g} | {fmtv(road_speed(u, 'overturn_wind_mps'))} | {fmtv(road_speed(u, 'sideslip_wind_mps'))} | "
-                   + ", ".join(lo) + " | " + ", ".join(fr))
-    (OUT / "tables.md").write_text("# Tables of the seed 001 study (written by scripts/seed001.py)\n\n" + "\n".join(out) + "\n")
+        out.append(
+            f"{u:g} | {fmtv(road_speed(u, 'overturn_wind_mps'))} | {fmtv(road_speed(u, 'sideslip_wind_mps'))} | "
+            + ", ".join(lo)
+            + " | "
+            + ", ".join(fr)
+        )
+    (OUT / "tables.md").write_text(
+        "# Tables of the seed 001 study (written by scripts/seed001.py)\n\n" + "\n".join(out) + "\n"
+    )
 
 
 def plots():
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     plt.rcParams["svg.hashsalt"] = "seed001"
     rows = list(csv.DictReader(open(OUT / "study.csv")))
     num = lambda r, k: float(r[k]) if r.get(k) not in (None, "") else float("nan")
@@ -448,12 +531,25 @@ def plots():
 
     # finding 4: mid-span RMS per model against U
     fig, axs = plt.subplots(1, 3, figsize=(13, 4))
-    for ax, (q, unit, scale) in zip(axs, [("displacement", "mm", 1e3), ("lateral", "mm", 1e3), ("torsion", "mrad", 1e3)]):
+    for ax, (q, unit, scale) in zip(
+        axs, [("displacement", "mm", 1e3), ("lateral", "mm", 1e3), ("torsion", "mrad", 1e3)]
+    ):
         for m in models + [m for m in CHI1 if any(r["model"] == m for r in rows)]:
-            pts = sorted({(float(r["wind_mps"]), num(r, f"fd_{q}_rms")) for r in rows if r["model"] == m and r.get(f"fd_{q}_rms")})
+            pts = sorted(
+                {
+                    (float(r["wind_mps"]), num(r, f"fd_{q}_rms"))
+                    for r in rows
+                    if r["model"] == m and r.get(f"fd_{q}_rms")
+                }
+            )
             if pts:
-                ax.plot([p[0] for p in pts], [p[1] * scale for p in pts], "o-" if m in MODELS else "^:",
-                        ms=4, label=f"{m} (frequency domain)")
+                ax.plot(
+                    [p[0] for p in pts],
+                    [p[1] * scale for p in pts],
+                    "o-" if m in MODELS else "^:",
+                    ms=4,
+                    label=f"{m} (frequency domain)",
+                )
             if q == "displacement":
                 td = {}
                 for r in rough:
@@ -461,8 +557,13 @@ def plots():
                         td.setdefault(float(r["wind_mps"]), []).append(num(r, "td_displacement_wind_rms"))
                 if td:
                     us = sorted(td)
-                    ax.plot(us, [sum(td[u]) / len(td[u]) * scale for u in us], "x--", color=ax.lines[-1].get_color() if pts else None,
-                            label=f"{m} (time domain, simulate)")
+                    ax.plot(
+                        us,
+                        [sum(td[u]) / len(td[u]) * scale for u in us],
+                        "x--",
+                        color=ax.lines[-1].get_color() if pts else None,
+                        label=f"{m} (time domain, simulate)",
+                    )
         ax.set_xlabel("mean wind speed U (m/s)")
         ax.set_ylabel(f"main mid-span RMS {q} ({unit})")
         ax.set_yscale("log")
@@ -475,14 +576,25 @@ def plots():
     fig, axs = plt.subplots(1, 2, figsize=(11, 4))
     for m in models:
         for v, ls in zip(sorted({float(r["speed_kmh"]) for r in rough}), ["-", "--", ":"]):
-            pts = sorted((float(r["wind_mps"]), num(r, "min_wheel_force_ratio"), num(r, "max_a_v_mps2"))
-                         for r in rough if r["model"] == m and float(r["speed_kmh"]) == v and r["seed"] == "1")
+            pts = sorted(
+                (float(r["wind_mps"]), num(r, "min_wheel_force_ratio"), num(r, "max_a_v_mps2"))
+                for r in rough
+                if r["model"] == m and float(r["speed_kmh"]) == v and r["seed"] == "1"
+            )
             axs[0].plot([p[0] for p in pts], [p[1] for p in pts], "o" + ls, label=f"{m} {v:g} km/h", ms=3)
             axs[1].plot([p[0] for p in pts], [p[2] for p in pts], "o" + ls, label=f"{m} {v:g} km/h", ms=3)
     other = [r for r in rough if r["model"] == "lu" and r["seed"] != "1"]
     for ax, k in zip(axs, ("min_wheel_force_ratio", "max_a_v_mps2")):
-        ax.plot([float(r["wind_mps"]) for r in other], [num(r, k) for r in other], "s", ms=5, mfc="none",
-                color="k", alpha=0.5, label="lu, realisations 2 and 3 (all speeds)")
+        ax.plot(
+            [float(r["wind_mps"]) for r in other],
+            [num(r, k) for r in other],
+            "s",
+            ms=5,
+            mfc="none",
+            color="k",
+            alpha=0.5,
+            label="lu, realisations 2 and 3 (all speeds)",
+        )
     axs[0].set_ylabel("min wheel force / static (convoy)")
     axs[1].set_ylabel("max seat a_v over the convoy (m/s²)")
     for ax in axs:
@@ -495,12 +607,19 @@ def plots():
     # finding 1: comfort, rough vs smooth
     fig, ax = plt.subplots(figsize=(6, 4))
     for flag, mk in (("True", "o-"), ("False", "s--")):
-        sub = [r for r in rows if r["roughness"] == flag and r["simulate_rc"] == "0" and r["model"] == "lu"
-               and r["seed"] == "1"]
+        sub = [
+            r
+            for r in rows
+            if r["roughness"] == flag and r["simulate_rc"] == "0" and r["model"] == "lu" and r["seed"] == "1"
+        ]
         for v in sorted({float(r["speed_kmh"]) for r in sub}):
             pts = sorted((float(r["wind_mps"]), num(r, "mean_a_v_mps2")) for r in sub if float(r["speed_kmh"]) == v)
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], mk,
-                    label=f"{'rough A = 16e-6' if flag == 'True' else 'smooth road'}, {v:g} km/h")
+            ax.plot(
+                [p[0] for p in pts],
+                [p[1] for p in pts],
+                mk,
+                label=f"{'rough A = 16e-6' if flag == 'True' else 'smooth road'}, {v:g} km/h",
+            )
     ax.set_xlabel("mean wind speed U (m/s)")
     ax.set_ylabel("convoy mean seat a_v (m/s²), deck model lu")
     ax.set_yscale("log")
@@ -513,10 +632,18 @@ def plots():
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     road = list(csv.DictReader(open(OUT / "accident_road.csv")))
     lt = [r for r in road if r["vehicle"] == "light_truck"]
-    ax.plot([float(r["overturn_wind_mps"]) for r in lt], [float(r["speed_kmh"]) for r in lt], "k-",
-            label="rigid road, overturning (wvb vehicle accident)")
-    ax.plot([float(r["sideslip_wind_mps"]) for r in lt], [float(r["speed_kmh"]) for r in lt], "k--",
-            label="rigid road, side-slip μ = 0.5")
+    ax.plot(
+        [float(r["overturn_wind_mps"]) for r in lt],
+        [float(r["speed_kmh"]) for r in lt],
+        "k-",
+        label="rigid road, overturning (wvb vehicle accident)",
+    )
+    ax.plot(
+        [float(r["sideslip_wind_mps"]) for r in lt],
+        [float(r["speed_kmh"]) for r in lt],
+        "k--",
+        label="rigid road, side-slip μ = 0.5",
+    )
     sub = [r for r in rough if r["model"] == "lu" and float(r["wind_mps"]) > 0]
     cnt = {}
     for r in sub:
@@ -529,11 +656,24 @@ def plots():
         ax.annotate(f"{a}/{n}", (u, v), textcoords="offset points", xytext=(4, 4), fontsize=6)
     ax.plot([], [], "x", color="C3", label="bridge (lu): a wheel lifted in a run (runs with lift-off / runs)")
     ax.plot([], [], "o", mfc="none", color="grey", label="bridge (lu): no wheel lifted")
-    same = all((int(r["n_lift_off"]) > 0) == (int(q["n_lift_off"]) > 0) for r in rough for q in rough
-               if r["model"] != "lu" and q["model"] == "lu" and r["seed"] == q["seed"] == "1"
-               and r["wind_mps"] == q["wind_mps"] and r["speed_kmh"] == q["speed_kmh"])
-    ax.text(0.02, 0.02, "qs, lqs, mqs, mbm and the still deck ('none'): " + ("the same lift-off cells as lu (seed 1)" if same
-            else "differ from lu in some cells (tables.md)"), transform=ax.transAxes, fontsize=6)
+    same = all(
+        (int(r["n_lift_off"]) > 0) == (int(q["n_lift_off"]) > 0)
+        for r in rough
+        for q in rough
+        if r["model"] != "lu"
+        and q["model"] == "lu"
+        and r["seed"] == q["seed"] == "1"
+        and r["wind_mps"] == q["wind_mps"]
+        and r["speed_kmh"] == q["speed_kmh"]
+    )
+    ax.text(
+        0.02,
+        0.02,
+        "qs, lqs, mqs, mbm and the still deck ('none'): "
+        + ("the same lift-off cells as lu (seed 1)" if same else "differ from lu in some cells (tables.md)"),
+        transform=ax.transAxes,
+        fontsize=6,
+    )
     ax.set_xlabel("mean wind speed U (m/s)")
     ax.set_ylabel("driving speed (km/h)")
     ax.set_xlim(0, 50)
