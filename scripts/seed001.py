@@ -8,8 +8,13 @@ runs `wvb vehicle accident` (rigid road), collects results/seed001/study.csv and
 per finding (PNG + SVG).
 
     python3 scripts/seed001.py [--wvb /work/bin/wvb-main] [--work /tmp/seed001] [--jobs 2]
-                               [--models qs,lqs,lu,mqs,mbm] [--winds 5,15,25,35] [--speeds 30,80,130]
-                               [--only-scenarios] [--plot-only]
+                               [--models qs,lqs,lu,mqs,mbm] [--winds 5,10,15,20,25,30,35]
+                               [--speeds 30,80,130] [--ext-winds 40,45] [--ext-models lu,mqs,mbm]
+                               [--seeds 2,3] [--no-extras] [--only-scenarios] [--plot-only]
+
+Besides the five models, `--models` takes "none" (the same gusts on the trucks, no wind load on the
+deck) and "lu_chi1", "mbm_chi1" (lu, mbm with chi = 1). Each pass merges its rows into study.csv;
+results/seed001/README.md lists the three passes of the study.
 
 The committed scenarios/seed001_case.toml (lu, 25 m/s, 80 km/h) and scenarios/seed001_trucks.toml
 are written by the same functions (`--only-scenarios`). Histories (large Parquet files) stay in the
