@@ -421,6 +421,7 @@ impl DiagonalBridge {
             max_iterations: 0,
             min_contact_force: 0.0,
             flops: 0.0,
+            vehicles: Vec::new(),
         }
     }
 }
