@@ -737,6 +737,100 @@ fn partitioned_and_monolithic_agree_with_extras_and_vehicles() {
 }
 
 #[test]
+fn the_dense_step_matches_the_monolithic_equations_to_round_off() {
+    // Without vehicles both steppers solve the same Newmark equations with added mass, damping,
+    // stiffness and two lags: the partitioned one in the rearranged form of
+    // `modes::DenseStep` (K_eff⁻¹ formed once, lag inputs w_l = a₁c2_l E_l q, fused
+    // multiply–adds), the monolithic one in the form of the `modes` module comment (M h_m,
+    // C h_c, G(q̇₀ − h_c) and an LU solve every step). They differ by round-off only.
+    let (omega, basis, _, _, base) = traffic_case();
+    let ex = extras(&mut Rng(37), &omega, &[1.2, 4.0], false);
+    let opts = SolverOptions {
+        t_start: Some(0.0),
+        t_end: Some(5.0),
+        initial: Some((vec![1e-3, -4e-4, 5e-4, 2e-4], vec![0.0, 2e-3, 0.0, -1e-3])),
+        record_histories: true,
+        ..base
+    };
+    let wind = || Harmonic::new(vec![0.3, 0.1, 0.2, 0.05], vec![0.4, 1.1, 0.7, 1.9]);
+    let run = |ex: &ModalExtras, coupling: Coupling| {
+        let opts = SolverOptions {
+            coupling,
+            ..opts.clone()
+        };
+        let r = simulate_bridge_only(&basis, ex, &opts, &mut wind()).unwrap();
+        assert_eq!(r.status, Status::Ok);
+        r.histories.unwrap().dynamic_values
+    };
+    let (hp, hm) = (
+        run(&ex, Coupling::Partitioned),
+        run(&ex, Coupling::Monolithic),
+    );
+    let plain = run(&ModalExtras::default(), Coupling::Partitioned);
+    let (mut worst, mut change) = (0.0f64, 0.0f64);
+    let steps = hp[0].len();
+    for j in 0..basis.responses.len() {
+        let scale = hm[j].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let diff = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+        };
+        worst = worst.max(diff(&hp[j], &hm[j]) / scale);
+        change = change.max(diff(&plain[j], &hm[j]) / scale);
+    }
+    println!(
+        "dense step vs monolithic equations, {steps} steps: {worst:.2e} of the response; the extras change it by {change:.2e}"
+    );
+    // a formulation error (a lag term, a sign) would show at the size of the extras' effect
+    assert!(change > 1e-2);
+    // each step of either form rounds its sums of O(10) terms and its solve (K_eff of this
+    // 4-mode case is well conditioned): a few ulp per step, accumulated at most linearly over
+    // the 2500 steps of a damped system: ≲ 2500 · 10 · 1.1e-16 ≈ 3e-12 of the response
+    assert!(worst < 1e-11, "{worst:.3e}");
+}
+
+#[test]
+fn a_step_is_a_function_of_its_start_state() {
+    // the dense step keeps its lag inputs w_l = a₁c2_l E_l q between steps; a caller that steps
+    // another state in between, or repeats a step, must get the bits of a fresh stepper
+    let (omega, basis, ev, road, opts) = traffic_case();
+    let ex = extras(&mut Rng(41), &omega, &[1.0, 3.0], false);
+    let mut st = PartitionedStepper::new(&basis, &ex, &ev, &road, &opts).unwrap();
+    let mut s = st.zero_state(State::default());
+    let t = |i: usize| -0.25 + i as f64 * opts.dt;
+    let wind = || Harmonic::new(vec![0.3, 0.1, 0.2, 0.05], vec![0.4, 1.1, 0.7, 1.9]);
+    for i in 1..=400 {
+        assert!(matches!(
+            st.step(&mut s, t(i), &mut wind()),
+            StepOutcome::Converged { .. }
+        ));
+    }
+    assert!(s.active.iter().any(|&a| a), "vehicles are on the deck");
+    let start = s.clone();
+    let mut once = start.clone();
+    st.step(&mut once, t(401), &mut wind());
+    // the same start again (the stepper has just formed w of `once`), then another state
+    let mut again = start.clone();
+    st.step(&mut again, t(401), &mut wind());
+    let mut other = start.clone();
+    other.q[1] += 1e-6;
+    st.step(&mut other, t(401), &mut wind());
+    let mut third = start.clone();
+    st.step(&mut third, t(401), &mut wind());
+    let mut fresh_stepper = PartitionedStepper::new(&basis, &ex, &ev, &road, &opts).unwrap();
+    let mut fresh = start.clone();
+    fresh_stepper.step(&mut fresh, t(401), &mut wind());
+    assert_ne!(other.y, once.y);
+    for r in [&again, &third, &fresh] {
+        assert_eq!(r, &once);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&r.q), bits(&once.q));
+        assert_eq!(bits(&r.y), bits(&once.y));
+    }
+}
+
+#[test]
 fn steps_allocate_nothing() {
     let (omega, basis, ev, road, opts) = traffic_case();
     let mut rng = Rng(29);

@@ -335,19 +335,20 @@ impl DiagonalBridge {
         let mut responses = vec![Vec::new(); if opts.record_responses { nr } else { 0 }];
         let mut handed = None;
         let mut t_prev = grid.time(0);
+        let (diag, off, partner) = (&self.diag[..ns], &self.off[..ns], &self.partner[..ns]);
         for k in 1..=grid.n_steps {
             let t = grid.time(k);
-            for i in 0..ns {
-                next[i] = self.diag[i] * xi[i] + self.off[i] * xi[self.partner[i]] + cst[i];
+            // the loops run over zipped slices (no bounds checks but the partner's)
+            let (x0, nx) = (&xi[..ns], &mut next[..ns]);
+            for (i, (((v, &d), &o), &c)) in nx.iter_mut().zip(diag).zip(off).zip(&cst).enumerate() {
+                *v = d * x0[i] + o * x0[partner[i]] + c;
             }
             if let (Some(g), Some(s)) = (&projected, series) {
-                for (t_load, rows) in [(t_prev, 0), (t, ns)] {
-                    let (i0, i1, f) = s.weights(t_load);
-                    let (a, b) = (g.col_as_slice(i0), g.col_as_slice(i1));
-                    for i in 0..ns {
-                        let (x, y) = (a[rows + i], b[rows + i]);
-                        next[i] += x + f * (y - x);
-                    }
+                let ((a0, b0, f0), (a1, b1, f1)) = (s.weights(t_prev), s.weights(t));
+                let (a0, b0) = (&g.col_as_slice(a0)[..ns], &g.col_as_slice(b0)[..ns]);
+                let (a1, b1) = (&g.col_as_slice(a1)[ns..], &g.col_as_slice(b1)[ns..]);
+                for ((((v, &x), &y), &p), &q) in nx.iter_mut().zip(a0).zip(b0).zip(a1).zip(b1) {
+                    *v = (*v + (x + f0 * (y - x))) + (p + f1 * (q - p));
                 }
             }
             std::mem::swap(&mut xi, &mut next);

@@ -124,6 +124,181 @@ unsafe fn mul_add_avx2(a: &[f64], x: &[f64], y: &mut [f64]) {
     }
 }
 
+/// The builds of [`fused_mul_add`]: the portable one (`f64::mul_add`, a correctly rounded
+/// multiply–add on every CPU), AVX2 with FMA, AVX-512F. All give the same bits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Fused {
+    Portable,
+    Avx2,
+    Avx512,
+}
+
+impl Fused {
+    /// The widest build this CPU runs.
+    pub fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return Fused::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                return Fused::Avx2;
+            }
+        }
+        Fused::Portable
+    }
+}
+
+/// Length of a row padded to a multiple of eight (the rows of [`fused_mul_add`]'s matrices).
+pub fn padded(n: usize) -> usize {
+    n.div_ceil(LANES) * LANES
+}
+
+/// y += A x for a row-major A whose rows have x.len() values, x.len() a multiple of eight (the
+/// rows zero-padded, [`padded`]; x's padding zero): lane l of each row takes the products of
+/// the columns j ≡ l (mod 8) in order, each added by a fused multiply–add (one rounding), then
+/// the fixed tree of [`reduce`]. The dense N² products of the aeroelastic extras (the
+/// partitioned step's `DenseStep`); every build of `isa` gives the same bits (tested below).
+/// Not the order of [`mul_add`]: the two differ by round-off.
+#[inline]
+pub fn fused_mul_add(isa: Fused, a: &[f64], x: &[f64], y: &mut [f64]) {
+    let ld = x.len();
+    debug_assert!(ld % LANES == 0 && a.len() >= y.len() * ld);
+    match isa {
+        // SAFETY: `Fused::detect` reported the features (callers never pass a wider build).
+        #[cfg(target_arch = "x86_64")]
+        Fused::Avx512 => unsafe { fused_avx512(a, x, y) },
+        #[cfg(target_arch = "x86_64")]
+        Fused::Avx2 => unsafe { fused_avx2(a, x, y) },
+        _ => {
+            for (yi, row) in y.iter_mut().zip(a.chunks_exact(ld)) {
+                let mut s = [0.0f64; LANES];
+                for (r, v) in row.chunks_exact(LANES).zip(x.chunks_exact(LANES)) {
+                    for l in 0..LANES {
+                        s[l] = r[l].mul_add(v[l], s[l]);
+                    }
+                }
+                *yi += reduce(&s);
+            }
+        }
+    }
+}
+
+/// [`fused_mul_add`] with AVX-512F: four rows at a time (independent chains), a row's eight
+/// lanes in one register.
+///
+/// # Safety
+/// The CPU must support AVX-512F; the shapes as in [`fused_mul_add`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn fused_avx512(a: &[f64], x: &[f64], y: &mut [f64]) {
+    let rows = y.len().min(a.len() / x.len());
+    let mut r = 0;
+    while r + 4 <= rows {
+        // SAFETY: rows r..r + 4 exist; the CPU has AVX-512F.
+        unsafe { avx512_rows::<4>(a, x, &mut y[r..r + 4], r) };
+        r += 4;
+    }
+    for r in r..rows {
+        // SAFETY: as above.
+        unsafe { avx512_rows::<1>(a, x, &mut y[r..r + 1], r) };
+    }
+}
+
+/// Rows r..r + R of [`fused_avx512`] into y (R values).
+///
+/// # Safety
+/// The CPU must support AVX-512F; a has the rows, x.len() is a multiple of eight.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn avx512_rows<const R: usize>(a: &[f64], x: &[f64], y: &mut [f64], r: usize) {
+    use std::arch::x86_64::*;
+    let ld = x.len();
+    debug_assert!(a.len() >= (r + R) * ld && y.len() == R);
+    let (ap, xp) = (a.as_ptr(), x.as_ptr());
+    let mut acc = [_mm512_setzero_pd(); R];
+    let mut c = 0;
+    while c < ld {
+        // SAFETY: c + 8 ≤ ld and the rows exist.
+        unsafe {
+            let xv = _mm512_loadu_pd(xp.add(c));
+            for k in 0..R {
+                let row = _mm512_loadu_pd(ap.add((r + k) * ld + c));
+                acc[k] = _mm512_fmadd_pd(row, xv, acc[k]);
+            }
+        }
+        c += LANES;
+    }
+    for k in 0..R {
+        let mut s = [0.0f64; LANES];
+        // SAFETY: s has eight lanes; an unaligned store.
+        unsafe { _mm512_storeu_pd(s.as_mut_ptr(), acc[k]) };
+        y[k] += reduce(&s);
+    }
+}
+
+/// [`fused_mul_add`] with AVX2 and FMA: four rows at a time, a row's eight lanes in two 4-wide
+/// registers.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA; the shapes as in [`fused_mul_add`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn fused_avx2(a: &[f64], x: &[f64], y: &mut [f64]) {
+    let rows = y.len().min(a.len() / x.len());
+    let mut r = 0;
+    while r + 4 <= rows {
+        // SAFETY: rows r..r + 4 exist; the CPU has AVX2 and FMA.
+        unsafe { avx2_rows::<4>(a, x, &mut y[r..r + 4], r) };
+        r += 4;
+    }
+    for r in r..rows {
+        // SAFETY: as above.
+        unsafe { avx2_rows::<1>(a, x, &mut y[r..r + 1], r) };
+    }
+}
+
+/// Rows r..r + R of [`fused_avx2`] into y (R values).
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA; a has the rows, x.len() is a multiple of eight.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn avx2_rows<const R: usize>(a: &[f64], x: &[f64], y: &mut [f64], r: usize) {
+    use std::arch::x86_64::*;
+    let ld = x.len();
+    debug_assert!(a.len() >= (r + R) * ld && y.len() == R);
+    let (ap, xp) = (a.as_ptr(), x.as_ptr());
+    let mut lo = [_mm256_setzero_pd(); R];
+    let mut hi = [_mm256_setzero_pd(); R];
+    let mut c = 0;
+    while c < ld {
+        // SAFETY: c + 8 ≤ ld and the rows exist.
+        unsafe {
+            let (xl, xh) = (_mm256_loadu_pd(xp.add(c)), _mm256_loadu_pd(xp.add(c + 4)));
+            for k in 0..R {
+                let row = ap.add((r + k) * ld + c);
+                lo[k] = _mm256_fmadd_pd(_mm256_loadu_pd(row), xl, lo[k]);
+                hi[k] = _mm256_fmadd_pd(_mm256_loadu_pd(row.add(4)), xh, hi[k]);
+            }
+        }
+        c += LANES;
+    }
+    for k in 0..R {
+        let mut s = [0.0f64; LANES];
+        // SAFETY: s has eight lanes; unaligned stores.
+        unsafe {
+            _mm256_storeu_pd(s.as_mut_ptr(), lo[k]);
+            _mm256_storeu_pd(s.as_mut_ptr().add(4), hi[k]);
+        }
+        y[k] += reduce(&s);
+    }
+}
+
 /// y = A x for a row-major A (rows of length x.len()).
 #[inline(always)]
 pub fn mul(a: &[f64], x: &[f64], y: &mut [f64]) {
@@ -156,6 +331,48 @@ mod tests {
                 "{n}"
             );
             assert_eq!(dot(&a, &b), d1);
+        }
+    }
+
+    #[test]
+    fn every_build_of_the_fused_product_gives_the_same_bits() {
+        for n in [1usize, 3, 4, 7, 8, 9, 20, 70, 71] {
+            let ld = padded(n);
+            // a tall matrix (rows not a multiple of four) with zero-padded rows
+            let rows = 2 * n + 1;
+            let mut a = vec![0.0; rows * ld];
+            for i in 0..rows {
+                for j in 0..n {
+                    a[i * ld + j] = (0.37 * (i * n + j) as f64).sin() * 1e3;
+                }
+            }
+            let mut x = vec![0.0; ld];
+            for (j, v) in x[..n].iter_mut().enumerate() {
+                *v = (0.7 * j as f64 + 0.1).cos();
+            }
+            let run = |isa: Fused| {
+                let mut y = vec![0.5; rows];
+                fused_mul_add(isa, &a, &x, &mut y);
+                y
+            };
+            let portable = run(Fused::Portable);
+            for isa in [Fused::Avx2, Fused::Avx512] {
+                if isa <= Fused::detect() {
+                    assert_eq!(run(isa), portable, "{n} {isa:?}");
+                }
+            }
+            // against the unfused kernel: round-off of n terms
+            let mut y0 = vec![0.5; rows];
+            for (yi, row) in y0.iter_mut().zip(a.chunks_exact(ld)) {
+                *yi += dot(&row[..n], &x[..n]);
+            }
+            for i in 0..rows {
+                let scale: f64 = (0..n).map(|j| (a[i * ld + j] * x[j]).abs()).sum::<f64>() + 0.5;
+                assert!(
+                    (portable[i] - y0[i]).abs() <= (n + 1) as f64 * f64::EPSILON * scale,
+                    "{n}"
+                );
+            }
         }
     }
 

@@ -21,10 +21,13 @@
 //! Explicit extras (`ModalExtras::explicit`): M, C, K stay diagonal and the load
 //! Q_x = −m q̈₀ − c q̇₀ − k q₀ + Σ y_l,₀ is taken from the state at the start of the step.
 
+use anyhow::Result;
+
+use super::kernels::{fused_mul_add, padded, Fused};
 use super::newmark::Newmark;
 use super::ModalExtras;
 use crate::bridge::ModalBasis;
-use crate::linalg::DMat;
+use crate::linalg::{DMat, Lu};
 
 /// Modal mass, damping and stiffness matrices (N×N).
 #[derive(Debug, Clone)]
@@ -239,6 +242,188 @@ impl<'a> Modal<'a> {
             mul_add(&lag.c2e, &tmp[..n], yl);
         }
     }
+}
+
+/// The implicit step with dense extras as the partitioned step runs it. With the lag inputs
+/// w_l = a₁c2_l E_l q of the displacement (γ = ½, β = ¼: q̇₀ − h_c = −a₁q₀ and
+/// q̇₀ + q̇₁ = a₁(q₁ − q₀)) the equations of the module comment read
+///   q₁ = K_eff⁻¹ [Q + M h_m + C h_c + Σ_l (c1_l y_l,₀ − w_l,₀)],   y_l,₁ = c1_l y_l,₀ + w_l,₁ − w_l,₀,
+/// the same to round-off. Per step: one product [M | C]·(h_m, h_c) (C h_c alone without added
+/// mass), per coupling pass one with K_eff⁻¹ (of the whole right-hand side: no separate
+/// history solve), and after the step the stacked lag inputs times q₁; w_l,₀ is the product of
+/// the step before (the same vector, so the same bits) and is recomputed only for a state whose
+/// q it was not formed from. That is 2 + L + passes N² products a step, against 4 + L + passes
+/// in the form of the module comment (`Modal::add_lag_history`, `Modal::advance_lags`, kept for
+/// the monolithic and rail steps). The matrices are built once per run, rows zero-padded to a
+/// multiple of eight for [`fused_mul_add`].
+#[derive(Debug)]
+pub struct DenseStep {
+    n: usize,
+    ld: usize,
+    isa: Fused,
+    /// K_eff⁻¹ (N × ld).
+    inverse: Vec<f64>,
+    /// [M | C] (N × 2ld), or C (N × ld) without added mass.
+    history: Vec<f64>,
+    added_mass: bool,
+    /// a₁c2_l E_l of every lag, stacked (L·N × ld), and c1_l.
+    lag_input: Vec<f64>,
+    c1: Vec<f64>,
+    /// (h_m, h_c) or h_c, padded; the step's constant right-hand side (N); the right-hand side
+    /// of a pass (ld).
+    hx: Vec<f64>,
+    rhs: Vec<f64>,
+    v: Vec<f64>,
+    /// w of `w_of` (L·N), the end of the step's w, and a padded copy of the displacement w was
+    /// formed from.
+    w: Vec<f64>,
+    w1: Vec<f64>,
+    w_of: Vec<f64>,
+}
+
+impl DenseStep {
+    /// None when the effective matrix is diagonal (no extras, or explicit ones).
+    pub fn new(modal: &Modal, isa: Fused) -> Result<Option<Self>> {
+        let (Some(keff), Some(m)) = (modal.effective(), modal.implicit.as_ref()) else {
+            return Ok(None);
+        };
+        let n = modal.n;
+        let ld = padded(n);
+        let lu = Lu::new(&keff).map_err(|e| anyhow::anyhow!("the modal effective matrix: {e}"))?;
+        let mut inverse = vec![0.0; n * ld];
+        let (mut col, mut work) = (vec![0.0; n], vec![0.0; n]);
+        for j in 0..n {
+            col.iter_mut().for_each(|v| *v = 0.0);
+            col[j] = 1.0;
+            lu.solve_in_place(&mut col, &mut work);
+            for i in 0..n {
+                inverse[i * ld + j] = col[i];
+            }
+        }
+        let added_mass = modal.has_added_mass();
+        let history = if added_mass {
+            side_by_side(&[&m.mass, &m.damping], ld)
+        } else {
+            side_by_side(&[&m.damping], ld)
+        };
+        let a1 = modal.nb.a1;
+        let lag_input = modal
+            .lags
+            .iter()
+            .flat_map(|l| {
+                let mut e = DMat::zeros(n, n);
+                e.add_scaled(a1, &l.c2e);
+                side_by_side(&[&e], ld)
+            })
+            .collect();
+        let nl = modal.lags.len() * n;
+        Ok(Some(Self {
+            n,
+            ld,
+            isa,
+            inverse,
+            hx: vec![0.0; history.len() / n.max(1)],
+            history,
+            added_mass,
+            lag_input,
+            c1: modal.lags.iter().map(|l| l.c1).collect(),
+            rhs: vec![0.0; n],
+            v: vec![0.0; ld],
+            w: vec![f64::NAN; nl],
+            w1: vec![0.0; nl],
+            // NaN: no displacement yet (the padding stays zero)
+            w_of: (0..ld)
+                .map(|i| if i < n { f64::NAN } else { 0.0 })
+                .collect(),
+        }))
+    }
+
+    /// Runs the given build of the products (at most `Fused::detect()`).
+    pub fn set_isa(&mut self, isa: Fused) {
+        self.isa = isa.min(Fused::detect());
+    }
+
+    /// The step's constant right-hand side M h_m + C h_c + Σ_l (c1_l y_l,₀ − w_l,₀) from the
+    /// displacement q and lag states y at its start and its history terms h_m, h_c.
+    #[inline(never)]
+    pub fn history(&mut self, q: &[f64], y: &[f64], hm: &[f64], hc: &[f64]) {
+        let (n, ld) = (self.n, self.ld);
+        let same = || {
+            q.iter()
+                .zip(&self.w_of)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        };
+        if !self.c1.is_empty() && !same() {
+            self.w_of[..n].copy_from_slice(q);
+            self.w.iter_mut().for_each(|v| *v = 0.0);
+            fused_mul_add(self.isa, &self.lag_input, &self.w_of, &mut self.w);
+        }
+        if self.added_mass {
+            self.hx[..n].copy_from_slice(hm);
+            self.hx[ld..ld + n].copy_from_slice(hc);
+            self.rhs.iter_mut().for_each(|v| *v = 0.0);
+        } else {
+            self.hx[..n].copy_from_slice(hc);
+            self.rhs.copy_from_slice(hm);
+        }
+        fused_mul_add(self.isa, &self.history, &self.hx, &mut self.rhs);
+        for (l, &c1) in self.c1.iter().enumerate() {
+            let (yl, wl) = (&y[l * n..(l + 1) * n], &self.w[l * n..(l + 1) * n]);
+            for i in 0..n {
+                self.rhs[i] += c1 * yl[i] - wl[i];
+            }
+        }
+    }
+
+    /// The end-of-step displacement q₁ = K_eff⁻¹ (f + the history right-hand side) under modal
+    /// loads `f`.
+    #[inline(never)]
+    pub fn solve(&mut self, f: &[f64], q1: &mut [f64]) {
+        let n = self.n;
+        for i in 0..n {
+            self.v[i] = self.rhs[i] + f[i];
+        }
+        q1.iter_mut().for_each(|v| *v = 0.0);
+        fused_mul_add(self.isa, &self.inverse, &self.v, &mut q1[..n]);
+    }
+
+    /// Advances the lag states over the step to the end displacement q₁:
+    /// y_l ← c1_l y_l + w_l(q₁) − w_l(q₀).
+    #[inline(never)]
+    pub fn advance_lags(&mut self, y: &mut [f64], q1: &[f64]) {
+        if self.c1.is_empty() {
+            return;
+        }
+        let n = self.n;
+        self.w_of[..n].copy_from_slice(q1);
+        self.w1.iter_mut().for_each(|v| *v = 0.0);
+        fused_mul_add(self.isa, &self.lag_input, &self.w_of, &mut self.w1);
+        for (l, &c1) in self.c1.iter().enumerate() {
+            let r = l * n..(l + 1) * n;
+            for ((yl, a), b) in y[r.clone()]
+                .iter_mut()
+                .zip(&self.w1[r.clone()])
+                .zip(&self.w[r])
+            {
+                *yl = c1 * *yl + (a - b);
+            }
+        }
+        std::mem::swap(&mut self.w, &mut self.w1);
+    }
+}
+
+/// The rows of the N×N blocks side by side, each zero-padded to ld (N × blocks·ld, row-major).
+fn side_by_side(blocks: &[&DMat], ld: usize) -> Vec<f64> {
+    let n = blocks[0].n_rows;
+    let width = blocks.len() * ld;
+    let mut out = vec![0.0; n * width];
+    for i in 0..n {
+        for (b, m) in blocks.iter().enumerate() {
+            out[i * width + b * ld..i * width + b * ld + m.n_cols]
+                .copy_from_slice(&m.data[i * m.n_cols..(i + 1) * m.n_cols]);
+        }
+    }
+    out
 }
 
 /// y += A x ([`kernels::mul_add_wide`](super::kernels::mul_add_wide): eight partial sums per

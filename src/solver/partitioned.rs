@@ -22,65 +22,39 @@
 use anyhow::Result;
 
 use super::contact::{ContactLaw, DeckMotion, HistoryDots, ShapeDots, Tyre};
-use super::kernels;
-use super::modes::{mul_add, Modal};
+use super::kernels::{self, Fused};
+use super::modes::{DenseStep, Modal};
 use super::state::{zero, State};
 use super::stepper::{Problem, StepOutcome, Stepper};
 use super::{Event, ExternalLoads, ModalExtras, SolverOptions};
 use crate::bridge::ModalBasis;
 use crate::field::RoadProfile;
-use crate::linalg::{DMat, Lu};
+use crate::linalg::Lu;
 
-/// Newmark step of the modal equations: the diagonal fast path, or the full (non-symmetric)
-/// effective matrix, inverted once per run when extras enter it (q₁ = K_eff⁻¹(f + history): one
-/// vectorised N×N product per coupling iteration).
+/// Newmark step of the modal equations: the diagonal fast path, or the dense one
+/// ([`DenseStep`]: K_eff⁻¹ formed once per run, one vectorised N×N product per coupling
+/// iteration) when extras enter the effective matrix.
 struct BridgeSolve {
     /// 1 / (ω² + a₀ + a₁·2ζω) per mode (diagonal path).
     inv_k: Vec<f64>,
-    /// K_eff⁻¹ (full path).
-    inverse: Option<DMat>,
-    /// History terms h_m, h_c of the step; (full path) the constant right-hand side
-    /// M h_m + C h_c + lag history, and K_eff⁻¹ times it.
+    /// History terms h_m, h_c of the step.
     mpart: Vec<f64>,
     cpart: Vec<f64>,
-    hist: Vec<f64>,
-    base: Vec<f64>,
-    work: Vec<f64>,
+    dense: Option<DenseStep>,
 }
 
 impl BridgeSolve {
-    fn new(basis: &ModalBasis, modal: &Modal) -> Result<Self> {
+    fn new(basis: &ModalBasis, modal: &Modal, isa: Isa) -> Result<Self> {
         let n = modal.n;
         let nb = modal.nb;
         let inv_k = (0..n)
             .map(|i| 1.0 / (basis.omega[i].powi(2) + nb.a0 + nb.a1 * modal.damp[i]))
             .collect();
-        let inverse = match modal.effective() {
-            Some(k) => {
-                let lu =
-                    Lu::new(&k).map_err(|e| anyhow::anyhow!("the modal effective matrix: {e}"))?;
-                let mut inv = DMat::zeros(n, n);
-                let (mut col, mut work) = (vec![0.0; n], vec![0.0; n]);
-                for j in 0..n {
-                    col.iter_mut().for_each(|v| *v = 0.0);
-                    col[j] = 1.0;
-                    lu.solve_in_place(&mut col, &mut work);
-                    for i in 0..n {
-                        inv[(i, j)] = col[i];
-                    }
-                }
-                Some(inv)
-            }
-            None => None,
-        };
         Ok(Self {
             inv_k,
-            inverse,
             mpart: vec![0.0; n],
             cpart: vec![0.0; n],
-            hist: vec![0.0; n],
-            base: vec![0.0; n],
-            work: vec![0.0; n],
+            dense: DenseStep::new(modal, isa.fused())?,
         })
     }
 
@@ -90,34 +64,15 @@ impl BridgeSolve {
         for i in 0..modal.n {
             (self.mpart[i], self.cpart[i]) = modal.nb.history(s.q[i], s.qd[i], s.qdd[i]);
         }
-        if self.inverse.is_some() {
-            self.full_history(modal, s);
+        if let Some(d) = &mut self.dense {
+            d.history(&s.q, &s.y, &self.mpart, &self.cpart);
         }
-    }
-
-    /// The full path's constant right-hand side M h_m + C h_c + lag history and K_eff⁻¹ times
-    /// it (out of line, like `solve_full`).
-    #[inline(never)]
-    fn full_history(&mut self, modal: &Modal, s: &State) {
-        let (Some(inv), Some(m)) = (&self.inverse, &modal.implicit) else {
-            return;
-        };
-        if modal.has_added_mass() {
-            self.hist.iter_mut().for_each(|v| *v = 0.0);
-            mul_add(&m.mass, &self.mpart, &mut self.hist);
-        } else {
-            self.hist.copy_from_slice(&self.mpart);
-        }
-        mul_add(&m.damping, &self.cpart, &mut self.hist);
-        modal.add_lag_history(&s.y, &s.qd, &self.cpart, &mut self.work, &mut self.hist);
-        self.base.iter_mut().for_each(|v| *v = 0.0);
-        mul_add(inv, &self.hist, &mut self.base);
     }
 
     /// Solves for the end-of-step displacement under modal loads `f`.
     #[inline(always)]
-    fn solve(&self, modal: &Modal, f: &[f64], q1: &mut [f64]) {
-        match &self.inverse {
+    fn solve(&mut self, modal: &Modal, f: &[f64], q1: &mut [f64]) {
+        match &mut self.dense {
             None => {
                 let (mpart, cpart, inv_k) = (&self.mpart[..], &self.cpart[..], &self.inv_k[..]);
                 let damp = &modal.damp[..];
@@ -125,16 +80,9 @@ impl BridgeSolve {
                     q1[i] = (f[i] + mpart[i] + damp[i] * cpart[i]) * inv_k[i];
                 }
             }
-            Some(inv) => solve_full(inv, &self.base, f, q1),
+            Some(d) => d.solve(f, q1),
         }
     }
-}
-
-/// q₁ = K_eff⁻¹ f + K_eff⁻¹·history, out of line so that the diagonal path's loop stays compact.
-#[inline(never)]
-fn solve_full(inv: &DMat, base: &[f64], f: &[f64], q1: &mut [f64]) {
-    q1.copy_from_slice(base);
-    mul_add(inv, f, q1);
 }
 
 /// Working vectors of the partitioned step (kept in `solver::Scratch` between runs).
@@ -261,7 +209,8 @@ impl<'a> PartitionedStepper<'a> {
     ) -> Result<Self> {
         let pb = Problem::new(basis, extras, event, road, opts);
         let nb = pb.modal.nb;
-        let bridge = BridgeSolve::new(basis, &pb.modal)?;
+        let isa = Isa::detect();
+        let bridge = BridgeSolve::new(basis, &pb.modal, isa)?;
         let vinv = event
             .models
             .iter()
@@ -332,7 +281,7 @@ impl<'a> PartitionedStepper<'a> {
             tol: opts.tolerance * w_max,
             max_iterations: opts.max_iterations,
             unilateral: opts.contact == ContactLaw::Unilateral,
-            isa: Isa::detect(),
+            isa,
             flops: 0.0,
             w,
         })
@@ -348,6 +297,9 @@ impl<'a> PartitionedStepper<'a> {
     pub fn with_isa(mut self, isa: Isa) -> Self {
         if isa <= Isa::detect() {
             self.isa = isa;
+            if let Some(d) = &mut self.bridge.dense {
+                d.set_isa(isa.fused());
+            }
         }
         self
     }
@@ -414,7 +366,6 @@ impl<'a> PartitionedStepper<'a> {
         loads.modal(t1, q, qd, qext);
         modal.add_explicit_load((q, qd, qdd), &s.y, qf, qext);
         bridge.history(modal, s);
-        let bridge = &*bridge;
         let (hm, hc) = (&bridge.mpart[..], &bridge.cpart[..]);
         // the flop model's counts of this step (docs/performance.md)
         let mut count = Counts::default();
@@ -600,7 +551,10 @@ impl<'a> PartitionedStepper<'a> {
         for i in 0..nm {
             (qd1[i], qdd1[i]) = nbk.update(q[i], qd[i], qdd[i], q1[i]);
         }
-        modal.advance_lags(&mut s.y, &s.qd, qd1, qf);
+        match &mut bridge.dense {
+            Some(d) => d.advance_lags(&mut s.y, q1),
+            None => modal.advance_lags(&mut s.y, &s.qd, qd1, qf),
+        }
         for inst in instances {
             let n = event.models[inst.model].n_dof();
             let o = inst.first_dof;
@@ -632,6 +586,16 @@ pub enum Isa {
 }
 
 impl Isa {
+    /// The build of the dense extras' products that goes with this build of the step: the
+    /// portable one with the baseline, the widest the CPU has otherwise (all give the same
+    /// bits, `kernels::fused_mul_add`).
+    fn fused(self) -> Fused {
+        match self {
+            Isa::Baseline => Fused::Portable,
+            Isa::Avx2 => Fused::detect(),
+        }
+    }
+
     /// The widest build this CPU runs.
     pub fn detect() -> Self {
         #[cfg(target_arch = "x86_64")]
