@@ -125,27 +125,22 @@ unsafe fn mul_add_avx2(a: &[f64], x: &[f64], y: &mut [f64]) {
 }
 
 /// The builds of [`fused_mul_add`]: the portable one (`f64::mul_add`, a correctly rounded
-/// multiply–add on every CPU), AVX2 with FMA, AVX-512F. All give the same bits.
+/// multiply–add on every CPU) and AVX2 with FMA; both give the same bits. (An AVX-512F form,
+/// a row's eight lanes in one register, measured no faster on the development machine: the
+/// products stream their matrices from L2.)
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Fused {
     Portable,
     Avx2,
-    Avx512,
 }
 
 impl Fused {
     /// The widest build this CPU runs.
     pub fn detect() -> Self {
         #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
         {
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                return Fused::Avx512;
-            }
-            if std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-            {
-                return Fused::Avx2;
-            }
+            return Fused::Avx2;
         }
         Fused::Portable
     }
@@ -160,7 +155,7 @@ pub fn padded(n: usize) -> usize {
 /// rows zero-padded, [`padded`]; x's padding zero): lane l of each row takes the products of
 /// the columns j ≡ l (mod 8) in order, each added by a fused multiply–add (one rounding), then
 /// the fixed tree of [`reduce`]. The dense N² products of the aeroelastic extras (the
-/// partitioned step's `DenseStep`); every build of `isa` gives the same bits (tested below).
+/// partitioned step's `DenseStep`); both builds of `isa` give the same bits (tested below).
 /// Not the order of [`mul_add`]: the two differ by round-off.
 #[inline]
 pub fn fused_mul_add(isa: Fused, a: &[f64], x: &[f64], y: &mut [f64]) {
@@ -168,8 +163,6 @@ pub fn fused_mul_add(isa: Fused, a: &[f64], x: &[f64], y: &mut [f64]) {
     debug_assert!(ld % LANES == 0 && a.len() >= y.len() * ld);
     match isa {
         // SAFETY: `Fused::detect` reported the features (callers never pass a wider build).
-        #[cfg(target_arch = "x86_64")]
-        Fused::Avx512 => unsafe { fused_avx512(a, x, y) },
         #[cfg(target_arch = "x86_64")]
         Fused::Avx2 => unsafe { fused_avx2(a, x, y) },
         _ => {
@@ -183,60 +176,6 @@ pub fn fused_mul_add(isa: Fused, a: &[f64], x: &[f64], y: &mut [f64]) {
                 *yi += reduce(&s);
             }
         }
-    }
-}
-
-/// [`fused_mul_add`] with AVX-512F: four rows at a time (independent chains), a row's eight
-/// lanes in one register.
-///
-/// # Safety
-/// The CPU must support AVX-512F; the shapes as in [`fused_mul_add`].
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn fused_avx512(a: &[f64], x: &[f64], y: &mut [f64]) {
-    let rows = y.len().min(a.len() / x.len());
-    let mut r = 0;
-    while r + 4 <= rows {
-        // SAFETY: rows r..r + 4 exist; the CPU has AVX-512F.
-        unsafe { avx512_rows::<4>(a, x, &mut y[r..r + 4], r) };
-        r += 4;
-    }
-    for r in r..rows {
-        // SAFETY: as above.
-        unsafe { avx512_rows::<1>(a, x, &mut y[r..r + 1], r) };
-    }
-}
-
-/// Rows r..r + R of [`fused_avx512`] into y (R values).
-///
-/// # Safety
-/// The CPU must support AVX-512F; a has the rows, x.len() is a multiple of eight.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-#[inline]
-unsafe fn avx512_rows<const R: usize>(a: &[f64], x: &[f64], y: &mut [f64], r: usize) {
-    use std::arch::x86_64::*;
-    let ld = x.len();
-    debug_assert!(a.len() >= (r + R) * ld && y.len() == R);
-    let (ap, xp) = (a.as_ptr(), x.as_ptr());
-    let mut acc = [_mm512_setzero_pd(); R];
-    let mut c = 0;
-    while c < ld {
-        // SAFETY: c + 8 ≤ ld and the rows exist.
-        unsafe {
-            let xv = _mm512_loadu_pd(xp.add(c));
-            for k in 0..R {
-                let row = _mm512_loadu_pd(ap.add((r + k) * ld + c));
-                acc[k] = _mm512_fmadd_pd(row, xv, acc[k]);
-            }
-        }
-        c += LANES;
-    }
-    for k in 0..R {
-        let mut s = [0.0f64; LANES];
-        // SAFETY: s has eight lanes; an unaligned store.
-        unsafe { _mm512_storeu_pd(s.as_mut_ptr(), acc[k]) };
-        y[k] += reduce(&s);
     }
 }
 
@@ -356,10 +295,8 @@ mod tests {
                 y
             };
             let portable = run(Fused::Portable);
-            for isa in [Fused::Avx2, Fused::Avx512] {
-                if isa <= Fused::detect() {
-                    assert_eq!(run(isa), portable, "{n} {isa:?}");
-                }
+            if Fused::Avx2 <= Fused::detect() {
+                assert_eq!(run(Fused::Avx2), portable, "{n}");
             }
             // against the unfused kernel: round-off of n terms
             let mut y0 = vec![0.5; rows];
