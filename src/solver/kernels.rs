@@ -52,7 +52,8 @@ pub fn mul_add(a: &[f64], x: &[f64], y: &mut [f64]) {
 }
 
 /// y += A x as [`mul_add`], in a build with AVX2 enabled when the CPU has it: the N² products of
-/// the aeroelastic extras (`modes`), which run outside the partitioned step's AVX2 build. The
+/// the extras in the form of the `modes` module comment (explicit extras, the monolithic and
+/// rail steps; the partitioned step's implicit extras use [`fused_mul_add`]). The
 /// kernel fixes the order of the additions and fuses no multiply–add, so both builds give the
 /// same bits (tested below); the check is one cached feature test per call.
 #[inline]
