@@ -791,5 +791,8 @@ fn simulate_runs_trains_and_reports_the_safety_indices() {
     let camp = dir.join("campaign.toml");
     std::fs::write(&camp, format!("{text}\n[campaign]\nsamples = 2\n")).unwrap();
     let (_, err) = common::fails(common::wvb().args(["run", camp.to_str().unwrap()]));
-    assert!(err.contains("[[trains]]") && err.contains("wvb simulate"), "{err}");
+    assert!(
+        err.contains("[[trains]]") && err.contains("wvb simulate"),
+        "{err}"
+    );
 }

@@ -197,3 +197,50 @@ impl BuffetingProjection {
         })
     }
 }
+
+/// The deck's static-plus-buffeting force per unit length (L, D, M) at each load point, for
+/// local corrections of the deck load (the deck–vehicle interference of docs/vehicles.md):
+/// F_k(t) = F̄_k + β_k,u u_k(t) + β_k,w w_k(t), with F̄_k the static force of the point's
+/// coefficients at the static state q̄ ([`WindState::stations`]) and β_k the quasi-steady
+/// buffeting gains there. The admittance filters the modal series, not the point forces, so
+/// these are the χ = 1 forces. Model `none` has no force, `static` no buffeting term.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointForces {
+    /// F̄_k (N/m, N/m, N·m/m).
+    mean: Vec<[f64; 3]>,
+    /// β_k: per force (L, D, M) the factors of u and w.
+    gains: Vec<[[f64; 2]; 3]>,
+}
+
+impl PointForces {
+    pub fn new(aero: &DeckAero, state: &WindState) -> Self {
+        let (s, model) = (&aero.spec.section, aero.spec.model);
+        let np = aero.grid.len();
+        let mean = if model == super::Model::None {
+            vec![[0.0; 3]; np]
+        } else {
+            state
+                .stations
+                .iter()
+                .map(|c| s.static_force_of(state.speed, c))
+                .collect()
+        };
+        let gains = if model.has_buffeting() {
+            state
+                .stations
+                .iter()
+                .map(|c| s.buffeting_gains(state.speed, c))
+                .collect()
+        } else {
+            vec![[[0.0; 2]; 3]; np]
+        };
+        Self { mean, gains }
+    }
+
+    /// F_k for the fluctuations (u, w) at point k.
+    #[inline]
+    pub fn at(&self, k: usize, u: f64, w: f64) -> [f64; 3] {
+        let (m, g) = (&self.mean[k], &self.gains[k]);
+        std::array::from_fn(|c| m[c] + g[c][0] * u + g[c][1] * w)
+    }
+}

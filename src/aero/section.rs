@@ -67,7 +67,12 @@ impl Section {
 
     /// Static forces (L, D, M) per unit length at wind speed U and total angle α (rad).
     pub fn static_force(&self, speed: f64, alpha: f64) -> [f64; 3] {
-        let c = self.coefficients_at(alpha);
+        self.static_force_of(speed, &self.coefficients_at(alpha))
+    }
+
+    /// Static forces (L, D, M) per unit length at wind speed U for the coefficients `c` (those
+    /// of [`Self::coefficients_at`]).
+    pub fn static_force_of(&self, speed: f64, c: &Coefficients) -> [f64; 3] {
         let qb = self.dynamic_pressure(speed) * self.width;
         [-qb * c.cl, qb * c.cd, qb * self.width * c.cm]
     }

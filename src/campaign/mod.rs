@@ -237,6 +237,25 @@ impl Campaign {
             );
         }
         let wind = wind::CampaignWindRuns::new(&scenario, &basis, &config, longest, opts.dt)?;
+        if let Some(map) = wind.as_ref().and_then(|w| w.vehicles.as_ref()) {
+            let mut counts: BTreeMap<usize, u64> = BTreeMap::new();
+            let what = match (sampler.records(), sampler.fleet()) {
+                (Some(records), _) => {
+                    for r in records {
+                        *counts.entry(r.n_axles()).or_insert(0) += 1;
+                    }
+                    "records"
+                }
+                (None, Some(model)) => {
+                    for c in &model.classes {
+                        *counts.entry(c.n_axles).or_insert(0) += 1;
+                    }
+                    "fleet classes"
+                }
+                (None, None) => "",
+            };
+            map.check(&counts, what).with_context(|| origin.clone())?;
+        }
         let shard = ov.shard.unwrap_or(Shard::WHOLE);
         let canonical = toml::to_string(&scenario)
             .map_err(|e| anyhow!("cannot serialise the scenario: {e}"))?;
@@ -423,6 +442,11 @@ impl Campaign {
                 let road = self.road(j);
                 let r = match (speed, &self.wind) {
                     (Some(k), Some(w)) => {
+                        let vehicles = w
+                            .vehicles
+                            .as_ref()
+                            .map(|m| m.wind(&window.vehicles, &event))
+                            .transpose()?;
                         let o = w.setups[k].run_event(
                             scratch,
                             &self.basis,
@@ -432,7 +456,7 @@ impl Campaign {
                             &event,
                             &road,
                             &self.opts,
-                            None,
+                            vehicles,
                         )?;
                         if let Some(sw) = res.wind.as_mut() {
                             for (jr, row) in sw.rows.iter_mut().enumerate() {

@@ -9,14 +9,18 @@
 //! `derive(S, WIND_SPEED, i)` and everything else from i. The turbulence is
 //! `derive(S, WIND, j)`, independent of the traffic and roughness streams.
 
+use std::collections::BTreeMap;
+
 use anyhow::{anyhow, bail, Context, Result};
 use rand::RngExt;
 
 use crate::bridge::ModalBasis;
-use crate::scenario::wind::{DeckWindPlan, WindSetup};
+use crate::scenario::vehicle_wind::{SteadyVehicleWind, VehicleWindConfig};
+use crate::scenario::wind::{DeckWindPlan, VehicleWind, WindSetup};
 use crate::scenario::{CampaignConfig, Scenario, SpeedPlan};
 use crate::shared::seed::{derive, rng, WIND_SPEED};
-use crate::solver::ModalExtras;
+use crate::solver::{Event, ModalExtras};
+use crate::traffic::VehicleRecord;
 
 use super::aggregate::WindFacts;
 
@@ -26,6 +30,9 @@ pub struct CampaignWindRuns {
     pub setups: Vec<WindSetup>,
     pub extras: Vec<ModalExtras>,
     pub plans: Vec<DeckWindPlan>,
+    /// `[campaign] vehicle_wind_classes`: the wind on the samples' vehicles (None: the deck
+    /// carries the wind alone).
+    pub vehicles: Option<VehicleWindMap>,
 }
 
 impl CampaignWindRuns {
@@ -40,6 +47,7 @@ impl CampaignWindRuns {
         dt: f64,
     ) -> Result<Option<Self>> {
         let origin = &sc.origin;
+        let vehicles = VehicleWindMap::new(sc, config)?;
         let Some(w) = &sc.wind else {
             if config.wind.is_some() {
                 bail!("{origin}: [campaign.wind] needs a [wind] table with [wind.deck] (docs/wind.md)");
@@ -77,6 +85,7 @@ impl CampaignWindRuns {
             setups,
             extras,
             plans,
+            vehicles,
         }))
     }
 
@@ -108,5 +117,108 @@ impl CampaignWindRuns {
             },
             spin_up_s: s.spin_up_s,
         })
+    }
+}
+
+/// `[campaign] vehicle_wind_classes`: the `[vehicle_wind.classes.NAME]` coefficient set of each
+/// traffic record (or fleet class) by its axle count, with an optional `default` for the axle
+/// counts not listed (docs/campaign.md, docs/vehicles.md). A wind-on sample puts the deck's wind
+/// record on its vehicles with these sets (`scenario::wind::VehicleWind`), each with the lane
+/// factor of its deck lane, as `wvb simulate` does for `[[vehicles]]` entries.
+#[derive(Debug, Clone)]
+pub struct VehicleWindMap {
+    cfg: VehicleWindConfig,
+    by_axles: BTreeMap<usize, String>,
+    default: Option<String>,
+    /// Centre-of-gravity height of the campaign's trucks (`[campaign.suspension]`, m).
+    cg_height: f64,
+}
+
+/// The key of the map in messages.
+const MAP_KEY: &str = "campaign.vehicle_wind_classes";
+
+impl VehicleWindMap {
+    /// The map of a campaign, or None without `vehicle_wind_classes`. Errors name the key and the
+    /// fix: the map needs `[vehicle_wind]` and deck wind (`[wind]` with `[wind.deck]`, whose
+    /// record the vehicles read), keys are axle counts ≥ 1 or `default`, values are classes.
+    pub fn new(sc: &Scenario, config: &CampaignConfig) -> Result<Option<Self>> {
+        let Some(map) = &config.vehicle_wind_classes else {
+            return Ok(None);
+        };
+        let origin = &sc.origin;
+        let Some(cfg) = &sc.vehicle_wind else {
+            bail!("{origin}: {MAP_KEY} names [vehicle_wind] classes, but the scenario has no [vehicle_wind] section: add it with the classes (docs/vehicles.md), or remove {MAP_KEY}");
+        };
+        if !sc.wind.as_ref().is_some_and(|w| w.deck.is_some()) {
+            bail!("{origin}: {MAP_KEY} loads the vehicles with the deck's wind record, which needs [wind] with [wind.deck] (docs/wind.md): add them, or remove {MAP_KEY}");
+        }
+        if map.is_empty() {
+            bail!("{origin}: {MAP_KEY} is empty: map axle counts to classes, e.g. {{ \"2\" = \"light_truck\", default = \"truck\" }}");
+        }
+        let classes = || cfg.classes.keys().cloned().collect::<Vec<_>>().join(", ");
+        let (mut by_axles, mut default) = (BTreeMap::new(), None);
+        for (k, class) in map {
+            if !cfg.classes.contains_key(class) {
+                bail!(
+                    "{origin}: {MAP_KEY}.\"{k}\" = \"{class}\" is not a class of [vehicle_wind.classes] (classes: {}): name one of them, or add [vehicle_wind.classes.{class}]",
+                    classes()
+                );
+            }
+            if k == "default" {
+                default = Some(class.clone());
+                continue;
+            }
+            match k.parse::<usize>() {
+                Ok(n) if n >= 1 => {
+                    by_axles.insert(n, class.clone());
+                }
+                _ => bail!("{origin}: {MAP_KEY} has the key \"{k}\": keys are axle counts (\"2\", \"3\", …) or `default`"),
+            }
+        }
+        Ok(Some(Self {
+            cfg: cfg.clone(),
+            by_axles,
+            default,
+            cg_height: config.suspension.cg_height,
+        }))
+    }
+
+    /// The class of a vehicle with `n_axles` axles.
+    pub fn class_of(&self, n_axles: usize) -> Option<&str> {
+        self.by_axles
+            .get(&n_axles)
+            .or(self.default.as_ref())
+            .map(String::as_str)
+    }
+
+    /// Refuses axle counts of the traffic (`counts`: axle count → number of records or fleet
+    /// classes) that have no class and no `default`.
+    pub fn check(&self, counts: &BTreeMap<usize, u64>, what: &str) -> Result<()> {
+        let unmapped: Vec<String> = counts
+            .iter()
+            .filter(|(n, _)| self.class_of(**n).is_none())
+            .map(|(n, c)| format!("{n} axles ({c} {what})"))
+            .collect();
+        if !unmapped.is_empty() {
+            bail!(
+                "{MAP_KEY} has no class for {}: add them (e.g. \"N\" = \"CLASS\") or a `default = \"CLASS\"`",
+                unmapped.join(", ")
+            );
+        }
+        Ok(())
+    }
+
+    /// The wind on the vehicles of `event`, built from `records` in the same order (each
+    /// placement's axle count gives its class, its deck lane the lane factor).
+    pub fn wind(&self, records: &[VehicleRecord], event: &Event) -> Result<VehicleWind> {
+        let classes: Vec<Option<String>> = records
+            .iter()
+            .map(|r| self.class_of(r.n_axles()).map(str::to_string))
+            .collect();
+        let lanes: Vec<Option<usize>> = records.iter().map(|r| Some(r.lane as usize)).collect();
+        let cg = vec![self.cg_height; event.models.len()];
+        let placed =
+            SteadyVehicleWind::for_event(&self.cfg, event, &classes, &lanes, &cg, 0.0, 1.0)?.placed;
+        VehicleWind::new(event, placed).map(|v| v.with_wake(self.cfg.wake_factor))
     }
 }

@@ -81,6 +81,11 @@ pub struct CampaignConfig {
     /// (docs/campaign.md); without it every sample runs at `[wind] mean_speed_mps`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wind: Option<CampaignWind>,
+    /// The `[vehicle_wind.classes]` coefficient set of each traffic record by its axle count
+    /// (`{ "2" = "light_truck", default = "truck" }`, docs/campaign.md): wind-on samples then
+    /// load their vehicles with the deck's wind record; without it the vehicles feel no wind.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vehicle_wind_classes: Option<std::collections::BTreeMap<String, String>>,
 }
 
 /// `[campaign.wind]`: fixed speeds (labelled sub-campaigns) or a random speed per sample.

@@ -94,6 +94,10 @@ pub struct VehicleWindConfig {
     /// Coefficient multiplier per bridge lane (lane 1 first); 1 for lanes not listed.
     #[serde(default)]
     pub lane_factors: Vec<f64>,
+    /// Wake factor: multiplies the wind loads of a vehicle while an upwind-lane vehicle overlaps
+    /// it along the deck (docs/vehicles.md, "Wake"); None: no wake rule.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wake_factor: Option<f64>,
     pub classes: BTreeMap<String, VehicleClass>,
 }
 
@@ -113,6 +117,11 @@ impl VehicleWindConfig {
             .find(|(_, f)| !(**f >= 0.0 && f.is_finite()))
         {
             bail!("vehicle_wind.lane_factors[{i}] = {f} must be a finite factor ≥ 0");
+        }
+        if let Some(f) = self.wake_factor {
+            if !(f >= 0.0 && f.is_finite()) {
+                bail!("vehicle_wind.wake_factor = {f} must be a finite factor ≥ 0 (e.g. 0.5), or left out for no wake rule");
+            }
         }
         if self.classes.is_empty() {
             bail!("vehicle_wind.classes is empty: define at least one class, e.g. [vehicle_wind.classes.light_truck] with coefficients = \"T1\"");
@@ -158,6 +167,9 @@ impl VehicleWindConfig {
             if let Some(r) = &c.deck_interference {
                 r.validate()
                     .map_err(|e| anyhow!("{}: {e}", key("deck_interference")))?;
+                if c.length_m.is_none() {
+                    bail!("{} needs {}: the vehicle length L_v, whose thirds are the 21 deck segments of the factors", key("deck_interference"), key("length_m"));
+                }
             }
             for v in &c.vehicles {
                 if !vehicle_names.contains(v) {
@@ -249,6 +261,12 @@ pub struct PlacedWind {
     /// Direction of travel (±1) and speed (m/s).
     pub dir: f64,
     pub speed: f64,
+    /// The class's vehicle length L_v (m, `length_m`): the deck-interference segments are L_v/3
+    /// long, and the wake rule takes the body as L_v long.
+    pub length: Option<f64>,
+    /// The class's deck-interference factors, applied to the deck forces by a wind-on run
+    /// (`scenario::wind::VehicleWind`); they need `length`.
+    pub interference: Option<DeckInterference>,
 }
 
 /// A steady, spatially uniform crosswind of mean speed `speed` blowing towards `toward`·Y
@@ -305,6 +323,11 @@ impl SteadyVehicleWind {
                         dofs: BodyDofs::of(&event.models[p.model], cg_height[p.model]),
                         dir: p.direction.sign(),
                         speed: p.speed,
+                        length: cfg.classes.get(&c).and_then(|k| k.length_m),
+                        interference: cfg
+                            .classes
+                            .get(&c)
+                            .and_then(|k| k.deck_interference.clone()),
                     })
                 }
                 None => None,

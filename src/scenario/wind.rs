@@ -14,6 +14,7 @@ use anyhow::{bail, Context, Result};
 use serde::de::Error as _;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+use crate::aero::buffeting::PointForces;
 use crate::aero::derivatives::{Abscissa, DerivativeTable, Normalisation, Source};
 use crate::aero::{
     grid, Admittance, AeroMatrices, CoefficientTable, DeckAero, DeckSpec, DragReference,
@@ -24,7 +25,7 @@ use crate::field::{RoadProfile, WindConfig};
 use crate::linalg::DMat;
 use crate::shared::error::KeyError;
 use crate::solver::diagonal::DiagonalBridge;
-use crate::solver::kinematics::Kinematics;
+use crate::solver::kinematics::{Instance, Kinematics};
 use crate::solver::{
     simulate_in, Baselines, Coupling, Event, ExternalLoads, ModalExtras, ModalLag, Scratch,
     SimResult, SolverOptions, State, Status,
@@ -32,7 +33,7 @@ use crate::solver::{
 
 use super::vehicle_wind::PlacedWind;
 use super::Scenario;
-use crate::vehicle::wind::RelativeWind;
+use crate::vehicle::wind::{RelativeWind, INTERFERENCE_SEGMENTS};
 
 /// The `[wind]` table.
 #[derive(Debug, Clone, PartialEq)]
@@ -622,6 +623,9 @@ pub struct WindSetup {
     /// The mean static response R̄_w = R q̄ per response shape of the basis.
     pub mean_response: Vec<f64>,
     projection: Option<crate::aero::buffeting::BuffetingProjection>,
+    /// The static-plus-buffeting force per unit length at the load points (the deck–vehicle
+    /// interference corrects them locally).
+    point_forces: PointForces,
     /// The wind-only run as a diagonalised recurrence ([`WindSetup::wind_only_recurrence`]),
     /// built on first use; None: the wind-only run keeps the Newmark step.
     recurrence: OnceLock<Option<Arc<DiagonalBridge>>>,
@@ -681,6 +685,7 @@ impl WindSetup {
             .collect();
         let projection = (aero.spec.model.has_buffeting() && aero.spec.model != Model::Qs)
             .then(|| crate::aero::buffeting::BuffetingProjection::new(&aero, &state));
+        let point_forces = PointForces::new(&aero, &state);
         Ok(Some(Self {
             speed,
             aero,
@@ -691,6 +696,7 @@ impl WindSetup {
             explicit: d.coupling == AeroCoupling::Explicit,
             mean_response,
             projection,
+            point_forces,
             recurrence: OnceLock::new(),
         }))
     }
@@ -741,6 +747,15 @@ pub struct VehicleWind {
     pub placed: Vec<Option<PlacedWind>>,
     /// Half the wheelbase per placement (m): the point behind the front axle where the wind is read.
     half_base: Vec<f64>,
+    /// The placements' kinematics ([`VehicleWind::locate`]): where the vehicles are when the
+    /// deck load is evaluated (the deck–vehicle interference) and where their neighbours are
+    /// (the wake rule).
+    instances: Vec<Instance>,
+    /// `[vehicle_wind] wake_factor` (None: no wake rule).
+    wake: Option<f64>,
+    /// Body length per placement for the wake rule (m): the class's `length_m`, else the
+    /// wheelbase.
+    body: Vec<f64>,
 }
 
 impl VehicleWind {
@@ -760,18 +775,77 @@ impl VehicleWind {
             .iter()
             .map(|p| 0.5 * event.models[p.model].wheelbase())
             .collect();
-        Ok(Self { placed, half_base })
+        let body = event
+            .placements
+            .iter()
+            .zip(&placed)
+            .map(|(p, w)| {
+                w.as_ref()
+                    .and_then(|w| w.length)
+                    .unwrap_or_else(|| event.models[p.model].wheelbase())
+            })
+            .collect();
+        Ok(Self {
+            placed,
+            half_base,
+            instances: Vec::new(),
+            wake: None,
+            body,
+        })
+    }
+
+    /// With the wake rule of factor `factor` (`[vehicle_wind] wake_factor`; None: none).
+    pub fn with_wake(self, factor: Option<f64>) -> Self {
+        Self {
+            wake: factor,
+            ..self
+        }
+    }
+
+    /// Whether the loads need the vehicles' positions ([`VehicleWind::locate`]): a class with
+    /// deck-interference factors, or the wake rule.
+    pub fn needs_positions(&self) -> bool {
+        self.wake.is_some()
+            || self
+                .placed
+                .iter()
+                .any(|p| p.as_ref().is_some_and(|p| p.interference.is_some()))
+    }
+
+    /// Whether placement i is in the wake of another at time t: a vehicle in the simulation
+    /// (approach or deck) on a lane upwind of i's (s_w·(Y_k − Y_i) < 0, the wind blowing
+    /// towards s_w·Y) whose body overlaps i's along X, the bodies centred at the middle of the
+    /// wheelbase: |x_c,i − x_c,k| < (L_i + L_k)/2.
+    fn in_wake(&self, i: usize, t: f64, s_w: f64) -> bool {
+        let Some(a) = self.instances.get(i) else {
+            return false;
+        };
+        let xa = a.x_front(t) - a.dir * self.half_base[i];
+        self.instances.iter().enumerate().any(|(k, b)| {
+            k != i
+                && b.active(t)
+                && s_w * (b.lane_y - a.lane_y) < 0.0
+                && (xa - (b.x_front(t) - b.dir * self.half_base[k])).abs()
+                    < 0.5 * (self.body[i] + self.body[k])
+        })
+    }
+
+    /// Takes the vehicles' positions from the kinematics of the run of `event` with `opts` (the
+    /// solver's own [`Kinematics`]), so that the deck load hook knows where they are. Run by
+    /// [`WindSetup::run_event`] when a vehicle interferes.
+    pub fn locate(&mut self, basis: &ModalBasis, event: &Event, opts: &SolverOptions) {
+        self.instances = Kinematics::new(basis, event, opts).instances;
     }
 
     /// The wind on a scenario's `[[vehicles]]` event (`Scenario::event`) from its
     /// `[vehicle_wind]` classes and lane factors; None without `[vehicle_wind]`.
     pub fn for_scenario(sc: &Scenario, event: &Event) -> Result<Option<Self>> {
-        if sc.vehicle_wind.is_none() {
+        let Some(cfg) = &sc.vehicle_wind else {
             return Ok(None);
-        }
+        };
         let placed =
             super::vehicle_wind::SteadyVehicleWind::for_scenario(sc, event, 0.0, 1.0)?.placed;
-        Self::new(event, placed).map(Some)
+        Self::new(event, placed).map(|v| Some(v.with_wake(cfg.wake_factor)))
     }
 }
 
@@ -789,21 +863,43 @@ pub fn point_wind(field: &crate::field::WindField, t0: f64, t: f64, x: f64) -> (
         let j = xs.partition_point(|&v| v <= x).clamp(1, np - 1) - 1;
         (j, (x - xs[j]) / (xs[j + 1] - xs[j]))
     };
-    let nt = field.n_t;
-    let s = ((t - t0) / field.dt).clamp(0.0, (nt - 1) as f64);
-    let i = (s.floor() as usize).min(nt.saturating_sub(2));
-    let ft = s - i as f64;
-    let i1 = (i + 1).min(nt - 1);
+    let tw = RecordTime::new(field, t0, t);
     let j1 = (j + 1).min(np - 1);
-    let at = |v: &[f64], j: usize| {
-        let (a, b) = (v[j * nt + i], v[j * nt + i1]);
-        a + ft * (b - a)
-    };
     let both = |v: &[f64]| {
-        let (a, b) = (at(v, j), at(v, j1));
+        let (a, b) = (tw.at(field, v, j), tw.at(field, v, j1));
         a + fx * (b - a)
     };
     (both(&field.u), both(&field.w))
+}
+
+/// The samples (i, i₁) and the weight of time t in a wind record whose sample i is at
+/// t0 + i·dt: linear between them, the end samples holding outside.
+#[derive(Debug, Clone, Copy)]
+struct RecordTime {
+    i: usize,
+    i1: usize,
+    f: f64,
+}
+
+impl RecordTime {
+    fn new(field: &crate::field::WindField, t0: f64, t: f64) -> Self {
+        let nt = field.n_t;
+        let s = ((t - t0) / field.dt).clamp(0.0, (nt - 1) as f64);
+        let i = (s.floor() as usize).min(nt.saturating_sub(2));
+        Self {
+            i,
+            i1: (i + 1).min(nt - 1),
+            f: s - i as f64,
+        }
+    }
+
+    /// The series `v` (u or w) of point j at this time.
+    #[inline]
+    fn at(&self, field: &crate::field::WindField, v: &[f64], j: usize) -> f64 {
+        let nt = field.n_t;
+        let (a, b) = (v[j * nt + self.i], v[j * nt + self.i1]);
+        a + self.f * (b - a)
+    }
 }
 
 impl WindSetup {
@@ -874,6 +970,97 @@ impl WindSample<'_> {
     /// The setup this sample belongs to.
     pub fn setup(&self) -> &WindSetup {
         self.setup
+    }
+
+    /// Seed 000's deck–vehicle interference (eq. 6–10, docs/vehicles.md) at time t, added to the
+    /// modal load `out`. For each vehicle with factors whose centre x_c (the middle of its
+    /// wheelbase) is on the deck: its relative yaw α from the record's wind at x_c (as its own
+    /// loads), the factors R_j,c(α) of the 21 segments [x_c + (j ∓ ½)L_v/3], and the correction
+    /// ΔQ = Σ_k Σ_c e_k,c F_k,c(t) Ψ_k,c, c ∈ (L, D, M), with F_k the point's static-plus-buffeting
+    /// force ([`PointForces`]) and e_k,c = Σ_j |cell_k ∩ segment_j| (R_j,c − 1) the corrected length
+    /// of point k's trapezoidal cell (its weight w_k when wholly inside one segment). Factors of
+    /// exactly 1 add nothing, so a neutral table leaves the load bit for bit.
+    fn add_interference(&self, t: f64, vw: &VehicleWind, out: &mut [f64]) {
+        let grid = &self.setup.aero.grid;
+        let xs = &grid.x;
+        let np = xs.len();
+        let (x0, x1) = (xs[0], xs[np - 1]);
+        let tw = RecordTime::new(&self.field, self.t0, t);
+        for (i, inst) in vw.instances.iter().enumerate() {
+            let Some(Some(p)) = vw.placed.get(i) else {
+                continue;
+            };
+            let (Some(table), Some(length)) = (&p.interference, p.length) else {
+                continue;
+            };
+            let xc = inst.x_front(t) - inst.dir * vw.half_base[i];
+            if !(xc >= x0 && xc <= x1) {
+                continue;
+            }
+            let (u, w) = point_wind(&self.field, self.t0, t, xc);
+            let rw =
+                RelativeWind::crosswind(p.speed, p.dir, grid.s_w, self.field.mean + u, w, 0.0, 0.0);
+            let alpha = rw.yaw();
+            // R − 1 per segment in the section's force order (L, D, M)
+            let mut r = [[0.0; 3]; INTERFERENCE_SEGMENTS];
+            let mut any = false;
+            for (j, rj) in r.iter_mut().enumerate() {
+                let [d, l, m] = table.factors(j as i32 - 10, alpha);
+                *rj = [l - 1.0, d - 1.0, m - 1.0];
+                any |= rj.iter().any(|v| *v != 0.0);
+            }
+            if !any {
+                continue;
+            }
+            let s = length / 3.0;
+            let (lo, hi) = (xc - 10.5 * s, xc + 10.5 * s);
+            let k0 = xs.partition_point(|&x| x < lo).saturating_sub(1);
+            let k1 = xs.partition_point(|&x| x <= hi).min(np - 1);
+            let seg = |x: f64| ((x - xc) / s).round().clamp(-10.0, 10.0) as i32;
+            for k in k0..=k1 {
+                let a = if k == 0 {
+                    x0
+                } else {
+                    0.5 * (xs[k - 1] + xs[k])
+                }
+                .max(lo);
+                let b = if k + 1 == np {
+                    x1
+                } else {
+                    0.5 * (xs[k] + xs[k + 1])
+                }
+                .min(hi);
+                if !(b > a) {
+                    continue;
+                }
+                let mut e = [0.0; 3];
+                for j in seg(a)..=seg(b) {
+                    let c = xc + j as f64 * s;
+                    let overlap = b.min(c + 0.5 * s) - a.max(c - 0.5 * s);
+                    if overlap > 0.0 {
+                        for (e, r) in e.iter_mut().zip(&r[(j + 10) as usize]) {
+                            *e += overlap * r;
+                        }
+                    }
+                }
+                if e == [0.0; 3] {
+                    continue;
+                }
+                let (uk, wk) = (
+                    tw.at(&self.field, &self.field.u, k),
+                    tw.at(&self.field, &self.field.w, k),
+                );
+                let f = self.setup.point_forces.at(k, uk, wk);
+                for (c, (e, f)) in e.iter().zip(f).enumerate() {
+                    let g = e * f;
+                    if g != 0.0 {
+                        for (o, psi) in out.iter_mut().zip(grid.psi(k, c)) {
+                            *o += g * psi;
+                        }
+                    }
+                }
+            }
+        }
     }
 }
 
@@ -1024,7 +1211,12 @@ impl WindSetup {
             series: Some(wind_only.responses.clone()),
             offset: Some(self.mean_response.clone()),
         };
-        wind.vehicles = vehicles;
+        wind.vehicles = vehicles.map(|mut v| {
+            if v.needs_positions() {
+                v.locate(basis, event, &opts);
+            }
+            v
+        });
         let coupled = simulate_in(scratch, basis, extras, event, road, &opts, &mut wind)?;
         let stats = wind_only
             .responses
@@ -1175,6 +1367,11 @@ fn wind_stats(r: &[f64], static_peak: f64) -> WindStats {
 impl ExternalLoads for WindSample<'_> {
     fn modal(&mut self, t: f64, q: &[f64], qd: &[f64], q_force: &mut [f64]) {
         self.add_modal(t, q, qd, q_force);
+        if let Some(vw) = &self.vehicles {
+            if !vw.instances.is_empty() {
+                self.add_interference(t, vw, q_force);
+            }
+        }
     }
 
     /// The quasi-steady loads of [`VehicleWind`] on a vehicle with a class (none without).
@@ -1187,7 +1384,13 @@ impl ExternalLoads for WindSample<'_> {
         let (u, w) = point_wind(&self.field, self.t0, t, x);
         let s_w = self.setup.aero.grid.s_w;
         let rw = RelativeWind::crosswind(p.speed, p.dir, s_w, self.field.mean + u, w, 0.0, 0.0);
-        p.dofs.add(&p.aero.loads(&rw), force);
+        let mut loads = p.aero.loads(&rw);
+        if let Some(f) = vw.wake {
+            if vw.in_wake(instance, t, s_w) {
+                loads = loads.scaled(f);
+            }
+        }
+        p.dofs.add(&loads, force);
     }
 
     /// The mean wind comes from −s_w·Y: −dir·s_w in the vehicle's y (vehicles with a class).

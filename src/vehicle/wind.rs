@@ -346,6 +346,17 @@ impl BodyLoads {
     pub fn roll_about_cg(&self, cg_height: f64) -> f64 {
         self.mx_road + cg_height * self.fy
     }
+
+    /// Every load times `f` (a wake factor).
+    pub fn scaled(&self, f: f64) -> Self {
+        Self {
+            fy: f * self.fy,
+            fz: f * self.fz,
+            mx_road: f * self.mx_road,
+            my: f * self.my,
+            mz: f * self.mz,
+        }
+    }
 }
 
 /// A vehicle class's aerodynamics: coefficients, reference area and moment length.
