@@ -512,8 +512,8 @@ fn wake_factor_scales_the_downwind_vehicle_while_overlapped() {
     }
     assert_eq!(waked[2], plain[2], "the third truck overlaps nobody upwind");
     sample.vehicles = Some(build(Some(1.0)));
-    for i in 0..3 {
-        assert_eq!(loads(&mut sample, t, i), plain[i]);
+    for (i, p) in plain.iter().enumerate() {
+        assert_eq!(&loads(&mut sample, t, i), p);
     }
 }
 

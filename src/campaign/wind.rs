@@ -149,7 +149,7 @@ impl VehicleWindMap {
         let Some(cfg) = &sc.vehicle_wind else {
             bail!("{origin}: {MAP_KEY} names [vehicle_wind] classes, but the scenario has no [vehicle_wind] section: add it with the classes (docs/vehicles.md), or remove {MAP_KEY}");
         };
-        if !sc.wind.as_ref().is_some_and(|w| w.deck.is_some()) {
+        if sc.wind.as_ref().is_none_or(|w| w.deck.is_none()) {
             bail!("{origin}: {MAP_KEY} loads the vehicles with the deck's wind record, which needs [wind] with [wind.deck] (docs/wind.md): add them, or remove {MAP_KEY}");
         }
         if map.is_empty() {
