@@ -731,6 +731,9 @@ pub struct WindSample<'a> {
     hold: Vec<f64>,
     /// The wind on the vehicles (`[vehicle_wind]`); None: the deck carries the wind alone.
     pub vehicles: Option<VehicleWind>,
+    /// Per load point, the corrected lengths e_k,c of the deck–vehicle interference summed
+    /// over the vehicles (m; zero between steps), allocated with the sample.
+    corrected: Vec<[f64; 3]>,
 }
 
 /// The wind on the vehicles of a wind-on event, read from the deck's own wind record
@@ -948,6 +951,7 @@ impl WindSetup {
             qs,
             hold,
             vehicles: None,
+            corrected: vec![[0.0; 3]; self.aero.grid.len()],
         })
     }
 }
@@ -975,17 +979,20 @@ impl WindSample<'_> {
     /// Seed 000's deck–vehicle interference (eq. 6–10, docs/vehicles.md) at time t, added to the
     /// modal load `out`. For each vehicle with factors whose centre x_c (the middle of its
     /// wheelbase) is on the deck: its relative yaw α from the record's wind at x_c (as its own
-    /// loads), the factors R_j,c(α) of the 21 segments [x_c + (j ∓ ½)L_v/3], and the correction
-    /// ΔQ = Σ_k Σ_c e_k,c F_k,c(t) Ψ_k,c, c ∈ (L, D, M), with F_k the point's static-plus-buffeting
-    /// force ([`PointForces`]) and e_k,c = Σ_j |cell_k ∩ segment_j| (R_j,c − 1) the corrected length
-    /// of point k's trapezoidal cell (its weight w_k when wholly inside one segment). Factors of
-    /// exactly 1 add nothing, so a neutral table leaves the load bit for bit.
-    fn add_interference(&self, t: f64, vw: &VehicleWind, out: &mut [f64]) {
+    /// loads), the factors R_j,c(α) of the 21 segments [x_c + (j ∓ ½)L_v/3], and the corrected
+    /// lengths e_k,c = Σ_j |cell_k ∩ segment_j| (R_j,c − 1) of the load points' trapezoidal cells
+    /// (w_k (R_j,c − 1) for a cell wholly inside segment j), summed over the vehicles. Then, once
+    /// per corrected point, ΔQ = Σ_k Σ_c e_k,c F_k,c(t) Ψ_k,c, c ∈ (L, D, M), with F_k the point's
+    /// static-plus-buffeting force ([`PointForces`]). Factors of exactly 1 add nothing, so a
+    /// neutral table leaves the load bit for bit.
+    fn add_interference(&mut self, t: f64, out: &mut [f64]) {
+        let Some(vw) = &self.vehicles else { return };
         let grid = &self.setup.aero.grid;
         let xs = &grid.x;
         let np = xs.len();
         let (x0, x1) = (xs[0], xs[np - 1]);
-        let tw = RecordTime::new(&self.field, self.t0, t);
+        let corrected = &mut self.corrected;
+        let (mut first, mut last) = (np, 0);
         for (i, inst) in vw.instances.iter().enumerate() {
             let Some(Some(p)) = vw.placed.get(i) else {
                 continue;
@@ -1016,8 +1023,9 @@ impl WindSample<'_> {
             let (lo, hi) = (xc - 10.5 * s, xc + 10.5 * s);
             let k0 = xs.partition_point(|&x| x < lo).saturating_sub(1);
             let k1 = xs.partition_point(|&x| x <= hi).min(np - 1);
+            (first, last) = (first.min(k0), last.max(k1));
             let seg = |x: f64| ((x - xc) / s).round().clamp(-10.0, 10.0) as i32;
-            for k in k0..=k1 {
+            for (k, e) in corrected.iter_mut().enumerate().take(k1 + 1).skip(k0) {
                 let a = if k == 0 {
                     x0
                 } else {
@@ -1033,7 +1041,6 @@ impl WindSample<'_> {
                 if !(b > a) {
                     continue;
                 }
-                let mut e = [0.0; 3];
                 for j in seg(a)..=seg(b) {
                     let c = xc + j as f64 * s;
                     let overlap = b.min(c + 0.5 * s) - a.max(c - 0.5 * s);
@@ -1043,22 +1050,27 @@ impl WindSample<'_> {
                         }
                     }
                 }
-                if e == [0.0; 3] {
-                    continue;
-                }
-                let (uk, wk) = (
-                    tw.at(&self.field, &self.field.u, k),
-                    tw.at(&self.field, &self.field.w, k),
-                );
-                let f = self.setup.point_forces.at(k, uk, wk);
-                for (c, (e, f)) in e.iter().zip(f).enumerate() {
-                    let g = e * f;
-                    if g != 0.0 {
-                        for (o, psi) in out.iter_mut().zip(grid.psi(k, c)) {
-                            *o += g * psi;
-                        }
-                    }
-                }
+            }
+        }
+        if first > last {
+            return;
+        }
+        let tw = RecordTime::new(&self.field, self.t0, t);
+        let nm = grid.n_modes;
+        for (k, e) in corrected.iter_mut().enumerate().take(last + 1).skip(first) {
+            if *e == [0.0; 3] {
+                continue;
+            }
+            let (uk, wk) = (
+                tw.at(&self.field, &self.field.u, k),
+                tw.at(&self.field, &self.field.w, k),
+            );
+            let f = self.setup.point_forces.at(k, uk, wk);
+            let g = [e[0] * f[0], e[1] * f[1], e[2] * f[2]];
+            *e = [0.0; 3];
+            let (ph, pp, pa) = (grid.psi(k, 0), grid.psi(k, 1), grid.psi(k, 2));
+            for (((o, h), p), a) in out[..nm].iter_mut().zip(ph).zip(pp).zip(pa) {
+                *o += g[0] * h + g[1] * p + g[2] * a;
             }
         }
     }
@@ -1367,10 +1379,12 @@ fn wind_stats(r: &[f64], static_peak: f64) -> WindStats {
 impl ExternalLoads for WindSample<'_> {
     fn modal(&mut self, t: f64, q: &[f64], qd: &[f64], q_force: &mut [f64]) {
         self.add_modal(t, q, qd, q_force);
-        if let Some(vw) = &self.vehicles {
-            if !vw.instances.is_empty() {
-                self.add_interference(t, vw, q_force);
-            }
+        if self
+            .vehicles
+            .as_ref()
+            .is_some_and(|v| !v.instances.is_empty())
+        {
+            self.add_interference(t, q_force);
         }
     }
 
