@@ -734,6 +734,11 @@ pub struct WindSample<'a> {
     /// Per load point, the corrected lengths e_k,c of the deck–vehicle interference summed
     /// over the vehicles (m; zero between steps), allocated with the sample.
     corrected: Vec<[f64; 3]>,
+    /// The points' forces F_k at the two record samples (i, i₁) around the current time, 2 per
+    /// point, and that (i, i₁): refreshed when the time enters the next record interval, so a
+    /// step reads no record series (they are point-major, one cache line per point).
+    forces_at: Vec<[f64; 3]>,
+    forces_interval: Option<(usize, usize)>,
 }
 
 /// The wind on the vehicles of a wind-on event, read from the deck's own wind record
@@ -952,6 +957,8 @@ impl WindSetup {
             hold,
             vehicles: None,
             corrected: vec![[0.0; 3]; self.aero.grid.len()],
+            forces_at: vec![[0.0; 3]; 2 * self.aero.grid.len()],
+            forces_interval: None,
         })
     }
 }
@@ -1056,16 +1063,27 @@ impl WindSample<'_> {
             return;
         }
         let tw = RecordTime::new(&self.field, self.t0, t);
+        let field = &self.field;
+        if self.forces_interval != Some((tw.i, tw.i1)) {
+            let nt = field.n_t;
+            for (k, f) in self.forces_at.chunks_exact_mut(2).enumerate() {
+                for (f, i) in f.iter_mut().zip([tw.i, tw.i1]) {
+                    *f = self
+                        .setup
+                        .point_forces
+                        .at(k, field.u[k * nt + i], field.w[k * nt + i]);
+                }
+            }
+            self.forces_interval = Some((tw.i, tw.i1));
+        }
         let nm = grid.n_modes;
         for (k, e) in corrected.iter_mut().enumerate().take(last + 1).skip(first) {
             if *e == [0.0; 3] {
                 continue;
             }
-            let (uk, wk) = (
-                tw.at(&self.field, &self.field.u, k),
-                tw.at(&self.field, &self.field.w, k),
-            );
-            let f = self.setup.point_forces.at(k, uk, wk);
+            // F_k(t), linear in time between the record samples as the wind is
+            let (fa, fb) = (self.forces_at[2 * k], self.forces_at[2 * k + 1]);
+            let f: [f64; 3] = std::array::from_fn(|c| fa[c] + tw.f * (fb[c] - fa[c]));
             let g = [e[0] * f[0], e[1] * f[1], e[2] * f[2]];
             *e = [0.0; 3];
             let (ph, pp, pa) = (grid.psi(k, 0), grid.psi(k, 1), grid.psi(k, 2));
