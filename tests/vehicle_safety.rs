@@ -263,7 +263,7 @@ fn campaign_vehicle_columns_and_accident_rates() {
             "row {k}: lift-off iff a zero wheel force"
         );
         assert!(av[k] >= 0.0 && level[k] as usize == wvb::response::comfort::comfort_level(av[k]));
-        // no vehicle wind in campaigns, no free lateral motion: no accident flag can be set
+        // no vehicle wind in this windless campaign, no free lateral motion: no accident flag
         assert_eq!(acc[k], "none");
     }
     let text = common::ok(wvb().arg("summary").arg(&a));
