@@ -516,7 +516,9 @@ impl DeckInterference {
         [r(&self.drag[k]), r(&self.lift[k]), r(&self.moment[k])]
     }
 
-    /// The corrected deck forces (drag, lift, moment) of a station at `x`.
+    /// The corrected deck forces (drag, lift, moment) of a station at `x`, by the segment the
+    /// station lies in (the point-wise rule; the deck load of a wind-on run weighs each load
+    /// point's trapezoidal cell by its overlap with the segments, `scenario::wind::WindSample`).
     pub fn correct(
         &self,
         x: f64,
