@@ -346,6 +346,17 @@ impl BodyLoads {
     pub fn roll_about_cg(&self, cg_height: f64) -> f64 {
         self.mx_road + cg_height * self.fy
     }
+
+    /// Every load times `f` (a wake factor).
+    pub fn scaled(&self, f: f64) -> Self {
+        Self {
+            fy: f * self.fy,
+            fz: f * self.fz,
+            mx_road: f * self.mx_road,
+            my: f * self.my,
+            mz: f * self.mz,
+        }
+    }
 }
 
 /// A vehicle class's aerodynamics: coefficients, reference area and moment length.
@@ -505,7 +516,9 @@ impl DeckInterference {
         [r(&self.drag[k]), r(&self.lift[k]), r(&self.moment[k])]
     }
 
-    /// The corrected deck forces (drag, lift, moment) of a station at `x`.
+    /// The corrected deck forces (drag, lift, moment) of a station at `x`, by the segment the
+    /// station lies in (the point-wise rule; the deck load of a wind-on run weighs each load
+    /// point's trapezoidal cell by its overlap with the segments, `scenario::wind::WindSample`).
     pub fn correct(
         &self,
         x: f64,
