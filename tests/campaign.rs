@@ -858,3 +858,27 @@ fn unstable_wind_campaigns_are_refused_before_any_sample() {
     );
     assert!(!out.join("parts").exists(), "no sample may run");
 }
+
+/// The shipped wind-on campaign runs every sample at every speed, 49.8 m/s included (its
+/// wind-only runs take the diagonal recurrence): a regression test for a recurrence that
+/// diverged on the 49.8 m/s samples of `scenarios/wind_campaign.toml`.
+#[test]
+fn the_shipped_wind_campaign_runs_every_sample() {
+    let out = tmp("wind_shipped");
+    ok(&mut run_cmd(
+        &repo("scenarios/wind_campaign.toml"),
+        &out,
+        &["--samples", "6"],
+    ));
+    let t = samples(&out);
+    let (status, speed) = (t.strs("status").unwrap(), t.f64s("wind_speed_mps").unwrap());
+    assert!((0..t.n_rows()).any(|r| speed[r] == 49.8 && status[r] == "ok"));
+    for r in 0..t.n_rows() {
+        assert!(
+            status[r] == "ok" || status[r] == "empty",
+            "row {r} at {} m/s: {}",
+            speed[r],
+            status[r]
+        );
+    }
+}
