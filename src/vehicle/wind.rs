@@ -502,42 +502,11 @@ impl DeckInterference {
         Ok(())
     }
 
-    /// The segment j of a station at `x` (m) for a vehicle centred at `x_centre` of length
-    /// `length` (m); None outside the 21 segments.
-    pub fn segment(x: f64, x_centre: f64, length: f64) -> Option<i32> {
-        let j = ((x - x_centre) / (length / 3.0)).round();
-        (j.abs() <= 10.0).then_some(j as i32)
-    }
-
     /// The factors (drag, lift, moment) of segment j at relative yaw α (rad).
     pub fn factors(&self, j: i32, alpha: f64) -> [f64; 3] {
         let k = (j + 10) as usize;
         let r = |c: &[f64; 3]| c[0] + alpha * (c[1] + alpha * c[2]);
         [r(&self.drag[k]), r(&self.lift[k]), r(&self.moment[k])]
-    }
-
-    /// The corrected deck forces (drag, lift, moment) of a station at `x`, by the segment the
-    /// station lies in (the point-wise rule; the deck load of a wind-on run weighs each load
-    /// point's trapezoidal cell by its overlap with the segments, `scenario::wind::WindSample`).
-    pub fn correct(
-        &self,
-        x: f64,
-        x_centre: f64,
-        length: f64,
-        alpha: f64,
-        forces: [f64; 3],
-    ) -> [f64; 3] {
-        let Some(j) = Self::segment(x, x_centre, length) else {
-            return forces;
-        };
-        let r = self.factors(j, alpha);
-        let mut out = forces;
-        for (f, r) in out.iter_mut().zip(r) {
-            if r != 1.0 {
-                *f *= r;
-            }
-        }
-        out
     }
 }
 
@@ -592,27 +561,23 @@ mod tests {
 
     #[test]
     fn uniform_interference_is_a_local_coefficient_increase() {
-        // R = 1.1 on all 21 segments equals the deck coefficients raised by 10 % under the vehicle
+        // R = 1.1 on all 21 segments: every segment's factors are 1.1 at any yaw, i.e. the deck
+        // coefficients raised by 10 % under the vehicle (the load hook multiplies by them)
         let k = [1.1, 0.0, 0.0];
         let r = DeckInterference {
             drag: vec![k; INTERFERENCE_SEGMENTS],
             lift: vec![k; INTERFERENCE_SEGMENTS],
             moment: vec![k; INTERFERENCE_SEGMENTS],
         };
-        let (q, b) = (0.5 * 1.225 * 30.0f64.powi(2), 31.0);
-        let c = [0.08, -0.1, 0.02];
-        let f = [q * b * c[0], q * b * c[1], q * b * b * c[2]];
-        let g = r.correct(100.0, 104.0, 12.0, 0.4, f);
-        let direct = [
-            q * b * 1.1 * c[0],
-            q * b * 1.1 * c[1],
-            q * b * b * 1.1 * c[2],
-        ];
-        for i in 0..3 {
-            assert!((g[i] - direct[i]).abs() <= 1e-15 * direct[i].abs());
+        for j in -10..=10 {
+            assert_eq!(r.factors(j, 0.4), [1.1, 1.1, 1.1]);
         }
-        // outside the 21 segments (|x − x_c| > 10.5 L_v/3) nothing changes
-        assert_eq!(r.correct(104.0 + 42.5, 104.0, 12.0, 0.4, f), f);
+        // a yaw-dependent factor: c0 + α(c1 + α c2)
+        let q = DeckInterference {
+            drag: vec![[1.0, 0.5, -0.25]; INTERFERENCE_SEGMENTS],
+            ..r
+        };
+        assert!((q.factors(3, 0.4)[0] - (1.0 + 0.4 * (0.5 - 0.4 * 0.25))).abs() < 1e-15);
     }
 
     #[test]
@@ -635,15 +600,8 @@ mod tests {
     fn neutral_interference_changes_nothing() {
         let r = DeckInterference::neutral();
         r.validate().unwrap();
-        let f = [1.234e3, -5.6e2, 7.7e4];
-        assert_eq!(r.correct(10.0, 11.0, 12.0, 0.3, f), f);
-        assert_eq!(
-            DeckInterference::segment(11.0 + 4.0 * 10.6, 11.0, 12.0),
-            None
-        );
-        assert_eq!(
-            DeckInterference::segment(11.0 - 4.0 * 1.4, 11.0, 12.0),
-            Some(-1)
-        );
+        for j in -10..=10 {
+            assert_eq!(r.factors(j, 0.3), [1.0, 1.0, 1.0]);
+        }
     }
 }
