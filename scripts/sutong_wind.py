@@ -4,7 +4,7 @@
 Writes the scenarios `scenarios/sutong_wind_*.toml` from scenarios/sutong_day_wind.toml (the deck
 wind of seed 004 on the PLACEHOLDER coefficients), runs them with `wvb run` (campaigns) and
 `wvb wind buffeting` (run 1, Fig. 16), and collects results/sutong_wind/: per campaign its
-`summary.txt`, `fits.parquet`, `codes.parquet`, `manifest.json`, `run.txt` and the point-C plots of
+`summary.txt`, `fits.parquet`, `codes.parquet`, `manifest.json`, `run.txt` and the distributions at C of
 `wvb report`; `cases.csv` (the statistics at C per case, definition and speed), `tables.md` and
 the figures (PNG + SVG).
 
@@ -161,8 +161,9 @@ def collect(args):
             shutil.copy(src / f, dst / f)
         (dst / "summary.txt").write_text(subprocess.run([args.wvb, "summary", str(src)], capture_output=True, text=True, check=True).stdout)
         subprocess.run([args.wvb, "report", str(src)], capture_output=True, check=True)
-        for f in sorted((src / "report").glob("*1088m_C*.png")):
-            shutil.copy(f, dst / "report" / f.name)
+        if not case.startswith("diag"):  # the distributions at C; the diagnostics are in run5_diagnostics
+            for f in sorted((src / "report").glob("cdf_1088m_C*.png")):
+                shutil.copy(f, dst / "report" / f.name)
         t = pq.read_table(src / "samples.parquet").to_pydict()
         ok = np.array([s == "ok" for s in t["status"]])
         point = np.array(t["point"])
@@ -190,6 +191,7 @@ def collect(args):
                         if "min_wheel_force_n" in t:
                             row["min_wheel_force_n"] = np.array(t["min_wheel_force_n"])[m].min()
                             row["lift_off"] = int(np.array(t["lift_off"])[m].sum())
+                            row["overturning"] = int(sum("overturning" in a for a in np.array(t["accident"])[m]))
                         row["cpu_s_per_sample"] = np.array(t["cpu_s"])[m].mean()
                     rows.append(row)
     keys = list(dict.fromkeys(k for r in rows for k in r))
