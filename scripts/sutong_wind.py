@@ -5,8 +5,8 @@ Writes the scenarios `scenarios/sutong_wind_*.toml` from scenarios/sutong_day_wi
 wind of seed 004 on the PLACEHOLDER coefficients), runs them with `wvb run` (campaigns) and
 `wvb wind buffeting` (run 1, Fig. 16), and collects results/sutong_wind/: per campaign its
 `summary.txt`, `fits.parquet`, `codes.parquet`, `manifest.json`, `run.txt` and the distributions at C of
-`wvb report`; `cases.csv` (the statistics at C per case, definition and speed), `tables.md` and
-the figures (PNG + SVG).
+`wvb report`; `cases.csv` (the statistics at C per case, definition and speed), `run1_buffeting.json`
+and the figures (PNG + SVG).
 
     python3 scripts/sutong_wind.py [--wvb /work/bin/wvb-main2] [--work /tmp/sw]
                                    [--cases good,average,...] [--only-scenarios] [--collect-only]
@@ -285,7 +285,8 @@ def plots(data, fd):
                           ("diag_nose", "no self-excited forces"), ("diag_mf", "moving forces")):
             if (case, 49.8, q, "sub") in data:
                 ecdf(ax, data[(case, 49.8, q, "sub")], label=lab)
-        ax.set_xlabel(f"(1 + I)_sub at C, {q}, 49.8 m/s")
+        ax.set_xscale("log")  # no self-excited forces: up to 5.7
+        ax.set_xlabel(f"(1 + I)_sub at C, {q}, 49.8 m/s (log scale)")
         ax.set_ylabel("fraction of the 108 windows")
         ax.set_title("roughness good; placeholder coefficients", fontsize=8)
         ax.legend(fontsize=7)
