@@ -1055,6 +1055,7 @@ fn fields_md_wind_table_matches_the_parser() {
     let all = WindConfig {
         z0_m: Some(0.01),
         turbulence_intensity_u: Some(0.1),
+        turbulence_intensity_w: Some(0.05),
         f_min_hz: Some(0.01),
         f_max_hz: Some(1.0),
         ..WindConfig::default()

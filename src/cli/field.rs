@@ -142,6 +142,9 @@ pub struct WindArgs {
     /// Along-wind turbulence intensity at the deck height, instead of --z0.
     #[arg(long, allow_negative_numbers = true)]
     iu: Option<f64>,
+    /// Vertical turbulence intensity at the deck height (σ_w = I_w·U); default from u*.
+    #[arg(long, allow_negative_numbers = true)]
+    iw: Option<f64>,
     /// Along-wind spectrum.
     #[arg(long, value_enum, default_value = "kaimal")]
     spectrum_u: SpecU,
@@ -208,6 +211,7 @@ const WIND_FLAGS: &[(&str, &str)] = &[
     ("reference_height_m", "--height"),
     ("z0_m", "--z0"),
     ("turbulence_intensity_u", "--iu"),
+    ("turbulence_intensity_w", "--iw"),
     ("length_scale_u_m", "--lu"),
     ("length_scale_w_m", "--lw"),
     ("coherence_cu", "--cu"),
@@ -330,6 +334,7 @@ fn run_wind(a: WindArgs) -> Result<()> {
         reference_height_m: a.height,
         z0_m: a.z0,
         turbulence_intensity_u: a.iu,
+        turbulence_intensity_w: a.iw,
         spectrum_u: match a.spectrum_u {
             SpecU::Kaimal => USpectrumKind::Kaimal,
             SpecU::VonKarman => USpectrumKind::VonKarman,

@@ -67,6 +67,11 @@ pub struct WindConfig {
     /// Along-wind turbulence intensity I_u at z_ref (–), alternative to `z0_m`
     /// (u* = I_u U_ref/√6).
     pub turbulence_intensity_u: Option<f64>,
+    /// Vertical turbulence intensity I_w at z_ref (–), optional: scales the w spectrum so that
+    /// its variance over all frequencies is (I_w U_ref)² (σ_w/u* of the chosen model kept as
+    /// its shape). Without it σ_w follows from u*: I_u/2 for Panofsky–McCormick.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub turbulence_intensity_w: Option<f64>,
     /// `"kaimal"` (default) or `"von-karman"`.
     pub spectrum_u: USpectrumKind,
     /// `"panofsky-mccormick"` (default), `"lumley-panofsky"` or `"von-karman"`.
@@ -100,6 +105,7 @@ impl Default for WindConfig {
             reference_height_m: 50.0,
             z0_m: None,
             turbulence_intensity_u: None,
+            turbulence_intensity_w: None,
             spectrum_u: USpectrumKind::Kaimal,
             spectrum_w: WSpectrumKind::PanofskyMcCormick,
             length_scale_u_m: 150.0,
@@ -179,6 +185,17 @@ impl WindConfig {
                 }
             }
             (None, None) => {}
+        }
+        if let Some(iw) = self.turbulence_intensity_w {
+            if !(iw.is_finite() && iw > 0.0 && iw < 1.0) {
+                return Err(KeyError::new(
+                    "turbulence_intensity_w",
+                    format!(
+                        "{n} = {iw} must be in (0, 1) (e.g. 0.06), or left out to take σ_w from u*",
+                        n = name("turbulence_intensity_w")
+                    ),
+                ));
+            }
         }
         positive(
             name,
@@ -339,14 +356,21 @@ impl WindConfig {
         self.spectrum(model, z, self.length_scale_u_m)
     }
 
-    /// The w spectrum at height z.
+    /// The w spectrum at height z; with `turbulence_intensity_w` its u* and variance are those
+    /// of σ_w = I_w U_ref (u*_w = σ_w/√(σ²/u*² of the model)).
     pub fn spectrum_w_at(&self, z: f64) -> TurbulenceSpectrum {
         let model = match self.spectrum_w {
             WSpectrumKind::PanofskyMcCormick => TurbulenceModel::PanofskyMcCormick,
             WSpectrumKind::LumleyPanofsky => TurbulenceModel::LumleyPanofsky,
             WSpectrumKind::VonKarman => TurbulenceModel::VonKarmanW,
         };
-        self.spectrum(model, z, self.length_scale_w_m)
+        let mut s = self.spectrum(model, z, self.length_scale_w_m);
+        if let Some(iw) = self.turbulence_intensity_w {
+            let sigma = iw * self.mean_speed_mps;
+            s.u_star = sigma / variance_ratio(model).sqrt();
+            s.variance = sigma * sigma;
+        }
+        s
     }
 
     /// Band-limited variances (σ_u², σ_w²) at height z, (m/s)²: what the field carries.
@@ -745,6 +769,67 @@ mod tests {
         // u* from z0 = 0.01 m at 50 m: κU/ln(5000).
         assert!((c.u_star() - 0.4 * 20.0 / 5000f64.ln()).abs() < 1e-12);
         assert!((c.mean_at(100.0) - 20.0 * 2f64.powf(0.12)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn turbulence_intensity_w_sets_the_w_variance() {
+        // σ_w² over all frequencies = (I_w U)² for every w model; u and the default w unchanged
+        for kind in [
+            WSpectrumKind::PanofskyMcCormick,
+            WSpectrumKind::LumleyPanofsky,
+            WSpectrumKind::VonKarman,
+        ] {
+            let base = WindConfig {
+                mean_speed_mps: 35.0,
+                turbulence_intensity_u: Some(0.08),
+                spectrum_w: kind,
+                ..WindConfig::default()
+            };
+            let c = WindConfig {
+                turbulence_intensity_w: Some(0.06),
+                ..base.clone()
+            };
+            c.validate().unwrap();
+            let s = c.spectrum_w_at(60.0);
+            let target = (0.06f64 * 35.0).powi(2);
+            if kind == WSpectrumKind::VonKarman {
+                // parameterised by σ² directly; its rounded constants (755.2, 283.2) make the
+                // form integrate to 0.99986 σ², and its n^(−5/3) tail above 10⁴ Hz holds 2e-4
+                // more (∫ = 0.99967 σ² here), so 1e-3 on the integral
+                assert!((s.variance - target).abs() < 1e-12 * target);
+                let total = s.band_power(1e-9, 1e4);
+                assert!(
+                    (total - target).abs() < 1e-3 * target,
+                    "{total} vs {target}"
+                );
+            } else {
+                // surface-layer forms: σ² = (σ²/u*²) u*², the closed-form ratio
+                let total = variance_ratio(s.model) * s.u_star * s.u_star;
+                assert!((total - target).abs() < 1e-12 * target, "{kind:?}: {total}");
+            }
+            assert_eq!(c.spectrum_u_at(60.0), base.spectrum_u_at(60.0));
+            // the band power scales as (I_w / I_w of u*)²
+            let (a, b) = c.band();
+            let ratio = s.band_power(a, b) / base.spectrum_w_at(60.0).band_power(a, b);
+            let iw0 = (variance_ratio(s.model)).sqrt() * base.u_star() / 35.0;
+            assert!(
+                (ratio - (0.06 / iw0).powi(2)).abs() < 1e-9 * ratio,
+                "{kind:?}"
+            );
+        }
+        let bad = WindConfig {
+            turbulence_intensity_w: Some(1.5),
+            ..WindConfig::default()
+        };
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("turbulence_intensity_w") && e.contains("(0, 1)"),
+            "{e}"
+        );
+        // absent, the key is not serialised: scenario hashes stay as before
+        assert!(!toml::to_string(&WindConfig::default())
+            .unwrap()
+            .contains("turbulence_intensity_w"));
     }
 
     #[test]
