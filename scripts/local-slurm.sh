@@ -4,7 +4,7 @@
 #   scripts/local-slurm.sh stop    stop the daemons by their pid files and purge the state
 #   scripts/local-slurm.sh status  print sinfo
 # State (config, spool, logs, pid files) lives in $WVB_SLURM_DIR (default /tmp/wvb-slurm).
-# Needs root (package installation, munge user). Facts: ../shared/reference/slurm-single-node.md.
+# Needs root (package installation, munge user). Usage of the cluster: docs/campaign.md (Slurm).
 set -euo pipefail
 DIR="${WVB_SLURM_DIR:-/tmp/wvb-slurm}"
 CONF="$DIR/slurm.conf"
