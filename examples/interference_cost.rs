@@ -50,20 +50,7 @@ fn main() -> Result<()> {
     let c = Campaign::new(sc.clone(), &Overrides::default())?;
     let seed = c.run.seed;
     let samples = sc.campaign.as_ref().unwrap().samples;
-    let mut best: Option<(usize, u64, wvb::solver::Event, wvb::field::RoadProfile)> = None;
-    for i in 0..samples {
-        if let Some((event, road)) = c.sample_inputs(i)? {
-            let axles: usize = event
-                .models
-                .iter()
-                .map(|m| m.contacts.iter().map(|c| c.axle + 1).max().unwrap_or(0))
-                .sum();
-            if best.as_ref().is_none_or(|(a, ..)| axles > *a) {
-                best = Some((axles, i, event, road));
-            }
-        }
-    }
-    let (axles, i, event, road) = best.expect("a window with vehicles");
+    let (axles, i, event, road) = c.busiest_sample()?.expect("a window with vehicles");
     let w = c.wind_runs().unwrap();
     let (k, j) = w.pick(seed, i, samples);
     let cfg = sc.vehicle_wind.as_ref().unwrap();

@@ -566,6 +566,25 @@ impl Campaign {
         Ok(Some((self.event(&window.vehicles)?, self.road(j))))
     }
 
+    /// The sample with the most axles on the deck (the rush hour of a traffic day), as
+    /// (axles, sample index, event, road); None when no window has vehicles. For benches.
+    pub fn busiest_sample(&self) -> Result<Option<(usize, u64, Event, RoadProfile)>> {
+        let mut best: Option<(usize, u64, Event, RoadProfile)> = None;
+        for i in 0..self.config.samples {
+            if let Some((event, road)) = self.sample_inputs(i)? {
+                let axles: usize = event
+                    .models
+                    .iter()
+                    .map(|m| m.contacts.iter().map(|c| c.axle + 1).max().unwrap_or(0))
+                    .sum();
+                if best.as_ref().is_none_or(|(a, ..)| axles > *a) {
+                    best = Some((axles, i, event, road));
+                }
+            }
+        }
+        Ok(best)
+    }
+
     /// The campaign's modal basis (shared by every sample).
     pub fn basis(&self) -> &ModalBasis {
         &self.basis

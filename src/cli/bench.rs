@@ -158,22 +158,8 @@ pub fn sutong_rush(repeats: usize, unilateral_wind: Option<f64>) -> Result<()> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/sutong_day_80.toml");
     let scenario = wvb::scenario::Scenario::load(&path)?;
     let c = Campaign::new(scenario, &Overrides::default())?;
-    let samples = c.run.samples;
     // the window with the most axles (the rush hour)
-    let mut best: Option<(usize, u64, wvb::solver::Event, RoadProfile)> = None;
-    for i in 0..samples {
-        if let Some((event, road)) = c.sample_inputs(i)? {
-            let axles: usize = event
-                .models
-                .iter()
-                .map(|m| m.contacts.iter().map(|c| c.axle + 1).max().unwrap_or(0))
-                .sum();
-            if best.as_ref().is_none_or(|(a, ..)| axles > *a) {
-                best = Some((axles, i, event, road));
-            }
-        }
-    }
-    let Some((axles, i, event, road)) = best else {
+    let Some((axles, i, event, road)) = c.busiest_sample()? else {
         anyhow::bail!("{}: no window has vehicles", path.display());
     };
     let (basis, opts) = (c.basis(), c.solver_options());
