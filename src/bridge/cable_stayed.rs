@@ -25,12 +25,13 @@
 //! of vertical force in the side span goes to the piers). Areas follow from the dead-load stress
 //! `stress_ratio · fpu`, with a minimum area.
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
 
 use super::elements::{norm, BeamSection};
 use super::modal::ResponsePoint;
 use super::model::{Element, FeModel, Link};
+use super::spine;
 use crate::shared::GRAVITY;
 
 /// The `[bridge.cable_stayed]` section (every key optional; defaults: Sutong).
@@ -244,11 +245,12 @@ impl BoxSection {
         }
     }
 
-    fn check(&self, what: &str) -> Result<()> {
+    /// Refuses a box that is not one; `key` is its full scenario key (`bridge.….tower.leg`).
+    pub(super) fn check(&self, key: &str) -> Result<()> {
         if !(self.depth > 0.0 && self.width > 0.0 && self.wall > 0.0)
             || 2.0 * self.wall >= self.depth.min(self.width)
         {
-            bail!("bridge.cable_stayed.tower.{what}: depth and width must be positive and wall < half of each");
+            bail!("{key}: depth and width must be positive and wall < half of each");
         }
         Ok(())
     }
@@ -308,10 +310,7 @@ pub struct DeadLoadCheck {
 }
 
 fn positive(v: f64, key: &str) -> Result<()> {
-    if !(v > 0.0 && v.is_finite()) {
-        bail!("bridge.cable_stayed.{key} must be positive, got {v}");
-    }
-    Ok(())
+    spine::positive("cable_stayed", key, v)
 }
 
 impl CableStayedConfig {
@@ -360,9 +359,9 @@ impl CableStayedConfig {
         if !(t.poisson >= 0.0 && t.poisson < 0.5) {
             bail!("bridge.cable_stayed.tower.poisson must be in [0, 0.5)");
         }
-        t.leg.check("leg")?;
-        t.column.check("column")?;
-        t.crossbeam.check("crossbeam")?;
+        t.leg.check("bridge.cable_stayed.tower.leg")?;
+        t.column.check("bridge.cable_stayed.tower.column")?;
+        t.crossbeam.check("bridge.cable_stayed.tower.crossbeam")?;
         let c = &self.cables;
         if c.per_fan < 2 {
             bail!("bridge.cable_stayed.cables.per_fan must be at least 2");
@@ -494,23 +493,10 @@ impl CableStayedConfig {
         keys.extend(main_d.iter().map(|dd| side + dd));
         keys.extend(side_d.iter().map(|dd| side - dd));
         keys.retain(|&x| x <= centre + 1e-9);
-        keys.sort_by(|a, b| a.partial_cmp(b).unwrap());
-        keys.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
-        let mut left = vec![keys[0]];
-        for w in keys.windows(2) {
-            let ne = ((w[1] - w[0]) / self.element_length - 1e-9).ceil().max(1.0) as usize;
-            for e in 1..=ne {
-                left.push(w[0] + (w[1] - w[0]) * e as f64 / ne as f64);
-            }
-        }
-        let mut xs = left.clone();
-        xs.pop(); // the centre
-        let mut all = left.clone();
-        all.extend(xs.iter().rev().map(|x| total - x));
-        let mut model = FeModel {
-            consistent_mass: true,
-            ..Default::default()
-        };
+        let all = spine::mirrored(
+            &spine::subdivide(&spine::sorted_keys(keys), self.element_length),
+            total,
+        );
         let deck_section = BeamSection {
             e: d.e,
             g: d.g,
@@ -521,25 +507,8 @@ impl CableStayedConfig {
             mass_per_length: self.deck_mass_per_length(),
             mass_inertia_per_length: d.mass_inertia_per_length,
         };
-        for &x in &all {
-            model.nodes.push([x, 0.0, 0.0]);
-        }
-        model.deck = (0..all.len()).collect();
-        for i in 1..all.len() {
-            model.elements.push(Element::Beam {
-                nodes: [i - 1, i],
-                section: deck_section,
-                orientation: None,
-            });
-        }
-        let deck_node = |x: f64| -> Result<usize> {
-            let k = all.partition_point(|&s| s < x - 1e-6);
-            if k < all.len() && (all[k] - x).abs() < 1e-6 {
-                Ok(k)
-            } else {
-                Err(anyhow!("internal: no deck node at X = {x}"))
-            }
-        };
+        let mut model = spine::spine_model(&all, deck_section);
+        let deck_node = |x: f64| spine::station(&all, x);
         for &x in &piers_x {
             model
                 .supports

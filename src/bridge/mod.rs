@@ -10,6 +10,7 @@ pub mod family;
 pub mod import;
 pub mod modal;
 pub mod model;
+mod spine;
 pub mod suspension;
 
 pub use config::BridgeConfig;

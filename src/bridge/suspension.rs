@@ -43,6 +43,7 @@ use super::cable_stayed::BoxSection;
 use super::elements::{norm, BeamSection};
 use super::modal::ResponsePoint;
 use super::model::{Element, FeModel, Link};
+use super::spine::{self, subdivide};
 use crate::shared::GRAVITY;
 
 /// The `[bridge.suspension]` section (every key optional; defaults: Great Belt East).
@@ -277,29 +278,7 @@ pub struct DeadLoadCheck {
 }
 
 fn positive(v: f64, key: &str) -> Result<()> {
-    if !(v > 0.0 && v.is_finite()) {
-        bail!("bridge.suspension.{key} must be positive, got {v}");
-    }
-    Ok(())
-}
-
-fn check_box(b: &BoxSection, key: &str) -> Result<()> {
-    if !(b.depth > 0.0 && b.width > 0.0 && b.wall > 0.0) || 2.0 * b.wall >= b.depth.min(b.width) {
-        bail!("bridge.suspension.tower.{key}: depth and width must be positive and wall < half of each");
-    }
-    Ok(())
-}
-
-/// Splits the sorted key positions into intervals of at most `h`.
-fn subdivide(keys: &[f64], h: f64) -> Vec<f64> {
-    let mut xs = vec![keys[0]];
-    for w in keys.windows(2) {
-        let ne = ((w[1] - w[0]) / h - 1e-9).ceil().max(1.0) as usize;
-        for e in 1..=ne {
-            xs.push(w[0] + (w[1] - w[0]) * e as f64 / ne as f64);
-        }
-    }
-    xs
+    spine::positive("suspension", key, v)
 }
 
 /// Bending moment of a simply supported beam on [x₀, xₙ] under point loads `p` at `x` (the
@@ -464,8 +443,8 @@ impl SuspensionConfig {
                 bail!("bridge.suspension.tower.crossbeams_z: {z} must lie between base_z and top_z, away from the deck level Z = 0");
             }
         }
-        check_box(&t.leg, "leg")?;
-        check_box(&t.crossbeam, "crossbeam")?;
+        t.leg.check("bridge.suspension.tower.leg")?;
+        t.crossbeam.check("bridge.suspension.tower.crossbeam")?;
         let c = &self.cables;
         for (k, v) in [
             ("cables.area", c.area),
@@ -586,11 +565,10 @@ impl SuspensionConfig {
         // deck stations: left half mirrored, so the mesh is symmetric about the centre
         let mut keys: Vec<f64> = vec![0.0, towers_x[0], centre, self.spans[0] / 2.0];
         keys.extend(hangers_x.iter().filter(|&&x| x <= centre + 1e-9));
-        keys.sort_by(|a, b| a.partial_cmp(b).unwrap());
-        keys.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
-        let left = subdivide(&keys, self.element_length);
-        let mut deck_x = left.clone();
-        deck_x.extend(left[..left.len() - 1].iter().rev().map(|x| total - x));
+        let deck_x = spine::mirrored(
+            &subdivide(&spine::sorted_keys(keys), self.element_length),
+            total,
+        );
 
         // tributary deck weight per hanger and plane (N)
         let wd = self.deck_mass_per_length() * GRAVITY;
@@ -611,18 +589,12 @@ impl SuspensionConfig {
         let cable_keys = |a: f64, b: f64| -> Vec<f64> {
             let mut k: Vec<f64> = vec![a, b];
             k.extend(hangers_x.iter().filter(|&&x| x > a + 1e-9 && x < b - 1e-9));
-            k.sort_by(|p, q| p.partial_cmp(q).unwrap());
-            k.dedup_by(|p, q| (*p - *q).abs() < 1e-6);
-            k
+            spine::sorted_keys(k)
         };
         let side_keys = cable_keys(0.0, towers_x[0]);
-        let main_left = subdivide(&cable_keys(towers_x[0], centre), self.element_length);
-        let mut main_x = main_left.clone();
-        main_x.extend(
-            main_left[..main_left.len() - 1]
-                .iter()
-                .rev()
-                .map(|x| total - x),
+        let main_x = spine::mirrored(
+            &subdivide(&cable_keys(towers_x[0], centre), self.element_length),
+            total,
         );
         let mut side = Span::new(
             subdivide(&side_keys, self.element_length),
@@ -670,10 +642,6 @@ impl SuspensionConfig {
             cz.push(side.z[k]);
         }
 
-        let mut model = FeModel {
-            consistent_mass: true,
-            ..Default::default()
-        };
         let deck_section = BeamSection {
             e: d.e,
             g: d.g,
@@ -684,22 +652,8 @@ impl SuspensionConfig {
             mass_per_length: self.deck_mass_per_length(),
             mass_inertia_per_length: d.mass_inertia_per_length,
         };
-        for &x in &deck_x {
-            model.nodes.push([x, 0.0, 0.0]);
-        }
-        model.deck = (0..deck_x.len()).collect();
-        for i in 1..deck_x.len() {
-            model.elements.push(Element::Beam {
-                nodes: [i - 1, i],
-                section: deck_section,
-                orientation: None,
-            });
-        }
-        let deck_node = |x: f64| -> usize {
-            let k = deck_x.partition_point(|&s| s < x - 1e-6);
-            debug_assert!((deck_x[k] - x).abs() < 1e-6);
-            k
-        };
+        let mut model = spine::spine_model(&deck_x, deck_section);
+        let deck_node = |x: f64| spine::station(&deck_x, x);
         let n_end = deck_x.len() - 1;
         for n in [0, n_end] {
             model
@@ -756,7 +710,7 @@ impl SuspensionConfig {
                 let [l, r] = level_nodes[k];
                 if z.abs() < 1e-6 {
                     if self.lateral_bearings_at_towers {
-                        let spine = deck_node(xt);
+                        let spine = deck_node(xt)?;
                         for leg in [l, r] {
                             model.links.push(Link {
                                 master: spine,
@@ -826,7 +780,7 @@ impl SuspensionConfig {
             for &(x, deck_share) in &trib {
                 let k = cx.partition_point(|&s| s < x - 1e-6);
                 let length = cz[k];
-                let spine = deck_node(x);
+                let spine = deck_node(x)?;
                 model.nodes.push([x, y, 0.0]);
                 let arm = model.nodes.len() - 1;
                 model.links.push(Link {
