@@ -9,7 +9,9 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 
-use crate::campaign::slurm::{sbatch_header, shell_quote as quote};
+use crate::campaign::slurm::{
+    check_only, only_suffix, override_flags, sbatch_header, shell_quote as quote,
+};
 
 /// What the sweep's scripts run and where.
 #[derive(Debug, Clone)]
@@ -52,34 +54,15 @@ impl SweepSlurmPlan {
         if self.tasks() > 1000 {
             bail!("{} points × {} shards = {} array tasks: Slurm's default MaxArraySize is 1001; use fewer shards per point or split the points (--points)", self.points.len(), self.shards, self.tasks());
         }
-        if let Some(k) = self
-            .only
-            .as_ref()
-            .and_then(|l| l.iter().find(|&&k| k >= self.tasks()))
-        {
-            bail!("--only {k}: tasks are numbered 0..{}", self.tasks());
-        }
-        Ok(())
+        check_only(self.only.as_deref(), self.tasks())
     }
 
     fn overrides(&self) -> String {
-        let mut s = String::new();
-        if let Some(n) = self.samples {
-            s += &format!(" --samples {n}");
-        }
-        if let Some(x) = self.seed {
-            s += &format!(" --seed {x}");
-        }
-        s
+        override_flags(self.samples, self.seed)
     }
 
     fn suffix(&self) -> String {
-        self.only.as_ref().map_or(String::new(), |l| {
-            format!(
-                "-only-{}",
-                l.iter().map(u64::to_string).collect::<Vec<_>>().join("_")
-            )
-        })
+        only_suffix(self.only.as_deref())
     }
 
     fn header(&self, name: &str, log: &str) -> String {

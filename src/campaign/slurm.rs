@@ -54,6 +54,37 @@ pub fn sbatch_header(
     h
 }
 
+/// The ` --samples N --seed S` flags every task passes on (empty when neither is set).
+pub fn override_flags(samples: Option<u64>, seed: Option<u64>) -> String {
+    let mut s = String::new();
+    if let Some(n) = samples {
+        s += &format!(" --samples {n}");
+    }
+    if let Some(x) = seed {
+        s += &format!(" --seed {x}");
+    }
+    s
+}
+
+/// The script and log name suffix of a re-run of the array indices `only` (`-only-3_7`; empty
+/// for the whole array).
+pub fn only_suffix(only: Option<&[u64]>) -> String {
+    only.map_or(String::new(), |l| {
+        format!(
+            "-only-{}",
+            l.iter().map(u64::to_string).collect::<Vec<_>>().join("_")
+        )
+    })
+}
+
+/// Refuses an `--only` index outside the array's 0..tasks.
+pub fn check_only(only: Option<&[u64]>, tasks: u64) -> Result<()> {
+    if let Some(k) = only.and_then(|l| l.iter().find(|&&k| k >= tasks)) {
+        bail!("--only {k}: tasks are numbered 0..{tasks}");
+    }
+    Ok(())
+}
+
 impl SlurmPlan {
     pub fn check(&self, total_samples: u64) -> Result<()> {
         if self.tasks == 0 {
@@ -68,36 +99,15 @@ impl SlurmPlan {
                 self.tasks
             );
         }
-        if let Some(only) = &self.only {
-            if let Some(k) = only.iter().find(|&&k| k >= self.tasks) {
-                bail!("--only {k}: tasks are numbered 0..{}", self.tasks);
-            }
-        }
-        Ok(())
+        check_only(self.only.as_deref(), self.tasks)
     }
 
     fn overrides(&self) -> String {
-        let mut s = String::new();
-        if let Some(n) = self.samples {
-            s += &format!(" --samples {n}");
-        }
-        if let Some(x) = self.seed {
-            s += &format!(" --seed {x}");
-        }
-        s
+        override_flags(self.samples, self.seed)
     }
 
     fn suffix(&self) -> String {
-        match &self.only {
-            Some(l) => format!(
-                "-only-{}",
-                l.iter()
-                    .map(|k| k.to_string())
-                    .collect::<Vec<_>>()
-                    .join("_")
-            ),
-            None => String::new(),
-        }
+        only_suffix(self.only.as_deref())
     }
 
     fn header(&self, name: &str, log: &str) -> String {
