@@ -58,6 +58,8 @@ CASES = {
     "diag_explicit": ("good", [49.8], "explicit", "run 5: explicit (previous-step) aero coupling"),
     "diag_nose": ("good", [49.8], "nose", "run 5: no self-excited forces (model buffeting)"),
     "diag_mf": ("good", [49.8], "mf", "run 5: moving forces instead of vehicles"),
+    "iu10_good": ("good", [30.0, 49.8], "iu0.10", "run 4's sensitivity to the turbulence intensity: I_u = 0.10"),
+    "iu14_good": ("good", [30.0, 49.8], "iu0.14", "run 4's sensitivity to the turbulence intensity: I_u = 0.14"),
 }
 
 
@@ -95,6 +97,8 @@ def scenario(case):
         s = s.replace("speeds = [30.0, 49.8]", "speeds = [" + ", ".join(f"{u:.1f}" for u in speeds) + "]")
         if off == "explicit":
             s = s.replace('admittance = "sears"', 'admittance = "sears"\ncoupling = "explicit"          # seed 004\'s previous-step self-excited forces')
+        if off.startswith("iu"):
+            s = s.replace("turbulence_intensity_u = 0.12", f"turbulence_intensity_u = {off[2:]}   # sensitivity run (0.12 +- 0.02)")
         if off == "nose":
             s = s.replace('model = "lu"', 'model = "buffeting"          # no self-excited forces')
         if classes or off == "novw":
