@@ -882,3 +882,83 @@ fn the_shipped_wind_campaign_runs_every_sample() {
         );
     }
 }
+
+/// `wvb simulate SCENARIO --sample N [--samples M]` re-runs sample N of the campaign `wvb run
+/// SCENARIO [--samples M]` ran, with histories: its summary.json peaks are the sample's rows in
+/// samples.parquet — bit for bit for a windless campaign; for a wind-on one the static peaks bit
+/// for bit and the rest to 1e-10 of each value, because a run with histories takes the Newmark
+/// wind-only step where the campaign takes the diagonalised recurrence, which reproduces it to
+/// round-off (measured 6e-13 here). Peak times agree to the last bit of the step time (1e-9 s
+/// asserted: the run with histories forms t along another path, measured 1 ulp). Bad sample
+/// numbers and scenarios without a campaign are errors naming the fix.
+#[test]
+fn simulate_sample_reruns_a_campaign_sample_with_histories() {
+    let row_of = |t: &wvb::output::table::Table, i: u64, point: &str, q: &str| {
+        let (id, p, qq) = (
+            t.u64s("sample_id").unwrap(),
+            t.strs("point").unwrap(),
+            t.strs("quantity").unwrap(),
+        );
+        (0..t.n_rows())
+            .find(|&r| id[r] == i && p[r] == point && qq[r] == q)
+            .unwrap()
+    };
+    for (scenario, n, windy) in [(SCENARIO, 3u64, false), (WIND_SCENARIO, 4, true)] {
+        let dir = tmp(&format!("sample_{windy}"));
+        let n_text = n.to_string();
+        ok(&mut run_cmd(&repo(scenario), &dir, &["--samples", &n_text]));
+        let t = samples(&dir);
+        let total = if windy { 2 * n } else { n };
+        for i in [0, total - 1] {
+            let out = dir.join(format!("sample{i}"));
+            ok(wvb()
+                .args(["simulate", scenario, "--samples", &n_text, "--sample"])
+                .arg(i.to_string())
+                .arg("--out")
+                .arg(&out));
+            let h = read_parquet(&out.join("histories.parquet")).unwrap();
+            assert!(h.n_rows() > 100, "sample {i}: {} history rows", h.n_rows());
+            let s: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                    .unwrap();
+            // an array of rows, or {"responses": rows, …} with vehicle outputs
+            let rows = s.get("responses").unwrap_or(&s).as_array().unwrap();
+            assert!(!rows.is_empty());
+            for r in rows.iter().filter(|r| r.get("point").is_some()) {
+                let k = row_of(
+                    &t,
+                    i,
+                    r["point"].as_str().unwrap(),
+                    r["quantity"].as_str().unwrap(),
+                );
+                // (1 + I) itself is the quotient of the two peaks, formed in two places
+                let mut fields = vec!["static_peak", "dynamic_peak", "t_dynamic_peak_s"];
+                if windy {
+                    fields.extend(["impact_factor_sub", "impact_factor_tot", "wind_rms"]);
+                }
+                for f in fields {
+                    let (a, b) = (t.f64s(f).unwrap()[k], r[f].as_f64().unwrap());
+                    let exact = !windy || f == "static_peak";
+                    if f == "t_dynamic_peak_s" {
+                        assert!((a - b).abs() < 1e-9, "sample {i} {f}: {a} vs {b}");
+                    } else if exact {
+                        assert_eq!(a.to_bits(), b.to_bits(), "sample {i} {f}: {a} vs {b}");
+                    } else {
+                        assert!(
+                            (a - b).abs() <= 1e-10 * a.abs(),
+                            "sample {i} {f}: {a} vs {b}"
+                        );
+                    }
+                }
+            }
+        }
+        let (_, err) = fails(
+            wvb()
+                .args(["simulate", scenario, "--samples", &n_text, "--sample"])
+                .arg(total.to_string()),
+        );
+        assert!(err.contains(&format!("samples 0..{total}")), "{err}");
+    }
+    let (_, err) = fails(wvb().args(["simulate", "scenarios/girder_trucks.toml", "--sample", "0"]));
+    assert!(err.contains("needs a campaign scenario"), "{err}");
+}

@@ -37,7 +37,7 @@ use crate::scenario::{plausible, CampaignConfig, Scenario};
 use crate::shared::os::{process_cpu_seconds, thread_cpu_seconds};
 use crate::shared::seed::{derive, ROUGHNESS, SAMPLE, WIND};
 use crate::solver::{
-    simulate_in, Event, ModalExtras, NoLoads, Placement, Scratch, SolverOptions, Status,
+    simulate_in, Event, ModalExtras, NoLoads, Placement, Scratch, SimResult, SolverOptions, Status,
 };
 use crate::traffic::record::LaneNumbering;
 use crate::traffic::window::{TrafficSampler, WindowMode};
@@ -109,6 +109,23 @@ pub struct TooManyFailed {
     pub samples: u64,
     pub limit: f64,
     pub out: PathBuf,
+}
+
+/// One sample's coupled run: windless, or wind-on with its wind-only run and statistics.
+#[derive(Debug, Clone)]
+pub enum SampleRun {
+    Windless(Box<SimResult>),
+    Windy(Box<crate::scenario::wind::WindOutcome>),
+}
+
+impl SampleRun {
+    /// The coupled run (with traffic).
+    pub fn coupled(&self) -> &SimResult {
+        match self {
+            SampleRun::Windless(r) => r,
+            SampleRun::Windy(o) => &o.coupled,
+        }
+    }
 }
 
 impl Campaign {
@@ -440,48 +457,28 @@ impl Campaign {
             let outcome = (|| -> Result<Status> {
                 let event = self.event(&window.vehicles)?;
                 let road = self.road(j);
-                let r = match (speed, &self.wind) {
-                    (Some(k), Some(w)) => {
-                        let vehicles = w
-                            .vehicles
-                            .as_ref()
-                            .map(|m| m.wind(&window.vehicles, &event))
-                            .transpose()?;
-                        let o = w.setups[k].run_event(
-                            scratch,
-                            &self.basis,
-                            &w.extras[k],
-                            &w.plans[k],
-                            derive(self.config.seed, WIND, j),
-                            &event,
-                            &road,
-                            &self.opts,
-                            vehicles,
-                        )?;
-                        if let Some(sw) = res.wind.as_mut() {
-                            for (jr, row) in sw.rows.iter_mut().enumerate() {
-                                let st = o.stats[jr];
-                                *row = WindPeaks {
-                                    dynamic_peak_sub: o.coupled.peaks_sub[jr].dynamic_peak(),
-                                    dynamic_peak_tot: o.coupled.peaks_tot[jr].dynamic_peak(),
-                                    mean: st.mean,
-                                    rms: st.rms,
-                                    peak: st.peak,
-                                };
-                            }
-                        }
-                        o.coupled
+                let ran = self.run_window(
+                    speed,
+                    j,
+                    &window.vehicles,
+                    &event,
+                    &road,
+                    scratch,
+                    &self.opts,
+                )?;
+                if let (Some(sw), SampleRun::Windy(o)) = (res.wind.as_mut(), &ran) {
+                    for (jr, row) in sw.rows.iter_mut().enumerate() {
+                        let st = o.stats[jr];
+                        *row = WindPeaks {
+                            dynamic_peak_sub: o.coupled.peaks_sub[jr].dynamic_peak(),
+                            dynamic_peak_tot: o.coupled.peaks_tot[jr].dynamic_peak(),
+                            mean: st.mean,
+                            rms: st.rms,
+                            peak: st.peak,
+                        };
                     }
-                    _ => simulate_in(
-                        scratch,
-                        &self.basis,
-                        &ModalExtras::default(),
-                        &event,
-                        &road,
-                        &self.opts,
-                        &mut NoLoads,
-                    )?,
-                };
+                }
+                let r = ran.coupled();
                 for (j, p) in r.peaks.iter().enumerate() {
                     res.peaks[j] = RowPeaks {
                         static_peak: p.static_peak(),
@@ -500,7 +497,7 @@ impl Campaign {
                         .copied()
                         .fold(0.0, f64::max);
                 }
-                Ok(r.status)
+                Ok(r.status.clone())
             })();
             (res.status, res.message) = match outcome {
                 Ok(Status::Ok) => (SampleStatus::Ok, String::new()),
@@ -511,6 +508,87 @@ impl Campaign {
         }
         res.cpu_s = thread_cpu_seconds() - cpu0;
         res
+    }
+
+    /// The coupled run of a window, as every sample runs it: windless, or (speed index `speed`)
+    /// the deck wind of stream `j` with the vehicle wind of its records, through
+    /// `WindSetup::run_event`. `opts` are the campaign's solver options, or those with
+    /// histories for `wvb simulate --sample`.
+    #[allow(clippy::too_many_arguments)]
+    fn run_window(
+        &self,
+        speed: Option<usize>,
+        j: u64,
+        records: &[VehicleRecord],
+        event: &Event,
+        road: &RoadProfile,
+        scratch: &mut Scratch,
+        opts: &SolverOptions,
+    ) -> Result<SampleRun> {
+        Ok(match (speed, &self.wind) {
+            (Some(k), Some(w)) => {
+                let vehicles = w
+                    .vehicles
+                    .as_ref()
+                    .map(|m| m.wind(records, event))
+                    .transpose()?;
+                SampleRun::Windy(Box::new(w.setups[k].run_event(
+                    scratch,
+                    &self.basis,
+                    &w.extras[k],
+                    &w.plans[k],
+                    derive(self.config.seed, WIND, j),
+                    event,
+                    road,
+                    opts,
+                    vehicles,
+                )?))
+            }
+            _ => SampleRun::Windless(Box::new(simulate_in(
+                scratch,
+                &self.basis,
+                &ModalExtras::default(),
+                event,
+                road,
+                opts,
+                &mut NoLoads,
+            )?)),
+        })
+    }
+
+    /// Sample i run again as the campaign ran it, with histories (`wvb simulate --sample`): its
+    /// event, the run (the same peaks, bit for bit, as its rows in samples.parquet), and its
+    /// wind speed; None for an empty window.
+    pub fn simulate_sample(&self, i: u64) -> Result<Option<(Event, SampleRun, Option<f64>)>> {
+        let (speed, j) = match &self.wind {
+            Some(w) => {
+                let (k, j) = w.pick(self.config.seed, i, self.config.samples);
+                (Some(k), j)
+            }
+            None => (None, i),
+        };
+        let window = self.sampler.window(j, self.config.seed, self.deck_length);
+        if window.vehicles.is_empty() {
+            return Ok(None);
+        }
+        let event = self.event(&window.vehicles)?;
+        let opts = SolverOptions {
+            record_histories: true,
+            ..self.opts.clone()
+        };
+        let ran = self.run_window(
+            speed,
+            j,
+            &window.vehicles,
+            &event,
+            &self.road(j),
+            &mut Scratch::default(),
+            &opts,
+        )?;
+        let u = speed
+            .zip(self.wind.as_ref())
+            .map(|(k, w)| w.setups[k].speed);
+        Ok(Some((event, ran, u)))
     }
 
     /// The wind runs shared by the wind-on samples (None for a windless campaign).

@@ -2,6 +2,7 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
+use wvb::campaign::{Campaign, Overrides, SampleRun};
 use wvb::field::RoadProfile;
 use wvb::output::event::{
     add_vehicle_histories, add_wind_histories, histories_table, summary_json, WindRow,
@@ -19,9 +20,18 @@ pub struct SimulateArgs {
     /// Output directory (default results/<scenario name>).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Seed of the road roughness realisation when the scenario has [roughness].
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// Seed of the road roughness (and wind, track) realisation (default 0); with --sample, the
+    /// campaign seed, as `wvb run --seed` sets it (default: [campaign] seed).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Re-run sample N of the scenario's campaign (its traffic window, roughness and wind, as
+    /// `wvb run` ran it) with histories, instead of the scenario's [[vehicles]].
+    #[arg(long, value_name = "N")]
+    pub sample: Option<u64>,
+    /// With --sample: the campaign's sample count, as `wvb run --samples` sets it (it decides
+    /// which wind speed and stream a sample of a wind-on campaign draws).
+    #[arg(long, requires = "sample")]
+    pub samples: Option<u64>,
 }
 
 pub fn run(a: SimulateArgs) -> Result<()> {
@@ -32,6 +42,9 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             "embedded default scenario (scenarios/girder_trucks.toml)",
         )?,
     };
+    if let Some(i) = a.sample {
+        return run_sample(sc, i, a);
+    }
     if !sc.trains.is_empty() {
         return run_trains(&sc, a);
     }
@@ -47,11 +60,12 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         eprintln!("warning: {w}");
     }
     let event = sc.event()?;
+    let seed = a.seed.unwrap_or(0);
     let mut opts = sc.solver_options(&basis, &event.models)?;
     opts.record_histories = true;
     sc.check_duration(&basis, &event, &opts)?;
     let road = match sc.roughness_plan(&basis)? {
-        Some(plan) => plan.generate(a.seed),
+        Some(plan) => plan.generate(seed),
         None => RoadProfile::smooth(),
     };
     let wind = WindSetup::new(&sc, &basis, None)?;
@@ -70,7 +84,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         ),
         Some(w) => {
             let plan = w.plan(w.run_length(&basis, &event, &opts))?;
-            let seed = wvb::shared::seed::derive(a.seed, wvb::shared::seed::WIND, 0);
+            let seed = wvb::shared::seed::derive(seed, wvb::shared::seed::WIND, 0);
             let vehicles = wvb::scenario::wind::VehicleWind::for_scenario(&sc, &event)?;
             let o = w.run_event(
                 &mut Scratch::default(),
@@ -90,24 +104,142 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     if r.status != Status::Ok {
         bail!("simulation failed: {}", r.status.label());
     }
-    let wind_rows = windy.as_ref().map(wind_rows);
     let out = a
         .out
         .unwrap_or_else(|| PathBuf::from("results").join(&sc.name));
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let mut meta = vec![
+        ("wvb_scenario_hash", scenario_hash(&sc)?),
+        ("wvb_roughness_seed", seed.to_string()),
+    ];
+    if let Some(w) = &wind {
+        meta.push(("wvb_wind_seed", seed.to_string()));
+        meta.push(("wvb_wind_speed_mps", w.speed.to_string()));
+    }
+    write_event(
+        &EventRun {
+            sc: &sc,
+            basis: &basis,
+            event: &event,
+            dt: opts.dt,
+            elapsed,
+            coupled: &r,
+            windy: windy.as_ref(),
+            wind: wind.as_ref().map(|w| (w.speed, w.spin_up_s)),
+        },
+        &|v| sc.vehicle_name(v),
+        &out,
+        &meta,
+    )
+}
+
+/// `wvb simulate --sample N`: sample N of the scenario's campaign run again with histories. Its
+/// peaks are those of its rows in samples.parquet, bit for bit (`Campaign::simulate_sample`).
+fn run_sample(sc: Scenario, i: u64, a: SimulateArgs) -> Result<()> {
+    if sc.campaign.is_none() || sc.traffic.is_none() {
+        bail!(
+            "{}: --sample needs a campaign scenario ([campaign] and [traffic])",
+            sc.origin
+        );
+    }
+    let ov = Overrides {
+        samples: a.samples,
+        seed: a.seed,
+        ..Overrides::default()
+    };
+    let c = Campaign::new(sc, &ov)?;
+    if i >= c.run.samples {
+        bail!(
+            "--sample {i}: the campaign has samples 0..{} ([campaign] samples{})",
+            c.run.samples,
+            if c.wind_runs().is_some() {
+                " × wind speeds"
+            } else {
+                ""
+            }
+        );
+    }
+    let t0 = std::time::Instant::now();
+    let Some((event, ran, speed)) = c.simulate_sample(i)? else {
+        bail!(
+            "sample {i} of {} has no vehicle in its window: nothing to simulate",
+            c.scenario.name
+        );
+    };
+    let elapsed = t0.elapsed().as_secs_f64();
+    let sc = &c.scenario;
+    let out = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("results").join(format!("{}_sample{i}", sc.name)));
+    let mut meta = vec![
+        ("wvb_campaign_hash", c.run.scenario_hash.clone()),
+        ("wvb_campaign_seed", c.config.seed.to_string()),
+        ("wvb_sample_id", i.to_string()),
+    ];
+    if let Some(u) = speed {
+        meta.push(("wvb_wind_speed_mps", u.to_string()));
+    }
+    let spin_up = c.wind_runs().map_or(0.0, |w| w.setups[0].spin_up_s);
+    let axles = |v: usize| {
+        let m = &event.models[event.placements[v].model];
+        m.contacts.iter().map(|c| c.axle + 1).max().unwrap_or(0)
+    };
+    write_event(
+        &EventRun {
+            sc,
+            basis: c.basis(),
+            event: &event,
+            dt: c.solver_options().dt,
+            elapsed,
+            coupled: ran.coupled(),
+            windy: match &ran {
+                SampleRun::Windy(o) => Some(&**o),
+                SampleRun::Windless(_) => None,
+            },
+            wind: speed.map(|u| (u, spin_up)),
+        },
+        &|v| format!("v{}_{}ax", v + 1, axles(v)),
+        &out,
+        &meta,
+    )
+}
+
+/// A finished event run and what its outputs are written from.
+struct EventRun<'a> {
+    sc: &'a Scenario,
+    basis: &'a wvb::bridge::ModalBasis,
+    event: &'a wvb::solver::Event,
+    /// Time step (s) and wall time of the run (s).
+    dt: f64,
+    elapsed: f64,
+    coupled: &'a wvb::solver::SimResult,
+    windy: Option<&'a WindOutcome>,
+    /// Wind speed at the deck (m/s) and wind-only spin-up (s) of a wind-on run.
+    wind: Option<(f64, f64)>,
+}
+
+/// Writes `out`/histories.parquet (with the provenance `meta`) and summary.json, and prints the
+/// peaks, the vehicles' accelerations and the wind statistics. `name` names vehicle v.
+fn write_event(
+    e: &EventRun,
+    name: &dyn Fn(usize) -> String,
+    out: &std::path::Path,
+    meta: &[(&str, String)],
+) -> Result<()> {
+    let (sc, basis, event, r) = (e.sc, e.basis, e.event, e.coupled);
+    let wind_rows = e.windy.map(wind_rows);
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let h = r
         .histories
         .as_ref()
         .ok_or_else(|| anyhow::anyhow!("the solver recorded no histories"))?;
-    let name = |v: usize| sc.vehicle_name(v);
-    let mut table = histories_table(&basis, h, &name);
-    if let Some(o) = &windy {
+    let mut table = histories_table(basis, h, name);
+    if let Some(o) = e.windy {
         let hw = o
             .wind_only
             .histories
             .as_ref()
             .ok_or_else(|| anyhow::anyhow!("the wind-only run recorded no histories"))?;
-        add_wind_histories(&mut table, &basis, hw);
+        add_wind_histories(&mut table, basis, hw);
     }
     let models: Vec<&wvb::vehicle::VehicleModel> = event
         .placements
@@ -116,25 +248,17 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         .collect();
     let vehicle_outputs = sc.vehicle_outputs();
     if vehicle_outputs {
-        add_vehicle_histories(&mut table, h, &name);
+        add_vehicle_histories(&mut table, h, name);
     }
-    let mut meta = vec![
-        ("wvb_scenario_hash", scenario_hash(&sc)?),
-        ("wvb_roughness_seed", a.seed.to_string()),
-    ];
-    if let Some(w) = &wind {
-        meta.push(("wvb_wind_seed", a.seed.to_string()));
-        meta.push(("wvb_wind_speed_mps", w.speed.to_string()));
-    }
-    table.metadata = provenance(&meta);
+    table.metadata = provenance(meta);
     table.write_parquet(&out.join("histories.parquet"))?;
     write_atomic(
         &out.join("summary.json"),
         serde_json::to_string_pretty(&summary_json(
-            &basis,
-            &r,
+            basis,
+            r,
             wind_rows.as_deref(),
-            &name,
+            name,
             vehicle_outputs.then_some(&models[..]),
         ))?
         .as_bytes(),
@@ -143,16 +267,16 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         "{}: {} steps of {} s, {} modes, {:.3} s wall, {:.2} coupling iterations per step",
         sc.name,
         r.steps,
-        opts.dt,
+        e.dt,
         basis.n_modes(),
-        elapsed,
+        e.elapsed,
         r.mean_iterations
     );
-    print_peaks(&basis, &r.peaks);
+    print_peaks(basis, &r.peaks);
     for (v, acc) in r.max_vehicle_acceleration.iter().enumerate() {
         println!(
             "vehicle {:<12} max body acceleration {:.4} m/s²",
-            sc.vehicle_name(v),
+            name(v),
             acc
         );
     }
@@ -167,11 +291,8 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             );
         }
     }
-    if let (Some(w), Some(rows)) = (&wind, &wind_rows) {
-        println!(
-            "wind at U = {} m/s, {} s of wind only before the event:",
-            w.speed, w.spin_up_s
-        );
+    if let (Some((speed, spin_up)), Some(rows)) = (e.wind, &wind_rows) {
+        println!("wind at U = {speed} m/s, {spin_up} s of wind only before the event:");
         println!(
             "{:<12} {:<13} {:>8} {:>8} {:>14} {:>14} {:>14}",
             "point", "quantity", "1+I sub", "1+I tot", "wind mean", "wind rms", "wind peak"
@@ -224,9 +345,10 @@ fn run_trains(sc: &Scenario, a: SimulateArgs) -> Result<()> {
     sc.check_responses(&basis)?;
     let (event, names) = sc.rail_event()?;
     let opts = sc.rail_options(&basis, &event)?;
-    let seed = wvb::shared::seed::derive(a.seed, wvb::shared::seed::TRACK, 0);
+    let seed = a.seed.unwrap_or(0);
+    let track_seed = wvb::shared::seed::derive(seed, wvb::shared::seed::TRACK, 0);
     let track = match sc.track_plan(&basis)? {
-        Some(plan) => plan.generate(seed),
+        Some(plan) => plan.generate(track_seed),
         None => wvb::field::TrackProfile::straight(),
     };
     let t0 = std::time::Instant::now();
@@ -248,7 +370,7 @@ fn run_trains(sc: &Scenario, a: SimulateArgs) -> Result<()> {
     let mut table = wvb::output::rail::rail_histories_table(&basis, h, &name);
     table.metadata = provenance(&[
         ("wvb_scenario_hash", scenario_hash(sc)?),
-        ("wvb_track_seed", a.seed.to_string()),
+        ("wvb_track_seed", seed.to_string()),
     ]);
     table.write_parquet(&out.join("histories.parquet"))?;
     write_atomic(
