@@ -1,0 +1,147 @@
+#!/usr/bin/env python3
+"""Issue 13, run 2 (seed 004 Fig. 17): the busiest window of run 4 (8:00-11:00, 41 trucks,
+168 axles) at 20, 30 and 49.8 m/s, re-run with histories by `wvb simulate --sample` from the
+campaigns' own scenarios. Writes results/sutong_wind/run2.csv, run2_*.csv extracts and the
+plots fig17_*.png/svg.
+
+    python3 scripts/sutong_wind_run2.py --wvb target/release/wvb --work /tmp/run2
+    python3 scripts/sutong_wind_run2.py --plot-only --work /tmp/run2
+"""
+
+import argparse
+import csv
+import json
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pyarrow.parquet as pq
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+OUT = ROOT / "results" / "sutong_wind"
+# (label, scenario, sample): window 47 of run 4 is its busiest (41 trucks, 168 axles); in the
+# two-speed campaign sample 47 is at 30 m/s and sample 108 + 47 at 49.8 m/s
+CASES = [
+    ("20", "sutong_wind_u20_good", 47),
+    ("30", "sutong_wind_good", 47),
+    ("49.8", "sutong_wind_good", 155),
+]
+
+
+def run(args):
+    for label, scen, i in CASES:
+        out = pathlib.Path(args.work) / f"u{label}"
+        cmd = [args.wvb, "simulate", str(ROOT / "scenarios" / f"{scen}.toml"), "--sample", str(i), "--out", str(out)]
+        r = subprocess.run(["/usr/bin/time", "-f", "%e %U %S"] + cmd, capture_output=True, text=True)
+        if r.returncode != 0:
+            sys.exit(f"{' '.join(cmd)} failed:\n{r.stderr}")
+        wall, user, sys_ = (float(x) for x in r.stderr.strip().splitlines()[-1].split())
+        (out / "time.txt").write_text(f"{wall} s wall, {user + sys_:.2f} CPU-s\n")
+        print(label, "m/s:", (out / "time.txt").read_text().strip(), flush=True)
+
+
+def analyse(args):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows, hist = [], {}
+    for label, scen, i in CASES:
+        d = pathlib.Path(args.work) / f"u{label}"
+        h = pq.read_table(d / "histories.parquet").to_pydict()
+        t = np.array(h["t_s"])
+        r = dict(U=label, sample=i, steps=len(t), cost=(d / "time.txt").read_text().strip())
+        for q, unit, scale in (("displacement", "m", 1.0), ("moment", "nm", 1e-6)):
+            st = np.array(h[f"C_{q}_static_{unit}"]) * scale
+            wt = np.array(h[f"C_{q}_dynamic_{unit}"]) * scale
+            w = np.array(h[f"C_{q}_wind_{unit}"]) * scale
+            traffic = wt - w
+            hist[(label, q)] = (t, st, wt, w)
+            r[f"{q}_wind_mean"] = w.mean()
+            r[f"{q}_wind_sd"] = w.std()
+            r[f"{q}_wind_range"] = w.max() - w.min()
+            r[f"{q}_static_traffic_peak"] = st[np.argmax(np.abs(st))]
+            r[f"{q}_traffic_part_range"] = traffic.max() - traffic.min()
+            r[f"{q}_buffeting_over_traffic"] = (w.max() - w.min()) / np.abs(st).max()
+        # the 4-axle trucks: their smallest wheel force while on the deck
+        four = sorted({c.split("_axle")[0] for c in h if "_4ax_axle" in c and c.endswith("_force_n")})
+        mins = []
+        for v in four:
+            f = np.array([h[c] for c in h if c.startswith(v + "_axle") and c.endswith("_force_n")])
+            on = np.any(f != 0.0, axis=0)
+            mins.append((f[:, on].min() if on.any() else np.nan, v))
+        r["trucks_4ax"] = len(four)
+        r["trucks_4ax_with_a_wheel_force_le_0"] = sum(m <= 0.0 for m, _ in mins)
+        if mins:
+            m, v = min(mins)
+            r["min_4ax_wheel_force_kn"] = m / 1e3
+            r["min_4ax_vehicle"] = v
+        rows.append(r)
+        if label == "49.8" and four:
+            # the 4-axle truck of Fig. 17(c): the first one listed
+            v = four[0]
+            cols = [c for c in h if c.startswith(v + "_axle") and c.endswith("_force_n")]
+            hist[("forces", v)] = (t, {c: np.array(h[c]) for c in cols})
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    with open(OUT / "run2.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+    fig, axes = plt.subplots(3, 2, figsize=(12, 9), sharex=True)
+    for row, (label, _, _) in enumerate(CASES):
+        for col, (q, ylab) in enumerate((("displacement", "vertical displacement at C (m, down +)"), ("moment", "sagging moment at C (MN·m)"))):
+            t, st, wt, w = hist[(label, q)]
+            ax = axes[row, col]
+            ax.plot(t, w, lw=0.7, label="wind only $R_w$")
+            ax.plot(t, wt, lw=0.7, label="wind + traffic $R_{wt}$")
+            ax.plot(t, st, lw=1.0, color="k", label="static traffic $R_{st}$")
+            ax.set_title(f"U = {label} m/s", fontsize=9)
+            ax.set_ylabel(ylab, fontsize=8)
+            if row == 0 and col == 0:
+                ax.legend(fontsize=7)
+    for ax in axes[-1]:
+        ax.set_xlabel("t (s)")
+    fig.suptitle("Run 2 (seed 004 Fig. 17 a, b): the busiest 100 s window of 8-11 h at C; PLACEHOLDER coefficients", fontsize=10)
+    fig.tight_layout()
+    for ext in ("png", "svg"):
+        fig.savefig(OUT / f"fig17_ab_C.{ext}", dpi=110)
+    plt.close(fig)
+
+    forces = [k for k in hist if k[0] == "forces"]
+    if forces:
+        v = forces[0][1]
+        t, cols = hist[forces[0]]
+        fig, ax = plt.subplots(figsize=(10, 4))
+        for c, f in cols.items():
+            on = f != 0.0
+            ax.plot(t[on], f[on] / 1e3, lw=0.6, label=c.replace(v + "_", ""))
+        ax.axhline(0.0, color="k", lw=0.8)
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("wheel force (kN)")
+        ax.set_title(f"Run 2 (Fig. 17 c): wheel forces of truck {v} at 49.8 m/s (T1 PLACEHOLDER vehicle coefficients)", fontsize=9)
+        ax.legend(fontsize=6, ncol=4)
+        fig.tight_layout()
+        for ext in ("png", "svg"):
+            fig.savefig(OUT / f"fig17_c_wheel_forces.{ext}", dpi=110)
+        plt.close(fig)
+    print(json.dumps(rows, indent=1, default=str))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--wvb", default=str(ROOT / "target" / "release" / "wvb"))
+    ap.add_argument("--work", default="/tmp/run2")
+    ap.add_argument("--plot-only", action="store_true")
+    args = ap.parse_args()
+    if not args.plot_only:
+        run(args)
+    analyse(args)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
