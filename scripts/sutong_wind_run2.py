@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
-"""Issue 13, run 2 (seed 004 Fig. 17): the busiest window of run 4 (8:00-11:00, 41 trucks,
-168 axles) at 20, 30 and 49.8 m/s, re-run with histories by `wvb simulate --sample` from the
-campaigns' own scenarios. Writes results/sutong_wind/run2.csv, run2_*.csv extracts and the
-plots fig17_*.png/svg.
+"""Issue 13, run 2 (seed 004 Fig. 17): the busiest 10 min of the shipped day (9:00-9:10, 219
+trucks, 843 axles) at 20, 30 and 49.8 m/s, run with histories by `wvb simulate --sample k` on
+scenarios/sutong_wind_run2.toml (run 4's scenario on that one 10-min window). Writes
+results/sutong_wind/run2.csv and the plots fig17_*.png/svg. Each run needs ~9 GB of memory
+(the per-wheel histories of 219 trucks over 70 000 steps).
 
     python3 scripts/sutong_wind_run2.py --wvb target/release/wvb --work /tmp/run2
     python3 scripts/sutong_wind_run2.py --plot-only --work /tmp/run2
@@ -20,12 +21,11 @@ import pyarrow.parquet as pq
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 OUT = ROOT / "results" / "sutong_wind"
-# (label, scenario, sample): window 47 of run 4 is its busiest (41 trucks, 168 axles); in the
-# two-speed campaign sample 47 is at 30 m/s and sample 108 + 47 at 49.8 m/s
+# (label, scenario, sample): one window, sample k at speeds[k]
 CASES = [
-    ("20", "sutong_wind_u20_good", 47),
-    ("30", "sutong_wind_good", 47),
-    ("49.8", "sutong_wind_good", 155),
+    ("20", "sutong_wind_run2", 0),
+    ("30", "sutong_wind_run2", 1),
+    ("49.8", "sutong_wind_run2", 2),
 ]
 
 
@@ -50,8 +50,14 @@ def analyse(args):
     rows, hist = [], {}
     for label, scen, i in CASES:
         d = pathlib.Path(args.work) / f"u{label}"
-        h = pq.read_table(d / "histories.parquet").to_pydict()
-        t = np.array(h["t_s"])
+        # only the columns used (the whole table holds ~4500 columns of 70 000 steps)
+        names = pq.read_schema(d / "histories.parquet").names
+        want = ["t_s"] + [n for n in names if n.startswith("C_")]
+        want += [n for n in names if "_4ax_axle" in n and n.endswith("_force_n")]
+        tab = pq.read_table(d / "histories.parquet", columns=want)
+        h = {n: tab.column(n).to_numpy() for n in want}
+        del tab
+        t = h["t_s"]
         r = dict(U=label, sample=i, steps=len(t), cost=(d / "time.txt").read_text().strip())
         for q, unit, scale in (("displacement", "m", 1.0), ("moment", "nm", 1e-6)):
             st = np.array(h[f"C_{q}_static_{unit}"]) * scale
@@ -80,8 +86,8 @@ def analyse(args):
             r["min_4ax_vehicle"] = v
         rows.append(r)
         if label == "49.8" and four:
-            # the 4-axle truck of Fig. 17(c): the first one listed
-            v = four[0]
+            # Fig. 17(c): the 4-axle truck with the smallest wheel force
+            v = min(mins)[1]
             cols = [c for c in h if c.startswith(v + "_axle") and c.endswith("_force_n")]
             hist[("forces", v)] = (t, {c: np.array(h[c]) for c in cols})
     keys = list(dict.fromkeys(k for r in rows for k in r))
@@ -105,7 +111,7 @@ def analyse(args):
                 ax.legend(fontsize=7)
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
-    fig.suptitle("Run 2 (seed 004 Fig. 17 a, b): the busiest 100 s window of 8-11 h at C; PLACEHOLDER coefficients", fontsize=10)
+    fig.suptitle("Run 2 (seed 004 Fig. 17 a, b): the busiest 10 min of the day (9:00-9:10) at C; PLACEHOLDER coefficients", fontsize=10)
     fig.tight_layout()
     for ext in ("png", "svg"):
         fig.savefig(OUT / f"fig17_ab_C.{ext}", dpi=110)
