@@ -1584,7 +1584,8 @@ fn the_handed_over_spin_up_gives_the_bits_of_a_coupled_spin_up() {
 /// round-off of the decomposition (κ₁(V)·ε of the state, κ₁(V) ≈ 15 here) and of the
 /// steps (a few ε per step of a stable map, summed over the run's ~10³ steps): 1e-9 of the
 /// wind response's RMS leaves over two orders of margin over the measured 2e-12 and fails at
-/// any wrong term (a lost load step or a misplaced lag is O(1)).
+/// any wrong term (a lost load step or a misplaced lag is O(1)). The recurrence's baseline and
+/// AVX2 builds give the same bits.
 #[test]
 fn the_diagonal_wind_only_run_matches_the_newmark_one_to_round_off() {
     let sprung = "[[vehicles]]\nname = \"sprung\"\nspeed = 25.0\n[vehicles.model]\nkind = \"sprung_mass\"\nmass = 20e3\nk = 2e6\n";
@@ -1623,6 +1624,11 @@ fn the_diagonal_wind_only_run_matches_the_newmark_one_to_round_off() {
         };
         let fast = run(&setup);
         let reference = run(&setup.clone().newmark_wind_only());
+        // the baseline build of the recurrence's step gives the AVX2 build's bits
+        let baseline = run(&setup.clone().baseline_recurrence(&basis, &extras, base.dt));
+        assert_eq!(baseline.wind_only.responses, fast.wind_only.responses);
+        assert_eq!(baseline.coupled.peaks_sub, fast.coupled.peaks_sub);
+        assert_eq!(baseline.coupled.peaks_tot, fast.coupled.peaks_tot);
         for j in 0..basis.responses.len() {
             let (a, b) = (
                 &fast.wind_only.responses[j],

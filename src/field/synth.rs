@@ -213,7 +213,7 @@ impl Synth {
 #[inline]
 pub fn draw(rng: &mut ChaCha8Rng, kind: Amplitudes, out: &mut [Complex64]) {
     match kind {
-        Amplitudes::Gaussian => out.iter_mut().for_each(|z| *z = complex_gaussian(rng)),
+        Amplitudes::Gaussian => complex_gaussians(rng, out),
         Amplitudes::RandomPhase => out.iter_mut().for_each(|z| {
             let phi = uniform01(rng) * std::f64::consts::TAU;
             *z = Complex64::new(phi.cos(), phi.sin());
@@ -231,6 +231,13 @@ fn uniform01(rng: &mut ChaCha8Rng) -> f64 {
 /// unit disc, `s = a² + b²`, then `(a, b)·sqrt(−ln s / s)` are two independent N(0, ½)).
 #[inline]
 pub fn complex_gaussian(rng: &mut ChaCha8Rng) -> Complex64 {
+    polar_scale(disc_point(rng))
+}
+
+/// The first half of [`complex_gaussian`]: `(a, b)` uniform in the open unit disc (nonzero),
+/// by rejection from the square.
+#[inline]
+pub fn disc_point(rng: &mut ChaCha8Rng) -> Complex64 {
     const SCALE: f64 = 1.0 / (1u64 << 31) as f64;
     loop {
         let r = rng.next_u64();
@@ -238,10 +245,51 @@ pub fn complex_gaussian(rng: &mut ChaCha8Rng) -> Complex64 {
         let b = (r as u32) as f64 * SCALE - 1.0;
         let s = a * a + b * b;
         if s < 1.0 && s > 0.0 {
-            let f = (-s.ln() / s).sqrt();
-            return Complex64::new(a * f, b * f);
+            return Complex64::new(a, b);
         }
     }
+}
+
+/// The second half of [`complex_gaussian`]: `(a, b)·sqrt(−ln s / s)`. Kept apart so that a
+/// batch draws all its disc points first (the rejection loop) and then scales them in a loop of
+/// independent iterations, which the CPU overlaps (the same numbers as one call per value).
+#[inline]
+pub fn polar_scale(z: Complex64) -> Complex64 {
+    polar_factor(z, minus_ln_norm(z))
+}
+
+/// −ln s, s = a² + b² of a disc point z = (a, b).
+#[inline]
+fn minus_ln_norm(z: Complex64) -> f64 {
+    -(z.re * z.re + z.im * z.im).ln()
+}
+
+/// (a, b)·sqrt(l / s) with l = −ln s.
+#[inline(always)]
+fn polar_factor(z: Complex64, l: f64) -> Complex64 {
+    let (a, b) = (z.re, z.im);
+    let f = (l / (a * a + b * b)).sqrt();
+    Complex64::new(a * f, b * f)
+}
+
+/// [`polar_scale`] of every disc point in `z`, `ln` (as long) scratch: the logarithms in one
+/// loop (library calls), then the divisions and square roots in a loop that vectorises. The
+/// same operations on the same values: the same numbers.
+pub fn polar_scale_all(z: &mut [Complex64], ln: &mut [f64]) {
+    let ln = &mut ln[..z.len()];
+    for (l, z) in ln.iter_mut().zip(z.iter()) {
+        *l = minus_ln_norm(*z);
+    }
+    for (z, &l) in z.iter_mut().zip(ln.iter()) {
+        *z = polar_factor(*z, l);
+    }
+}
+
+/// Fills `out` with [`complex_gaussian`] values in order, drawing all disc points first.
+#[inline]
+pub fn complex_gaussians(rng: &mut ChaCha8Rng, out: &mut [Complex64]) {
+    out.iter_mut().for_each(|z| *z = disc_point(rng));
+    out.iter_mut().for_each(|z| *z = polar_scale(*z));
 }
 
 /// Applies the AR(1) recursion of an exponential (Markov) coherence across a sorted line of

@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 use crate::shared::error::{positive, toml_key, KeyError, Names};
 
 use super::spectrum::{variance_ratio, TurbulenceModel, TurbulenceSpectrum, KARMAN};
-use super::synth::{cholesky_packed, complex_gaussian, Amplitudes, Grid, Synth};
+use super::synth::{cholesky_packed, disc_point, polar_scale_all, Amplitudes, Grid, Synth};
 
 /// Along-wind spectrum.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -384,7 +384,7 @@ impl WindConfig {
 }
 
 /// u and w on a line of points at one height; time series point-major.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct WindField {
     /// Time step (s); sample i is at t = i·dt.
     pub dt: f64,
@@ -453,14 +453,24 @@ pub struct WindPoints {
 }
 
 /// Draws the coefficients of one point: for every bin, ξ_u then ξ_w (the order both algorithms
-/// share).
-fn draw_point(rng: &mut ChaCha8Rng, kind: Amplitudes, u: &mut [Complex64], w: &mut [Complex64]) {
+/// share); `ln` (as long as `u`) is scratch.
+fn draw_point(
+    rng: &mut ChaCha8Rng,
+    kind: Amplitudes,
+    u: &mut [Complex64],
+    w: &mut [Complex64],
+    ln: &mut [f64],
+) {
     match kind {
         Amplitudes::Gaussian => {
+            // the disc points in the draw order (ξ_u, ξ_w per bin), then their scaling
+            // (`synth::polar_scale`): the values of one `complex_gaussian` call each
             for (a, b) in u.iter_mut().zip(w.iter_mut()) {
-                *a = complex_gaussian(rng);
-                *b = complex_gaussian(rng);
+                *a = disc_point(rng);
+                *b = disc_point(rng);
             }
+            polar_scale_all(u, ln);
+            polar_scale_all(w, ln);
         }
         Amplitudes::RandomPhase => {
             use rand::Rng;
@@ -540,6 +550,14 @@ impl WindLinePlan {
 
     /// One realisation for `seed` (deterministic, single-threaded).
     pub fn generate(&self, seed: u64) -> WindField {
+        let mut field = WindField::default();
+        self.generate_into(seed, &mut field);
+        field
+    }
+
+    /// [`WindLinePlan::generate`] into `field`, reusing its buffers (every value is written:
+    /// the same record whatever `field` held).
+    pub fn generate_into(&self, seed: u64, field: &mut WindField) {
         let mut rng = crate::shared::seed::rng(seed);
         let nb = self.grid.n_bins();
         let (n, n_t, np) = (self.grid.n_fft, self.n_t, self.x.len());
@@ -549,20 +567,29 @@ impl WindLinePlan {
         let (mut au, mut aw) = (vec![zero; nb], vec![zero; nb]);
         let mut buf = vec![zero; n];
         let mut scratch = vec![zero; self.synth.scratch_len()];
-        let mut u = vec![0.0; np * n_t];
-        let mut w = vec![0.0; np * n_t];
+        // scratch per bin: the draws' logarithms, then the coherence's powers ρ_k
+        let mut tmp = vec![0.0; nb];
+        let (u, w) = (&mut field.u, &mut field.w);
+        for v in [&mut *u, &mut *w] {
+            v.truncate(np * n_t);
+            v.resize(np * n_t, 0.0);
+        }
         let df = self.grid.df;
         for j in 0..np {
-            draw_point(&mut rng, self.amplitudes, &mut cu, &mut cw);
+            draw_point(&mut rng, self.amplitudes, &mut cu, &mut cw, &mut tmp);
             if j > 0 {
                 // ρ_k = exp(−C f_k Δx/U) = q^k with q = exp(−C Δf Δx/U).
                 let gap = self.x[j] - self.x[j - 1];
                 for (c, p, cc) in [(&mut cu, &pu, self.cu), (&mut cw, &pw, self.cw)] {
                     let q = (-cc * df * gap / self.mean).exp();
+                    // the powers first (a chain of products), then a loop that vectorises
                     let mut rho = q.powi(self.grid.k_lo as i32);
-                    for (zc, &zp) in c.iter_mut().zip(p.iter()) {
-                        *zc = rho * zp + (1.0 - rho * rho).max(0.0).sqrt() * *zc;
+                    for r in tmp.iter_mut() {
+                        *r = rho;
                         rho *= q;
+                    }
+                    for ((zc, &zp), &rho) in c.iter_mut().zip(p.iter()).zip(tmp.iter()) {
+                        *zc = rho * zp + (1.0 - rho * rho).max(0.0).sqrt() * *zc;
                     }
                 }
             }
@@ -579,15 +606,8 @@ impl WindLinePlan {
                 w[j * n_t + i] = c.im;
             }
         }
-        WindField {
-            dt: self.dt,
-            n_t,
-            z: self.z,
-            mean: self.mean,
-            x: self.x.clone(),
-            u,
-            w,
-        }
+        (field.dt, field.n_t, field.z, field.mean) = (self.dt, n_t, self.z, self.mean);
+        field.x.clone_from(&self.x);
     }
 }
 
@@ -672,12 +692,14 @@ impl WindPointsPlan {
         let zero = Complex64::new(0.0, 0.0);
         let mut xi_u = vec![zero; np * nb];
         let mut xi_w = vec![zero; np * nb];
+        let mut ln = vec![0.0; nb];
         for j in 0..np {
             draw_point(
                 &mut rng,
                 self.amplitudes,
                 &mut xi_u[j * nb..(j + 1) * nb],
                 &mut xi_w[j * nb..(j + 1) * nb],
+                &mut ln,
             );
         }
         // Distances and mean-speed averages, packed lower triangle.
@@ -759,6 +781,37 @@ pub fn generate_points(cfg: &WindConfig, points: &[[f64; 3]], seed: u64) -> Resu
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_point_draws_the_values_of_one_complex_gaussian_call_each() {
+        // draw_point batches the polar method (disc points, then the scaling): the same bits
+        // as the one-value-at-a-time method, ξ_u then ξ_w bin by bin
+        use rand::Rng;
+        let polar = |rng: &mut ChaCha8Rng| loop {
+            const SCALE: f64 = 1.0 / (1u64 << 31) as f64;
+            let r = rng.next_u64();
+            let a = (r >> 32) as u32 as f64 * SCALE - 1.0;
+            let b = (r as u32) as f64 * SCALE - 1.0;
+            let s = a * a + b * b;
+            if s < 1.0 && s > 0.0 {
+                let f = (-s.ln() / s).sqrt();
+                return Complex64::new(a * f, b * f);
+            }
+        };
+        let nb = 301;
+        let zero = Complex64::new(0.0, 0.0);
+        let (mut u, mut w, mut ln) = (vec![zero; nb], vec![zero; nb], vec![0.0; nb]);
+        let mut rng = crate::shared::seed::rng(7);
+        draw_point(&mut rng, Amplitudes::Gaussian, &mut u, &mut w, &mut ln);
+        let mut one = crate::shared::seed::rng(7);
+        let bits = |z: Complex64| (z.re.to_bits(), z.im.to_bits());
+        for m in 0..nb {
+            assert_eq!(bits(u[m]), bits(polar(&mut one)), "bin {m}");
+            assert_eq!(bits(w[m]), bits(polar(&mut one)), "bin {m}");
+        }
+        // and the streams stay in step
+        assert_eq!(rng.next_u64(), one.next_u64());
+    }
 
     #[test]
     fn defaults_validate_and_toml_round_trips() {

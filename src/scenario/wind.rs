@@ -24,6 +24,7 @@ use crate::bridge::ModalBasis;
 use crate::field::{RoadProfile, WindConfig};
 use crate::linalg::DMat;
 use crate::shared::error::KeyError;
+use crate::shared::pool::Pool;
 use crate::solver::diagonal::DiagonalBridge;
 use crate::solver::kinematics::{Instance, Kinematics};
 use crate::solver::{
@@ -629,6 +630,8 @@ pub struct WindSetup {
     /// The wind-only run as a diagonalised recurrence ([`WindSetup::wind_only_recurrence`]),
     /// built on first use; None: the wind-only run keeps the Newmark step.
     recurrence: OnceLock<Option<Arc<DiagonalBridge>>>,
+    /// The samples' deck wind records, given back when a sample is dropped (megabytes each).
+    fields: Pool<crate::field::WindField>,
 }
 
 /// The deck wind record of a run: the plan on the load grid and the record length it covers.
@@ -698,6 +701,7 @@ impl WindSetup {
             projection,
             point_forces,
             recurrence: OnceLock::new(),
+            fields: Pool::default(),
         }))
     }
 
@@ -915,7 +919,8 @@ impl WindSetup {
     /// independent of the traffic and roughness drawn from the same seed), its first sample at
     /// time `t0` (the start of the run).
     pub fn sample<'a>(&'a self, plan: &DeckWindPlan, seed: u64, t0: f64) -> Result<WindSample<'a>> {
-        let field = plan.plan.generate(seed);
+        let mut field = self.fields.take().unwrap_or_default();
+        plan.plan.generate_into(seed, &mut field);
         let model = self.aero.spec.model;
         let (series, qs) = if model == Model::Qs {
             (
@@ -960,6 +965,13 @@ impl WindSetup {
             forces_at: vec![[0.0; 3]; 2 * self.aero.grid.len()],
             forces_interval: None,
         })
+    }
+}
+
+/// The record goes back to its setup's pool for the next sample.
+impl Drop for WindSample<'_> {
+    fn drop(&mut self) {
+        self.setup.fields.put(std::mem::take(&mut self.field));
     }
 }
 
@@ -1368,6 +1380,23 @@ impl WindSetup {
     /// before the recurrence): the reference the recurrence is checked against (tests/aero.rs).
     pub fn newmark_wind_only(mut self) -> Self {
         self.recurrence = OnceLock::from(None);
+        self
+    }
+
+    /// This setup with the baseline build of the wind-only recurrence at time step `dt` (no
+    /// AVX2; None where [`WindSetup::wind_only_recurrence`] refuses it): the check that both
+    /// builds give the same bits (tests/aero.rs).
+    pub fn baseline_recurrence(
+        mut self,
+        basis: &ModalBasis,
+        extras: &ModalExtras,
+        dt: f64,
+    ) -> Self {
+        let d = self
+            .wind_only_recurrence(basis, extras, dt)
+            .and_then(|_| DiagonalBridge::new(basis, extras, dt).ok())
+            .map(|d| Arc::new(d.baseline()));
+        self.recurrence = OnceLock::from(d);
         self
     }
 

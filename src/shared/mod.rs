@@ -9,6 +9,7 @@
 //!   tokenising CSV lines (quoted fields).
 //! - [`fsio`]: atomic file writes whose errors name the file.
 //! - [`os`]: CPU time of a thread or the process, host name, process liveness.
+//! - [`pool`]: large buffers kept between samples (no fresh pages per sample).
 //! - [`error`]: [`KeyError`], the error of a configuration value that names its key.
 //! - [`fnv1a`]: the content hash of fingerprints.
 
@@ -16,6 +17,7 @@ pub mod civil;
 pub mod error;
 pub mod fsio;
 pub mod os;
+pub mod pool;
 pub mod seed;
 pub mod text;
 

@@ -27,9 +27,10 @@ use anyhow::{bail, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{self, ComputeEigenvectors};
 use faer::linalg::matmul::matmul;
-use faer::linalg::solvers::Solve;
+use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::{Accum, Mat, MatRef, Par};
 
+use super::kernels::{fused_mul_add, padded, Fused};
 use super::kinematics::Kinematics;
 use super::modes::Matrices;
 use super::partitioned::PartitionedStepper;
@@ -41,6 +42,7 @@ use crate::bridge::ModalBasis;
 use crate::field::RoadProfile;
 use crate::linalg::Lu;
 use crate::response::Peaks;
+use crate::shared::pool::Pool;
 
 /// Largest accepted 1-norm condition number κ₁(V) = ‖V‖₁‖V⁻¹‖₁ of the eigenvector matrix (unit
 /// columns, a complex pair's two columns scaled together). The projection and the
@@ -96,16 +98,24 @@ pub struct DiagonalBridge {
     lags: usize,
     /// Reduced state size (2+L)·N.
     ns: usize,
-    /// ξ_{k+1,i} = diag_i ξ_{k,i} + off_i ξ_{k,partner_i} (+ loads).
+    /// ξ_{k+1,i} = diag_i ξ_{k,i} + off_i ξ_{k,partner(i)} (+ loads), in the step's layout
+    /// ([`Layout`]).
     diag: Vec<f64>,
     off: Vec<f64>,
-    partner: Vec<usize>,
-    /// V (ns × ns).
+    layout: Layout,
+    /// V (ns × ns), columns in the decomposition's order, and its LU factors (ξ₀ = V⁻¹z₀ per run).
     v: Mat<f64>,
-    /// [W₀; W₁] (2ns × N).
+    v_lu: PartialPivLu<f64>,
+    /// [W₀; W₁] (2ns × N), rows in the step's layout.
     w: Mat<f64>,
-    /// R V_q (responses × ns), row-major.
+    /// R V_q (responses × ld), row-major, columns in the step's layout, rows zero-padded to
+    /// ld = [`padded`]`(ns)` for [`fused_mul_add`].
     resp: Vec<f64>,
+    /// Run the AVX2 build of the step (detected; [`DiagonalBridge::baseline`] turns it off).
+    avx2: bool,
+    /// The runs' projected load series [W₀; W₁]·series (2ns × samples, megabytes), kept
+    /// between runs.
+    projected: Pool<Mat<f64>>,
     lift: Lift,
 }
 
@@ -242,20 +252,44 @@ impl DiagonalBridge {
                 resp[r * ns + c] = (0..n).map(|i| shape.values[i] * v[(i, c)]).sum();
             }
         }
+        // the step's layout: the same numbers, moved
+        let layout = Layout::new(&partner);
+        let order = &layout.order;
+        let w = Mat::from_fn(2 * ns, n, |i, j| {
+            let (half, k) = (i / ns, i % ns);
+            w[(half * ns + order[k], j)]
+        });
+        let ld = padded(ns);
+        let resp = (0..nr * ld)
+            .map(|i| match i % ld {
+                c if c < ns => resp[(i / ld) * ns + order[c]],
+                _ => 0.0,
+            })
+            .collect();
         Ok(Self {
             dt,
             condition,
             n,
             lags,
             ns,
-            diag,
-            off,
-            partner,
+            diag: order.iter().map(|&k| diag[k]).collect(),
+            off: order.iter().map(|&k| off[k]).collect(),
+            layout,
             v,
+            v_lu: lu,
             w,
             resp,
             lift,
+            avx2: avx2(),
+            projected: Pool::default(),
         })
+    }
+
+    /// This recurrence with the baseline build of its step and of the responses' product
+    /// (the same bits as the AVX2 build, tests/aero.rs).
+    pub fn baseline(mut self) -> Self {
+        self.avx2 = false;
+        self
     }
 
     /// The wind-only run of [`super::simulate_bridge_only`] with `opts` (its grid, initial
@@ -310,7 +344,10 @@ impl DiagonalBridge {
         let cst: Vec<f64> = (0..ns).map(|i| c2[(i, 0)] + c2[(ns + i, 0)]).collect();
         let projected = series.map(|s| {
             let data = MatRef::from_column_major_slice(&s.data, n, s.n_t);
-            let mut g = Mat::<f64>::zeros(2 * ns, s.n_t);
+            let mut g = self.projected.lease(|old| {
+                old.filter(|g| g.nrows() == 2 * ns && g.ncols() == s.n_t)
+                    .unwrap_or_else(|| Mat::zeros(2 * ns, s.n_t))
+            });
             matmul(
                 g.as_mut(),
                 Accum::Replace,
@@ -327,41 +364,55 @@ impl DiagonalBridge {
             z0[(i, 0)] = q0[i];
             z0[(n + i, 0)] = qd0[i];
         }
-        let xi0 = self.v.partial_piv_lu().solve(z0);
-        let mut xi: Vec<f64> = (0..ns).map(|i| xi0[(i, 0)]).collect();
-        let mut next = vec![0.0; ns];
+        let xi0 = self.v_lu.solve(z0);
+        // ξ zero-padded to ld for the responses' product
+        let ld = padded(ns);
+        let mut xi = vec![0.0; ld];
+        for (x, &k) in xi.iter_mut().zip(&self.layout.order) {
+            *x = xi0[(k, 0)];
+        }
+        let mut next = vec![0.0; ld];
         let nr = basis.responses.len();
         let mut peaks = vec![Peaks::default(); nr];
         let mut responses = vec![Vec::new(); if opts.record_responses { nr } else { 0 }];
         let mut handed = None;
         let mut t_prev = grid.time(0);
-        let (diag, off, partner) = (&self.diag[..ns], &self.off[..ns], &self.partner[..ns]);
+        let mut rv = vec![0.0; nr];
+        let (avx2, isa) = if self.avx2 {
+            (true, Fused::detect())
+        } else {
+            (false, Fused::Portable)
+        };
         for k in 1..=grid.n_steps {
             let t = grid.time(k);
-            // the loops run over zipped slices (no bounds checks but the partner's)
-            let (x0, nx) = (&xi[..ns], &mut next[..ns]);
-            for (i, (((v, &d), &o), &c)) in nx.iter_mut().zip(diag).zip(off).zip(&cst).enumerate() {
-                *v = d * x0[i] + o * x0[partner[i]] + c;
-            }
-            if let (Some(g), Some(s)) = (&projected, series) {
-                let ((a0, b0, f0), (a1, b1, f1)) = (s.weights(t_prev), s.weights(t));
-                let (a0, b0) = (&g.col_as_slice(a0)[..ns], &g.col_as_slice(b0)[..ns]);
-                let (a1, b1) = (&g.col_as_slice(a1)[ns..], &g.col_as_slice(b1)[ns..]);
-                for ((((v, &x), &y), &p), &q) in nx.iter_mut().zip(a0).zip(b0).zip(a1).zip(b1) {
-                    *v = (*v + (x + f0 * (y - x))) + (p + f1 * (q - p));
+            let loads = match (&projected, series) {
+                (Some(g), Some(s)) => {
+                    let ((a0, b0, f0), (a1, b1, f1)) = (s.weights(t_prev), s.weights(t));
+                    Some(Loads {
+                        at: [
+                            &g.col_as_slice(a0)[..ns],
+                            &g.col_as_slice(b0)[..ns],
+                            &g.col_as_slice(a1)[ns..],
+                            &g.col_as_slice(b1)[ns..],
+                        ],
+                        f0,
+                        f1,
+                    })
                 }
-            }
+                _ => None,
+            };
+            let finite = self.step(avx2, &xi, &cst, loads, &mut next);
             std::mem::swap(&mut xi, &mut next);
-            if !xi.iter().all(|v| v.is_finite()) {
+            if !finite {
                 return Ok((
                     self.result(peaks, responses, Status::Diverged { t }, k),
                     None,
                 ));
             }
             if opts.peak_window.is_none_or(|(a, b)| t >= a && t <= b) {
-                for r in 0..nr {
-                    let row = &self.resp[r * ns..(r + 1) * ns];
-                    let dv = super::kernels::dot(row, &xi);
+                rv.iter_mut().for_each(|v| *v = 0.0);
+                fused_mul_add(isa, &self.resp, &xi, &mut rv);
+                for (r, &dv) in rv.iter().enumerate() {
                     peaks[r].record(t, 0.0, dv);
                     if opts.record_responses {
                         responses[r].push(dv);
@@ -382,6 +433,12 @@ impl DiagonalBridge {
     /// The full state (q, q̇, q̈, y) at time t from ξ.
     fn state_at(&self, t: f64, xi: &[f64], hold: &[f64], series: Option<&ModalSeries>) -> State {
         let (n, ns) = (self.n, self.ns);
+        // ξ back in the decomposition's order, so z sums in the order of V's columns
+        let mut x = vec![0.0; ns];
+        for (&k, &v) in self.layout.order.iter().zip(xi) {
+            x[k] = v;
+        }
+        let xi = &x;
         let z: Vec<f64> = (0..ns)
             .map(|i| (0..ns).map(|c| self.v[(i, c)] * xi[c]).sum())
             .collect();
@@ -424,6 +481,116 @@ impl DiagonalBridge {
             flops: 0.0,
             vehicles: Vec::new(),
         }
+    }
+}
+
+/// The order of ξ in the step: the first components of the complex pairs, then their second
+/// components in the same order, then the real eigenvalues (np pairs, nr reals), so a partner
+/// is at a fixed distance and the step runs over contiguous slices. ξ is only relabelled: every
+/// component is computed as in the decomposition's order, from the same numbers.
+#[derive(Debug, Clone)]
+struct Layout {
+    /// Decomposition index of each position.
+    order: Vec<usize>,
+    pairs: usize,
+}
+
+impl Layout {
+    fn new(partner: &[usize]) -> Self {
+        let firsts: Vec<usize> = (0..partner.len()).filter(|&j| partner[j] > j).collect();
+        let mut order: Vec<usize> = firsts.clone();
+        order.extend(firsts.iter().map(|&j| partner[j]));
+        order.extend((0..partner.len()).filter(|&j| partner[j] == j));
+        Self {
+            order,
+            pairs: firsts.len(),
+        }
+    }
+}
+
+/// A step's buffeting loads: the projected series' columns (W₀ at the samples around t_k, W₁
+/// around t_k+1) and the interpolation weights.
+struct Loads<'a> {
+    at: [&'a [f64]; 4],
+    f0: f64,
+    f1: f64,
+}
+
+/// True when the CPU runs the AVX2 build of the step.
+fn avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+impl DiagonalBridge {
+    /// One step ξ → `next`; false when a new value is not finite. The AVX2 build has wider
+    /// vectors only (no fused multiply–add): the same bits.
+    #[inline]
+    fn step(
+        &self,
+        avx2: bool,
+        xi: &[f64],
+        cst: &[f64],
+        loads: Option<Loads>,
+        next: &mut [f64],
+    ) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if avx2 {
+            // SAFETY: the CPU has AVX2 (`avx2()`)
+            return unsafe { self.step_avx2(xi, cst, loads, next) };
+        }
+        let _ = avx2;
+        self.step_body(xi, cst, loads, next)
+    }
+
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn step_avx2(
+        &self,
+        xi: &[f64],
+        cst: &[f64],
+        loads: Option<Loads>,
+        next: &mut [f64],
+    ) -> bool {
+        self.step_body(xi, cst, loads, next)
+    }
+
+    /// ξ'_i = (d_i ξ_i + o_i ξ_partner(i) + c_i) + (W₀f_k)_i + (W₁f_k+1)_i, with the loads
+    /// interpolated linearly between their samples.
+    #[inline(always)]
+    fn step_body(&self, xi: &[f64], cst: &[f64], loads: Option<Loads>, next: &mut [f64]) -> bool {
+        let (ns, np) = (self.ns, self.layout.pairs);
+        let (x, nx) = (&xi[..ns], &mut next[..ns]);
+        let (d, o, c) = (&self.diag[..ns], &self.off[..ns], &cst[..ns]);
+        let (xa, xb, xr) = (&x[..np], &x[np..2 * np], &x[2 * np..]);
+        // (own, partner) per position, segment by segment
+        for (range, own, other) in [(0..np, xa, xb), (np..2 * np, xb, xa), (2 * np..ns, xr, xr)] {
+            let r = range.clone();
+            for ((((v, &d), &o), &c), (&a, &b)) in nx[r.clone()]
+                .iter_mut()
+                .zip(&d[r.clone()])
+                .zip(&o[r.clone()])
+                .zip(&c[r])
+                .zip(own.iter().zip(other))
+            {
+                *v = d * a + o * b + c;
+            }
+        }
+        if let Some(Loads { at, f0, f1 }) = loads {
+            let [a0, b0, a1, b1] = at.map(|s| &s[..ns]);
+            for ((((v, &x), &y), &p), &q) in nx.iter_mut().zip(a0).zip(b0).zip(a1).zip(b1) {
+                *v = (*v + (x + f0 * (y - x))) + (p + f1 * (q - p));
+            }
+        }
+        !nx.iter().fold(false, |bad, v| bad | !v.is_finite())
     }
 }
 
