@@ -567,8 +567,7 @@ impl WindLinePlan {
         let (mut au, mut aw) = (vec![zero; nb], vec![zero; nb]);
         let mut buf = vec![zero; n];
         let mut scratch = vec![zero; self.synth.scratch_len()];
-        // scratch per bin: the draws' logarithms, then the coherence's powers ρ_k
-        let mut tmp = vec![0.0; nb];
+        let mut ln = vec![0.0; nb];
         let (u, w) = (&mut field.u, &mut field.w);
         for v in [&mut *u, &mut *w] {
             v.truncate(np * n_t);
@@ -576,20 +575,16 @@ impl WindLinePlan {
         }
         let df = self.grid.df;
         for j in 0..np {
-            draw_point(&mut rng, self.amplitudes, &mut cu, &mut cw, &mut tmp);
+            draw_point(&mut rng, self.amplitudes, &mut cu, &mut cw, &mut ln);
             if j > 0 {
                 // ρ_k = exp(−C f_k Δx/U) = q^k with q = exp(−C Δf Δx/U).
                 let gap = self.x[j] - self.x[j - 1];
                 for (c, p, cc) in [(&mut cu, &pu, self.cu), (&mut cw, &pw, self.cw)] {
                     let q = (-cc * df * gap / self.mean).exp();
-                    // the powers first (a chain of products), then a loop that vectorises
                     let mut rho = q.powi(self.grid.k_lo as i32);
-                    for r in tmp.iter_mut() {
-                        *r = rho;
-                        rho *= q;
-                    }
-                    for ((zc, &zp), &rho) in c.iter_mut().zip(p.iter()).zip(tmp.iter()) {
+                    for (zc, &zp) in c.iter_mut().zip(p.iter()) {
                         *zc = rho * zp + (1.0 - rho * rho).max(0.0).sqrt() * *zc;
+                        rho *= q;
                     }
                 }
             }
