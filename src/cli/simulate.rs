@@ -50,6 +50,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     let mut opts = sc.solver_options(&basis, &event.models)?;
     opts.record_histories = true;
     sc.check_duration(&basis, &event, &opts)?;
+    print_driver_report(&sc, &event, &opts)?;
     let road = match sc.roughness_plan(&basis)? {
         Some(plan) => plan.generate(a.seed),
         None => RoadProfile::smooth(),
@@ -308,4 +309,36 @@ fn print_peaks(basis: &wvb::bridge::ModalBasis, peaks: &[wvb::response::Peaks]) 
             p.impact_factor()
         );
     }
+}
+
+/// The closed-loop stability of each vehicle's equivalent bicycle with the driver (before the
+/// run; an unstable loop stops it in the solver unless `[driver] allow_unstable = true`).
+fn print_driver_report(
+    sc: &Scenario,
+    event: &wvb::solver::Event,
+    opts: &wvb::solver::SolverOptions,
+) -> Result<()> {
+    let Some(d) = opts.driver else {
+        return Ok(());
+    };
+    let loops = wvb::solver::driver_stability(event, opts)?;
+    for (i, st) in loops.iter().enumerate() {
+        let name = sc.vehicle_name(i);
+        match st {
+            Some(st) => {
+                let r = st.roots[0];
+                println!(
+                    "driver (lambda1 = {} rad/m, lambda2 = {} rad·s/m, delay_s = {} s): vehicle `{name}` equivalent bicycle, rightmost root {:.4} ± {:.4}i 1/s: {}",
+                    d.lambda1,
+                    d.lambda2,
+                    d.delay,
+                    r.re,
+                    r.im.abs(),
+                    if st.stable() { "stable" } else { "UNSTABLE" }
+                );
+            }
+            None => println!("driver: vehicle `{name}` has no slip-angle tyres (not steered)"),
+        }
+    }
+    Ok(())
 }

@@ -137,6 +137,9 @@ pub struct SampleVehicles {
     /// The accident types that occurred (`overturning`, `side_slip`, `yaw` joined by `+`, or
     /// `none`).
     pub accident: String,
+    /// Largest |lane offset| (m) and |yaw| (rad) of the vehicles moving freely sideways
+    /// (slip-angle tyres; columns `max_lane_offset_m`, `max_yaw_rad`); None without any.
+    pub lateral: Option<[f64; 2]>,
 }
 
 impl SampleVehicles {
@@ -162,6 +165,13 @@ impl SampleVehicles {
                 v.iter().any(|o| o.accidents.side_slip),
                 v.iter().any(|o| o.accidents.yaw),
             ),
+            lateral: v.iter().any(|o| o.free_lateral).then(|| {
+                let free = || v.iter().filter(|o| o.free_lateral);
+                [
+                    free().map(|o| o.max_offset).fold(0.0, f64::max),
+                    free().map(|o| o.max_yaw).fold(0.0, f64::max),
+                ]
+            }),
         }
     }
 
@@ -174,6 +184,7 @@ impl SampleVehicles {
             max_av_mps2: f64::NAN,
             comfort_level: 0,
             accident: "none".into(),
+            lateral: None,
         }
     }
 }
@@ -293,6 +304,9 @@ pub fn samples_table(
     let windy = samples.iter().any(|s| s.wind.is_some());
     let mut w = WindRows::default();
     let vehicular = samples.iter().any(|s| s.vehicles.is_some());
+    let lateral = samples
+        .iter()
+        .any(|s| s.vehicles.as_ref().is_some_and(|v| v.lateral.is_some()));
     let mut v = VehicleRows::default();
     for s in samples {
         for &j in order {
@@ -342,6 +356,9 @@ pub fn samples_table(
                 v.max_av.push(x.max_av_mps2);
                 v.level.push(x.comfort_level);
                 v.accident.push(x.accident);
+                let [offset, yaw] = x.lateral.unwrap_or([f64::NAN; 2]);
+                v.max_offset.push(offset);
+                v.max_yaw.push(yaw);
             }
         }
     }
@@ -384,6 +401,10 @@ pub fn samples_table(
         t.push("max_av_mps2", Column::F64(v.max_av));
         t.push("comfort_level", Column::U32(v.level));
         t.push("accident", Column::Cat(v.accident));
+        if lateral {
+            t.push("max_lane_offset_m", Column::F64(v.max_offset));
+            t.push("max_yaw_rad", Column::F64(v.max_yaw));
+        }
     }
     for (k, v) in factors {
         t.push(
@@ -500,6 +521,8 @@ struct VehicleRows {
     max_av: Vec<f64>,
     level: Vec<u32>,
     accident: Vec<String>,
+    max_offset: Vec<f64>,
+    max_yaw: Vec<f64>,
 }
 
 /// The wind-on columns (one value per row).

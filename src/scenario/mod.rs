@@ -15,8 +15,9 @@ use serde::{Deserialize, Serialize};
 use crate::bridge::{BridgeConfig, ModalBasis, Quantity};
 use crate::field::roughness::{wheel_paths, RoughnessConfig, RoughnessPlan};
 use crate::shared::{Direction, DEFAULT_TRACK_WIDTH_M};
-use crate::solver::{ContactLaw, Coupling, Event, Placement, SolverOptions};
+use crate::solver::{ContactLaw, Coupling, Event, Placement, SolverOptions, TyreLateral};
 use crate::traffic::WindowConfig;
+use crate::vehicle::lateral::Driver;
 use crate::vehicle::library::VehicleSpec;
 use crate::vehicle::VehicleModel;
 
@@ -50,6 +51,37 @@ pub struct SolverConfig {
     /// hashes of earlier scenarios stay.
     #[serde(default, skip_serializing_if = "ContactLaw::is_bilateral")]
     pub contact: ContactLaw,
+    /// Lateral tyre law of the 3-D truck: `"spring"` (default) or `"slip"` (the slip-angle law
+    /// with free lateral motion; docs/vehicles.md). Left out of the serialised scenario when
+    /// `"spring"`.
+    #[serde(default, skip_serializing_if = "TyreLateral::is_spring")]
+    pub tyre_lateral: TyreLateral,
+}
+
+/// The `[driver]` section: seed 000's driver δ = −λ₁·Y(t − ε) − λ₂·Ẏ(t − ε) on the front axle of
+/// every 3-D truck (needs `[solver] tyre_lateral = "slip"`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriverConfig {
+    /// λ₁ (rad/m).
+    pub lambda1: f64,
+    /// λ₂ (rad·s/m).
+    pub lambda2: f64,
+    /// Reaction time ε (s), ≥ `solver.dt`.
+    pub delay_s: f64,
+    /// Run even when a vehicle's closed loop is unstable (default false: an error).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub allow_unstable: bool,
+}
+
+impl DriverConfig {
+    pub fn driver(&self) -> Driver {
+        Driver {
+            lambda1: self.lambda1,
+            lambda2: self.lambda2,
+            delay: self.delay_s,
+        }
+    }
 }
 
 fn default_tol() -> f64 {
@@ -102,6 +134,9 @@ pub struct Scenario {
     /// Wind on vehicles: coefficient classes, lane factors (`scenario::vehicle_wind`, docs/vehicles.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub vehicle_wind: Option<vehicle_wind::VehicleWindConfig>,
+    /// Seed 000's driver (docs/vehicles.md); no steering when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub driver: Option<DriverConfig>,
     /// Rail track irregularity (`field::track`, docs/rail.md); a perfect track when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub track: Option<crate::field::track::TrackConfig>,
@@ -195,6 +230,23 @@ impl Scenario {
         }
         if sv.max_iterations == 0 {
             bail!("solver.max_iterations must be at least 1");
+        }
+        if let Some(d) = &self.driver {
+            if sv.tyre_lateral != TyreLateral::Slip {
+                bail!("[driver] steers slip-angle tyres: set [solver] tyre_lateral = \"slip\" or remove [driver]");
+            }
+            for (key, v) in [("lambda1", d.lambda1), ("lambda2", d.lambda2)] {
+                if !(v >= 0.0 && v.is_finite()) {
+                    bail!("[driver] {key} = {v} must be a finite gain ≥ 0 (lambda1 in rad/m, lambda2 in rad·s/m)");
+                }
+            }
+            if !(d.delay_s.is_finite() && d.delay_s >= sv.dt) {
+                bail!(
+                    "[driver] delay_s = {} s must be finite and at least solver.dt = {} s",
+                    d.delay_s,
+                    sv.dt
+                );
+            }
         }
         if self.bridge.modes.n_modes == 0 {
             bail!("bridge.modes.n_modes must be at least 1");
@@ -484,6 +536,9 @@ impl Scenario {
             coupling: sv.coupling,
             contact: sv.contact,
             vehicle_outputs: self.vehicle_outputs(),
+            tyre_lateral: sv.tyre_lateral,
+            driver: self.driver.map(|d| d.driver()),
+            allow_unstable_driver: self.driver.is_some_and(|d| d.allow_unstable),
             ..Default::default()
         })
     }

@@ -404,9 +404,11 @@ impl ExternalLoads for SteadyVehicleWind {
 
 impl super::Scenario {
     /// Whether runs of this scenario report vehicle safety and comfort (simulate's vehicle
-    /// histories and summary keys, the campaign's vehicle columns): with `[vehicle_wind]` or
-    /// unilateral tyres. Without either the outputs are as before these existed.
+    /// histories and summary keys, the campaign's vehicle columns): with `[vehicle_wind]`,
+    /// unilateral tyres or slip-angle tyres. Without any the outputs are as before these existed.
     pub fn vehicle_outputs(&self) -> bool {
-        self.vehicle_wind.is_some() || self.solver.contact == crate::solver::ContactLaw::Unilateral
+        self.vehicle_wind.is_some()
+            || self.solver.contact == crate::solver::ContactLaw::Unilateral
+            || self.solver.tyre_lateral == crate::solver::TyreLateral::Slip
     }
 }

@@ -26,11 +26,28 @@
 //! would replace it here and nowhere else). Moving forces and moving masses have no spring and
 //! never lift. The monolithic check takes a lifted tyre's spring and dashpot out of its system
 //! and its static load off the wheel, in an active-set iteration per step.
+//!
+//! Slip-angle law ([`TyreLateral::Slip`], `[solver] tyre_lateral = "slip"`, 3-D trucks): the
+//! lateral spring is replaced by F_y = −C_α·α on the wheel (vehicle axes, +y the vehicle's left),
+//! saturated at |F_y| ≤ μ·max(P, 0). The slip angle is the wheel's direction of motion relative
+//! to the deck surface minus its heading, both relative to the lane (small angles):
+//!   α = (u̇_y − d v̇)/V − ψ − δ,
+//! u̇_y the wheel's lateral velocity (vehicle axes, relative to the lane), d v̇ the deck's lateral
+//! velocity at the contact in vehicle axes (v along +Y, y = d·Y), V the vehicle's speed, ψ the
+//! body yaw (positive turning left; the wheel sets share it) and δ the driver's steer (front axle
+//! only, positive turning left). On the deck, along +Y:
+//!   H = −d·F_y = d·C_α[(u̇_y − d v̇)/V − ψ − δ].
+//! Its linear part is a dashpot c = C_α/V between wheel and deck (the lateral "spring" (0, c) of
+//! the tyre), a stiffness −C_α from the yaw DOF into the wheel's row (non-symmetric) and the steer
+//! input C_α·δ; these live in the placement's own matrices and right-hand side
+//! (`steering::slip_model`), so both integrators take them exactly. The saturation is a
+//! correction −d·(H_sat − H) to the wheel inside the coupling iteration ([`Tyre::saturate`]),
+//! like the unilateral release; the deck is loaded with H_sat.
 
 use super::kernels::{dot, dots};
 use super::kinematics::{ContactGeom, ContactShapes, Kinematics};
 use super::newmark::Newmark;
-use crate::vehicle::{Contact, ContactSpring};
+use crate::vehicle::{Contact, ContactSpring, VehicleModel};
 
 /// Vertical tyre law: a bilateral spring (tension allowed: the default, the model of every
 /// earlier result) or a unilateral one that lifts off at P = 0.
@@ -46,6 +63,32 @@ impl ContactLaw {
     pub fn is_bilateral(&self) -> bool {
         *self == ContactLaw::Bilateral
     }
+}
+
+/// Lateral tyre law of the 3-D truck: lateral springs to the lane (the default, every earlier
+/// result) or the slip-angle law with free lateral motion (`[solver] tyre_lateral`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TyreLateral {
+    #[default]
+    Spring,
+    Slip,
+}
+
+impl TyreLateral {
+    pub fn is_spring(&self) -> bool {
+        *self == TyreLateral::Spring
+    }
+}
+
+/// A tyre's slip-angle law in the coupling: cornering stiffness C_α (N/rad), friction μ, the
+/// vehicle-local yaw DOF and whether the driver's steer acts on it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Slip {
+    pub c_alpha: f64,
+    pub mu: f64,
+    pub yaw_dof: usize,
+    pub steered: bool,
 }
 
 /// Deck motion under one contact (m, m/s, m/s²).
@@ -176,54 +219,81 @@ impl HistoryDots {
 }
 
 /// One tyre of a placed vehicle: the coefficients of its law (static load W, moving mass m,
-/// vertical and lateral springs as (local DOF, k, c)), the placement's direction and where the
-/// vehicle's DOFs start in the global vehicle DOF vector.
+/// vertical and lateral springs as (local DOF, k, c), the slip law), the placement's direction,
+/// its index and where the vehicle's DOFs start in the global vehicle DOF vector. With the slip
+/// law the lateral "spring" is the law's dashpot (0, C_α/V).
 #[derive(Debug, Clone, Copy)]
 pub struct Tyre {
     pub static_load: f64,
     pub mass: f64,
     pub vertical: Option<ContactSpring>,
     pub lateral: Option<ContactSpring>,
+    pub slip: Option<Slip>,
     /// Direction of travel along X (±1).
     pub dir: f64,
+    /// The placement (index into the per-placement steer angles).
+    pub instance: usize,
     /// First DOF of the vehicle in the global vehicle DOF vector.
     pub first_dof: usize,
 }
 
 impl Tyre {
-    pub fn new(c: &Contact, dir: f64, first_dof: usize) -> Self {
+    /// The tyre of contact `c` of placement `instance`; `slip`: with the slip-angle law (then
+    /// `c` is a contact of the placement's slip model, `steering::slip_model`).
+    pub fn new(c: &Contact, dir: f64, instance: usize, first_dof: usize, slip: bool) -> Self {
         Self {
             static_load: c.static_load,
             mass: c.mass,
             vertical: c.vertical,
             lateral: c.lateral_spring,
+            slip: c.cornering.filter(|_| slip).map(|k| Slip {
+                c_alpha: k.stiffness,
+                mu: k.friction,
+                yaw_dof: k.yaw_dof,
+                steered: k.steered,
+            }),
             dir,
+            instance,
             first_dof,
         }
     }
 
-    /// The tyres of every contact of the kinematics, in its flat contact order.
-    pub fn all(kin: &Kinematics, event: &super::Event) -> Vec<Self> {
+    /// The tyres of every contact of the kinematics, in its flat contact order, from each
+    /// placement's model in `models` (indexed by placement with the slip law, else by model).
+    pub fn all(kin: &Kinematics, models: &[VehicleModel], slip: bool) -> Vec<Self> {
         kin.geom
             .iter()
             .map(|g| {
                 let inst = &kin.instances[g.instance];
-                let c = &event.models[inst.model].contacts[g.contact];
-                Self::new(c, inst.dir, inst.first_dof)
+                let m = &models[if slip { g.instance } else { inst.model }];
+                let c = &m.contacts[g.contact];
+                Self::new(c, inst.dir, g.instance, inst.first_dof, slip)
             })
             .collect()
     }
 
-    /// Vertical (downward) and lateral (+Y) forces on the deck (N) for deck motion `d` and the
-    /// global vehicle displacements and velocities (u, u̇).
+    /// The steer angle on this tyre (rad): its vehicle's δ in `steer` (per placement) on a
+    /// steered slip tyre, else 0.
+    #[inline(always)]
+    pub fn delta(&self, steer: &[f64]) -> f64 {
+        match self.slip {
+            Some(sl) if sl.steered => steer[self.instance],
+            _ => 0.0,
+        }
+    }
+
+    /// Vertical (downward) and lateral (+Y) forces on the deck (N) for deck motion `d`, the
+    /// global vehicle displacements and velocities (u, u̇) and the steer angles `steer` (per
+    /// placement; read by steered slip tyres only). The lateral force is the linear law (the
+    /// slip law before its saturation, [`Tyre::saturated`]).
     #[inline]
-    pub fn forces(&self, d: &DeckMotion, u: &[f64], ud: &[f64]) -> (f64, f64) {
+    pub fn forces(&self, d: &DeckMotion, u: &[f64], ud: &[f64], steer: &[f64]) -> (f64, f64) {
         let s = self.first_dof;
         let mut pv = self.static_load + self.mass * d.zdd;
         if let Some(sp) = self.vertical {
             pv += sp.k * (d.z - u[s + sp.dof]) + sp.c * (d.zd - ud[s + sp.dof]);
         }
-        let pl = match self.lateral {
+        let mut pl = match self.lateral {
             Some(sp) => {
                 self.dir
                     * (sp.k * (u[s + sp.dof] - self.dir * d.v)
@@ -231,7 +301,37 @@ impl Tyre {
             }
             None => 0.0,
         };
+        if let Some(sl) = self.slip {
+            // H = d·C_α[(u̇_y − d v̇)/V − ψ − δ]: the dashpot above and the heading terms
+            pl -= self.dir * sl.c_alpha * (u[s + sl.yaw_dof] + self.delta(steer));
+        }
         (pv, pl)
+    }
+
+    /// The slip law's lateral force on the deck for the linear forces (P, H): H clamped to
+    /// ±μ·max(P, 0), so a lifted tyre carries none; H itself without the slip law.
+    #[inline(always)]
+    pub fn saturated(&self, pv: f64, pl: f64) -> f64 {
+        match self.slip {
+            Some(sl) => {
+                let bound = sl.mu * pv.max(0.0);
+                pl.max(-bound).min(bound)
+            }
+            None => pl,
+        }
+    }
+
+    /// A slip tyre's saturation correction to its wheel's right-hand side `rhs` (local DOF
+    /// numbering) for the linear forces (P, H): the wheel feels −d·H, so −d·(H_sat − H) on top
+    /// of the linear law in the vehicle's matrices.
+    #[inline(always)]
+    pub fn saturate(&self, pv: f64, pl: f64, rhs: &mut [f64]) {
+        if let (Some(_), Some(sp)) = (self.slip, self.lateral) {
+            let h = self.saturated(pv, pl);
+            if h != pl {
+                rhs[sp.dof] -= self.dir * (h - pl);
+            }
+        }
     }
 
     /// True when a unilateral tyre with linear vertical force `pv` (N) is in the air.
@@ -252,15 +352,18 @@ impl Tyre {
         }
     }
 
-    /// Adds the deck-motion input to the vehicle's right-hand side `rhs` (the vehicle's local
-    /// DOF numbering).
+    /// Adds the deck-motion input (and a steered slip tyre's steer input C_α·δ) to the vehicle's
+    /// right-hand side `rhs` (the vehicle's local DOF numbering).
     #[inline]
-    pub fn load_vehicle(&self, d: &DeckMotion, rhs: &mut [f64]) {
+    pub fn load_vehicle(&self, d: &DeckMotion, steer: &[f64], rhs: &mut [f64]) {
         if let Some(sp) = self.vertical {
             rhs[sp.dof] += sp.k * d.z + sp.c * d.zd;
         }
         if let Some(sp) = self.lateral {
             rhs[sp.dof] += self.dir * (sp.k * d.v + sp.c * d.vd);
+            if let Some(sl) = self.slip {
+                rhs[sp.dof] += sl.c_alpha * self.delta(steer);
+            }
         }
     }
 }

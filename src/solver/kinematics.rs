@@ -132,9 +132,19 @@ impl Kinematics {
         }
     }
 
-    /// Updates every contact for time t.
+    /// Updates every contact for time t. With `offsets` (the global vehicle displacements of the
+    /// step's start; slip-angle tyres), a contact with a lateral tyre DOF sits at its wheel's
+    /// lateral displacement: Y = lane_y + d·(lateral + u_y), explicit by one step; otherwise on
+    /// its lane, Y = lane_y + d·lateral.
     #[inline(always)]
-    pub fn update(&mut self, basis: &ModalBasis, event: &Event, road: &RoadProfile, t: f64) {
+    pub fn update(
+        &mut self,
+        basis: &ModalBasis,
+        event: &Event,
+        road: &RoadProfile,
+        t: f64,
+        offsets: Option<&[f64]>,
+    ) {
         let n = self.n_modes;
         let smooth = road.is_smooth();
         let nc = self.geom.len();
@@ -164,6 +174,9 @@ impl Kinematics {
                 g.active = true;
                 g.x = x;
                 g.y = inst.lane_y + inst.dir * c.lateral;
+                if let (Some(u), Some(sp)) = (offsets, c.lateral_spring) {
+                    g.y += inst.dir * u[inst.first_dof + sp.dof];
+                }
                 g.vx = inst.dir * inst.speed;
                 (g.r, g.r_x) = if smooth {
                     (0.0, 0.0)

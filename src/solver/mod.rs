@@ -26,6 +26,7 @@ pub mod partitioned;
 pub mod rail;
 pub mod record;
 pub mod state;
+pub mod steering;
 pub mod stepper;
 
 use anyhow::{bail, Result};
@@ -35,10 +36,11 @@ use crate::bridge::ModalBasis;
 use crate::field::RoadProfile;
 use crate::linalg::DMat;
 use crate::response::{Histories, Peaks};
+use crate::vehicle::lateral::{Bicycle, Driver, Stability};
 use crate::vehicle::VehicleModel;
 
 pub use crate::shared::Direction;
-pub use contact::ContactLaw;
+pub use contact::{ContactLaw, TyreLateral};
 pub use monolithic::MonolithicStepper;
 pub use partitioned::{Isa, PartitionedStepper};
 pub use state::State;
@@ -134,6 +136,14 @@ pub struct SolverOptions {
     /// Track each vehicle's safety and comfort (`SimResult::vehicles`, the vehicle histories);
     /// off (default), `vehicles` is empty and the recorder skips that work.
     pub vehicle_outputs: bool,
+    /// Lateral tyre law of the 3-D truck: lateral springs (default) or the slip-angle law with
+    /// free lateral motion (docs/vehicles.md).
+    pub tyre_lateral: TyreLateral,
+    /// Seed 000's driver on the front axle of every vehicle with slip tyres (needs
+    /// `tyre_lateral = Slip`; delay ≥ `dt`); None: no steering.
+    pub driver: Option<Driver>,
+    /// Run even when a vehicle's closed loop with the driver is unstable (otherwise an error).
+    pub allow_unstable_driver: bool,
 }
 
 impl Default for SolverOptions {
@@ -156,6 +166,9 @@ impl Default for SolverOptions {
             stop_after_step: None,
             contact: ContactLaw::Bilateral,
             vehicle_outputs: false,
+            tyre_lateral: TyreLateral::Spring,
+            driver: None,
+            allow_unstable_driver: false,
         }
     }
 }
@@ -475,6 +488,7 @@ fn check(
             }
         }
     }
+    check_driver(event, opts)?;
     let n_resp = basis.responses.len();
     if let Some(s) = &opts.baselines.series {
         if s.len() != n_resp {
@@ -489,6 +503,65 @@ fn check(
             bail!(
                 "baseline offsets given for {} responses, the basis has {n_resp}",
                 o.len()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The closed loop of each placement's equivalent bicycle with the driver
+/// ([`Bicycle::of_model`] at the placement's speed), in placement order: None for a placement
+/// without slip tyres, and for every placement without a driver or the slip law.
+pub fn driver_stability(event: &Event, opts: &SolverOptions) -> Result<Vec<Option<Stability>>> {
+    event
+        .placements
+        .iter()
+        .map(|p| {
+            let (Some(driver), TyreLateral::Slip) = (opts.driver, opts.tyre_lateral) else {
+                return Ok(None);
+            };
+            let Some(bike) = Bicycle::of_model(&event.models[p.model], p.speed) else {
+                return Ok(None);
+            };
+            bike.stability(&driver).map(Some)
+        })
+        .collect()
+}
+
+/// The driver's inputs, and the stability of every placement's closed loop unless
+/// `allow_unstable_driver`.
+fn check_driver(event: &Event, opts: &SolverOptions) -> Result<()> {
+    let Some(d) = opts.driver else {
+        return Ok(());
+    };
+    if opts.tyre_lateral != TyreLateral::Slip {
+        bail!("[driver] steers slip-angle tyres: set [solver] tyre_lateral = \"slip\" or remove [driver]");
+    }
+    for (key, v) in [("lambda1", d.lambda1), ("lambda2", d.lambda2)] {
+        if !(v >= 0.0 && v.is_finite()) {
+            bail!("[driver] {key} = {v} must be a finite gain ≥ 0 (lambda1 in rad/m, lambda2 in rad·s/m)");
+        }
+    }
+    if !(d.delay.is_finite() && d.delay >= opts.dt * (1.0 - 1e-9)) {
+        bail!(
+            "[driver] delay_s = {} s must be finite and at least the time step solver.dt = {} s",
+            d.delay,
+            opts.dt
+        );
+    }
+    if opts.allow_unstable_driver {
+        return Ok(());
+    }
+    for (i, st) in driver_stability(event, opts)?.into_iter().enumerate() {
+        if let Some(st) = st.filter(|s| !s.stable()) {
+            let r = st.roots[0];
+            bail!(
+                "vehicle {i}: the driver's closed loop is unstable (rightmost root {:.4} ± {:.4}i 1/s) with [driver] lambda1 = {}, lambda2 = {}, delay_s = {}: shorten delay_s or change the gains, or set [driver] allow_unstable = true to run it anyway",
+                r.re,
+                r.im.abs(),
+                d.lambda1,
+                d.lambda2,
+                d.delay
             );
         }
     }

@@ -10,10 +10,17 @@
 //! max(P, 0) − W = −W), and loads the deck with nothing; the set starts from the step before and
 //! is updated to the tyres whose linear force P at the solution is negative until it holds
 //! (`Converged { iterations }` counts the passes).
+//!
+//! Slip-angle tyres: the law's linear part is in the assembled system (the placement's slip
+//! model, the yaw coupling and the steer input on the bridge rows); its saturation is a
+//! correction H_sat − H per tyre, a load on the wheel (−d·(H_sat − H)) and the deck
+//! ((H_sat − H)·ψ), iterated with the active set: each pass solves with the corrections of the
+//! pass before (0 at the first) until they change by no more than the coupling tolerance × the
+//! largest static contact load, the fixed point the partitioned iteration converges to.
 
 use anyhow::Result;
 
-use super::contact::{ContactLaw, DeckMotion};
+use super::contact::{ContactLaw, DeckMotion, TyreLateral};
 use super::modes::Matrices;
 use super::state::State;
 use super::stepper::{Problem, StepOutcome, Stepper};
@@ -47,6 +54,11 @@ pub struct MonolithicStepper<'a> {
     /// Unilateral tyres, and which tyres are in the air in the current pass.
     unilateral: bool,
     lifted: Vec<bool>,
+    /// Slip-angle tyres, and each tyre's saturation correction H_sat − H of the current pass.
+    slip: bool,
+    corr: Vec<f64>,
+    /// The saturation's convergence tolerance (N).
+    tol: f64,
 }
 
 impl<'a> MonolithicStepper<'a> {
@@ -81,19 +93,26 @@ impl<'a> MonolithicStepper<'a> {
             tmp: vec![0.0; nm],
             unilateral: opts.contact == ContactLaw::Unilateral,
             lifted: vec![false; nc],
+            slip: opts.tyre_lateral == TyreLateral::Slip,
+            corr: vec![0.0; nc],
+            tol: opts.tolerance
+                * event
+                    .models
+                    .iter()
+                    .flat_map(|m| m.contacts.iter().map(|c| c.static_load))
+                    .fold(0.0, f64::max)
+                    .max(1.0),
         })
     }
 
     /// Assembles the step's system with the tyres in `lifted` in the air and solves it: the
     /// end-of-step (x, ẋ, ẍ) into `x`, `xd`, `xdd`. False when it is singular or not finite.
     fn solve(&mut self, s: &State) -> bool {
+        let pb = &self.pb;
         let Problem {
-            event,
-            kin,
-            tyres,
-            modal,
-            ..
-        } = &self.pb;
+            kin, tyres, modal, ..
+        } = pb;
+        let steer = pb.steer();
         let (mt, ct, kt, f) = (&mut self.mt, &mut self.ct, &mut self.kt, &mut self.f);
         let nm = modal.n;
         let nt = f.len();
@@ -111,8 +130,8 @@ impl<'a> MonolithicStepper<'a> {
                 kt[(i, j)] = bm.stiffness[(i, j)];
             }
         }
-        for inst in &kin.instances {
-            let m = &event.models[inst.model];
+        for (ii, inst) in kin.instances.iter().enumerate() {
+            let m = pb.model(ii);
             let o = nm + inst.first_dof;
             for i in 0..m.n_dof() {
                 for j in 0..m.n_dof() {
@@ -142,6 +161,10 @@ impl<'a> MonolithicStepper<'a> {
                 kt[(wd, wd)] -= sp.k;
                 ct[(wd, wd)] -= sp.c;
                 f[wd] -= law.static_load;
+            }
+            if let (Some(sl), Some(sp)) = (law.slip, law.lateral) {
+                // the steer input C_α·δ and the saturation correction −d·(H_sat − H) on the wheel
+                f[o + sp.dof] += sl.c_alpha * law.delta(steer) - law.dir * self.corr[ci];
             }
             if !g.on_deck {
                 if let (Some(sp), false) = (law.vertical, lifted) {
@@ -188,6 +211,15 @@ impl<'a> MonolithicStepper<'a> {
                     ct[(i, yd)] -= d * sp.c * psi[i];
                     kt[(yd, i)] -= d * sp.k * psi[i];
                     ct[(yd, i)] -= d * sp.c * psi[i];
+                }
+                if let Some(sl) = law.slip {
+                    // H's heading terms −d·C_α(ψ + δ) and the saturation correction on the deck
+                    let yaw = o + sl.yaw_dof;
+                    let known = self.corr[ci] - d * sl.c_alpha * law.delta(steer);
+                    for i in 0..nm {
+                        kt[(i, yaw)] += d * sl.c_alpha * psi[i];
+                        f[i] += known * psi[i];
+                    }
                 }
             }
         }
@@ -239,7 +271,7 @@ impl<'a> MonolithicStepper<'a> {
             tyre.lateral.is_some(),
             (&self.x[..nm], &self.xd[..nm], &self.xdd[..nm]),
         );
-        tyre.forces(&d, &self.x[nm..], &self.xd[nm..])
+        tyre.forces(&d, &self.x[nm..], &self.xd[nm..], self.pb.steer())
     }
 }
 
@@ -256,7 +288,7 @@ impl<'a> Stepper<'a> for MonolithicStepper<'a> {
     }
 
     fn step(&mut self, s: &mut State, t1: f64, loads: &mut dyn ExternalLoads) -> StepOutcome {
-        self.pb.update(t1);
+        self.pb.update(t1, &s.u);
         let nm = self.pb.modal.n;
         // the external loads of the step, once
         self.fext.iter_mut().for_each(|v| *v = 0.0);
@@ -283,29 +315,40 @@ impl<'a> Stepper<'a> for MonolithicStepper<'a> {
                 && self.pb.tyres[ci].vertical.is_some()
                 && s.p[ci] == 0.0;
         }
+        self.corr.iter_mut().for_each(|c| *c = 0.0);
         let mut pass = 0;
         loop {
             if !self.solve(s) {
                 return StepOutcome::Diverged;
             }
-            if !self.unilateral {
+            if !self.unilateral && !self.slip {
                 break;
             }
             let mut changed = 0.0f64;
+            let mut moved = 0.0f64;
             for ci in 0..nc {
-                if !self.pb.kin.geom[ci].active || self.pb.tyres[ci].vertical.is_none() {
+                if !self.pb.kin.geom[ci].active {
                     continue;
                 }
-                let pv = self.forces(ci).0;
-                let now = pv < 0.0;
-                if now != self.lifted[ci] {
-                    self.lifted[ci] = now;
-                    changed = changed.max(pv.abs());
+                let tyre = self.pb.tyres[ci];
+                let (pv, pl) = self.forces(ci);
+                if self.unilateral && tyre.vertical.is_some() {
+                    let now = pv < 0.0;
+                    if now != self.lifted[ci] {
+                        self.lifted[ci] = now;
+                        changed = changed.max(pv.abs());
+                    }
+                }
+                if self.slip && tyre.slip.is_some() {
+                    let c = tyre.saturated(pv, pl) - pl;
+                    moved = moved.max((c - self.corr[ci]).abs());
+                    self.corr[ci] = c;
                 }
             }
-            if changed == 0.0 {
+            if changed == 0.0 && moved <= self.tol {
                 break;
             }
+            let changed = changed.max(moved);
             pass += 1;
             if pass == MAX_ACTIVE_SET_PASSES {
                 let w_max = self
@@ -342,12 +385,13 @@ impl<'a> Stepper<'a> for MonolithicStepper<'a> {
                 let tyre = &self.pb.tyres[ci];
                 let lateral = tyre.lateral.is_some();
                 let d = DeckMotion::under(g, &shapes, ci, lateral, (&s.q, &s.qd, &s.qdd));
-                let (pv, pl) = tyre.forces(&d, &s.u, &s.ud);
+                let (pv, pl) = tyre.forces(&d, &s.u, &s.ud, self.pb.steer());
                 s.p[ci] = if self.lifted[ci] { 0.0 } else { pv };
-                s.p[nc + ci] = pl;
+                s.p[nc + ci] = tyre.saturated(pv, pl);
             }
         }
         s.t = t1;
+        self.pb.commit(s);
         StepOutcome::Converged {
             iterations: pass + 1,
         }

@@ -21,7 +21,7 @@
 
 use anyhow::Result;
 
-use super::contact::{ContactLaw, DeckMotion, HistoryDots, ShapeDots, Tyre};
+use super::contact::{ContactLaw, DeckMotion, HistoryDots, ShapeDots, Tyre, TyreLateral};
 use super::kernels::{self, Fused};
 use super::modes::{DenseStep, Modal};
 use super::state::{zero, State};
@@ -180,6 +180,9 @@ pub struct PartitionedStepper<'a> {
     max_iterations: usize,
     /// Unilateral tyres (`ContactLaw::Unilateral`).
     unilateral: bool,
+    /// Slip-angle tyres (`TyreLateral::Slip`): `vinv` is per placement, and the tyres' lateral
+    /// forces off the deck are iterated too (their saturation depends on the iterate).
+    slip: bool,
     /// The build of the step to run (the widest the CPU has).
     isa: Isa,
     /// Floating-point operations of the steps so far, by the flop model of docs/performance.md.
@@ -211,8 +214,12 @@ impl<'a> PartitionedStepper<'a> {
         let nb = pb.modal.nb;
         let isa = Isa::detect();
         let bridge = BridgeSolve::new(basis, &pb.modal, isa)?;
-        let vinv = event
-            .models
+        // the slip law's placement models carry their own (speed-dependent) matrices
+        let models = match &pb.steering {
+            Some(st) => &st.models,
+            None => &event.models,
+        };
+        let vinv = models
             .iter()
             .map(|m| {
                 let n = m.n_dof();
@@ -281,6 +288,7 @@ impl<'a> PartitionedStepper<'a> {
             tol: opts.tolerance * w_max,
             max_iterations: opts.max_iterations,
             unilateral: opts.contact == ContactLaw::Unilateral,
+            slip: opts.tyre_lateral == TyreLateral::Slip,
             isa,
             flops: 0.0,
             w,
@@ -322,19 +330,24 @@ impl<'a> PartitionedStepper<'a> {
     /// One step (see the module comment); inlined into both builds.
     #[inline(always)]
     fn advance(&mut self, s: &mut State, t1: f64, loads: &mut dyn ExternalLoads) -> StepOutcome {
-        self.pb.update(t1);
+        self.pb.update(t1, &s.u);
+        let pb = &self.pb;
         let Problem {
-            event,
-            kin,
-            tyres,
-            modal,
-            ..
-        } = &self.pb;
+            kin, tyres, modal, ..
+        } = pb;
+        let steer = pb.steer();
         let bridge = &mut self.bridge;
         let nm = modal.n;
         let nc = kin.geom.len();
         let nbk = modal.nb;
-        let unilateral = self.unilateral;
+        let (unilateral, slip) = (self.unilateral, self.slip);
+        // which linear forces of an active contact off the deck are iterated (vertical, lateral):
+        // a unilateral tyre's vertical force (its release), a slip tyre's both (its saturation)
+        let off_deck = |t: &Tyre| {
+            let st = slip && t.slip.is_some();
+            (unilateral || st, st)
+        };
+        let vinv_of = |ii: usize, model: usize| if slip { ii } else { model };
         // every buffer as a slice, so the hot loops keep their pointers in registers
         let (geom, shapes, instances) = (&kin.geom[..], kin.shapes(), &kin.instances[..]);
         let tyres: &[Tyre] = tyres;
@@ -371,7 +384,7 @@ impl<'a> PartitionedStepper<'a> {
         let mut count = Counts::default();
         // vehicle history terms and external forces: the constant part of each right-hand side
         for (ii, inst) in instances.iter().enumerate() {
-            let m = &event.models[inst.model];
+            let m = pb.model(ii);
             let n = m.n_dof();
             if n == 0 || !inst.active(t1) {
                 continue;
@@ -430,7 +443,10 @@ impl<'a> PartitionedStepper<'a> {
                 if !g.on_deck {
                     continue;
                 }
-                let (mut pv, pl) = (p[ci], p[nc + ci]);
+                let (mut pv, mut pl) = (p[ci], p[nc + ci]);
+                if slip {
+                    pl = tyres[ci].saturated(pv, pl);
+                }
                 if unilateral && tyres[ci].lifted(pv) {
                     pv = 0.0;
                 }
@@ -459,8 +475,8 @@ impl<'a> PartitionedStepper<'a> {
                 }
             }
             // vehicles under the deck motion
-            for inst in instances {
-                let m = &event.models[inst.model];
+            for (ii, inst) in instances.iter().enumerate() {
+                let m = pb.model(ii);
                 let n = m.n_dof();
                 if n == 0 || !inst.active(t1) {
                     continue;
@@ -470,12 +486,15 @@ impl<'a> PartitionedStepper<'a> {
                 rhs.copy_from_slice(&ghist[o..o + n]);
                 for k in 0..m.contacts.len() {
                     let ci = inst.first_contact + k;
-                    tyres[ci].load_vehicle(&deck[ci], rhs);
+                    tyres[ci].load_vehicle(&deck[ci], steer, rhs);
                     if unilateral {
                         tyres[ci].release(p[ci], rhs);
                     }
+                    if slip {
+                        tyres[ci].saturate(p[ci], p[nc + ci], rhs);
+                    }
                 }
-                kernels::mul(&self.vinv[inst.model], rhs, &mut u1[o..o + n]);
+                kernels::mul(&self.vinv[vinv_of(ii, inst.model)], rhs, &mut u1[o..o + n]);
                 for i in o..o + n {
                     (ud1[i], udd1[i]) = nbk.update(u[i], ud[i], udd[i], u1[i]);
                 }
@@ -486,13 +505,19 @@ impl<'a> PartitionedStepper<'a> {
                 if !g.active {
                     continue;
                 }
-                let (pv, pl) = tyres[ci].forces(&deck[ci], u1, ud1);
+                let (pv, pl) = tyres[ci].forces(&deck[ci], u1, ud1, steer);
                 pn[ci] = pv;
                 pn[nc + ci] = pl;
                 if g.on_deck {
                     r_max = r_max.max((pv - p[ci]).abs()).max((pl - p[nc + ci]).abs());
-                } else if unilateral && g.active {
-                    r_max = r_max.max((pv - p[ci]).abs());
+                } else {
+                    let (iv, il) = off_deck(&tyres[ci]);
+                    if iv {
+                        r_max = r_max.max((pv - p[ci]).abs());
+                    }
+                    if il {
+                        r_max = r_max.max((pl - p[nc + ci]).abs());
+                    }
                 }
             }
             last_res = r_max;
@@ -503,14 +528,14 @@ impl<'a> PartitionedStepper<'a> {
             // Aitken relaxation on the on-deck residual
             let (mut num, mut den) = (0.0, 0.0);
             for (ci, g) in geom.iter().enumerate() {
-                // off the deck only a unilateral tyre's vertical force is iterated
-                let road = unilateral && g.active && !g.on_deck;
-                for k in [ci, nc + ci] {
-                    res[k] = if g.on_deck || (road && k == ci) {
-                        pn[k] - p[k]
-                    } else {
-                        0.0
-                    };
+                // off the deck only the forces of `off_deck` are iterated
+                let (iv, il) = match (g.on_deck, g.active) {
+                    (true, _) => (true, true),
+                    (false, true) => off_deck(&tyres[ci]),
+                    (false, false) => (false, false),
+                };
+                for (k, iterated) in [(ci, iv), (nc + ci, il)] {
+                    res[k] = if iterated { pn[k] - p[k] } else { 0.0 };
                     if it > 1 {
                         let d = res[k] - res_old[k];
                         num += res_old[k] * d;
@@ -539,6 +564,13 @@ impl<'a> PartitionedStepper<'a> {
         if !q1.iter().chain(u1.iter()).all(|v| v.is_finite()) {
             return StepOutcome::Diverged;
         }
+        if slip {
+            for (ci, g) in geom.iter().enumerate() {
+                if g.active {
+                    pn[nc + ci] = tyres[ci].saturated(pn[ci], pn[nc + ci]);
+                }
+            }
+        }
         if unilateral {
             for (ci, g) in geom.iter().enumerate() {
                 if g.active && tyres[ci].lifted(pn[ci]) {
@@ -556,7 +588,7 @@ impl<'a> PartitionedStepper<'a> {
             None => modal.advance_lags(&mut s.y, &s.qd, qd1, qf),
         }
         for inst in instances {
-            let n = event.models[inst.model].n_dof();
+            let n = pb.event.models[inst.model].n_dof();
             let o = inst.first_dof;
             if n > 0 && inst.active(t1) {
                 s.u[o..o + n].copy_from_slice(&u1[o..o + n]);
@@ -572,6 +604,7 @@ impl<'a> PartitionedStepper<'a> {
         std::mem::swap(&mut s.qd, &mut w.qd1);
         std::mem::swap(&mut s.qdd, &mut w.qdd1);
         s.t = t1;
+        self.pb.commit(s);
         StepOutcome::Converged { iterations: iters }
     }
 }

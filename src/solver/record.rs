@@ -8,7 +8,7 @@ use super::kernels::dot;
 use super::kinematics::Kinematics;
 use super::state::State;
 use super::stepper::Grid;
-use super::{Event, SimResult, SolverOptions, Status};
+use super::{Event, SimResult, SolverOptions, Status, TyreLateral};
 use crate::bridge::ModalBasis;
 use crate::response::comfort::{comfort_level, total_value, OnlineWeighting, Weighting};
 use crate::response::{Histories, Peaks};
@@ -50,11 +50,15 @@ pub struct VehicleOutcome {
     /// Largest friction utilisation |ΣH|/ΣP (the friction coefficient its tyres need against
     /// the lateral forces; 0 without lateral tyre springs).
     pub max_friction: f64,
-    /// Largest |lane offset| (m) and |yaw| (rad): 0, because no vehicle model has free lateral
-    /// motion yet (the 3-D truck's lateral DOFs hang on its tyre springs; their sway is not a
-    /// lane offset). The side-slip and yaw flags read these.
+    /// Largest |lane offset| (m; the body's centre-of-gravity lateral displacement from the
+    /// lane centre) and |yaw| (rad) of a vehicle moving freely sideways on slip-angle tyres
+    /// (`TyreLateral::Slip`). 0 with lateral tyre springs: the truck's sway on its springs is
+    /// not a lane offset. The side-slip and yaw flags read these.
     pub max_offset: f64,
     pub max_yaw: f64,
+    /// The vehicle moved freely sideways (slip-angle tyres), so `max_offset` and `max_yaw` are
+    /// measured, not 0 by construction.
+    pub free_lateral: bool,
     /// ISO 2631-1 weighted RMS a_wx, a_wy (W_d) and a_wz (W_k) at the seat (m/s²), the total
     /// value a_v (k = 1) and its Annex C level.
     pub a_w: [f64; 3],
@@ -94,6 +98,9 @@ struct VehicleTrack {
     axles: Vec<(usize, usize)>,
     /// The windward side in vehicle axes (+1 left), if vehicle wind names it.
     windward: Option<f64>,
+    /// The vehicle moves freely sideways (slip-angle tyres): its body y and yaw are the lane
+    /// offset and yaw.
+    free: bool,
     filters: [OnlineWeighting; 3],
     sum_sq: [f64; 3],
     n: usize,
@@ -101,7 +108,7 @@ struct VehicleTrack {
 }
 
 impl VehicleTrack {
-    fn new(m: &VehicleModel, windward: Option<f64>, dt: f64) -> Self {
+    fn new(m: &VehicleModel, windward: Option<f64>, slip: bool, dt: f64) -> Self {
         let mut axles = Vec::new();
         for (i, a) in m.contacts.iter().enumerate() {
             if a.lateral > 0.0 {
@@ -114,10 +121,12 @@ impl VehicleTrack {
                 }
             }
         }
+        let free = slip && m.contacts.iter().any(|c| c.cornering.is_some());
         Self {
             body: BodyIndex::of(m),
             axles,
             windward,
+            free,
             filters: [
                 OnlineWeighting::new(Weighting::Wd, dt),
                 OnlineWeighting::new(Weighting::Wd, dt),
@@ -132,6 +141,7 @@ impl VehicleTrack {
                 max_friction: 0.0,
                 max_offset: 0.0,
                 max_yaw: 0.0,
+                free_lateral: free,
                 a_w: [0.0; 3],
                 a_v: 0.0,
                 comfort_level: 1,
@@ -229,6 +239,7 @@ impl<'o> Recorder<'o> {
                     VehicleTrack::new(
                         &event.models[inst.model],
                         windward.get(i).copied().flatten(),
+                        opts.tyre_lateral == TyreLateral::Slip,
                         opts.dt,
                     )
                 })
@@ -349,9 +360,12 @@ impl<'o> Recorder<'o> {
             let fc = inst.first_contact;
             let (mut sum_p, mut sum_h) = (0.0, 0.0);
             let mut seat = [0.0; 3];
-            // lane offset and yaw: none of today's models moves freely sideways (see
-            // `VehicleOutcome::max_offset`)
-            let (offset, yaw) = (0.0f64, 0.0f64);
+            // lane offset and yaw of a vehicle moving freely sideways (`VehicleOutcome::max_offset`)
+            // (0 while the vehicle is not in the simulation)
+            let (offset, yaw) = match (tr.free && active, tr.body.y, tr.body.yaw) {
+                (true, Some(y), Some(r)) => (s.u[inst.first_dof + y], s.u[inst.first_dof + r]),
+                _ => (0.0f64, 0.0f64),
+            };
             if active {
                 let o = &mut tr.out;
                 for (k, c) in m.contacts.iter().enumerate() {

@@ -3,16 +3,18 @@
 
 use anyhow::{bail, Result};
 
-use super::contact::{DeckMotion, Tyre};
+use super::contact::{DeckMotion, Tyre, TyreLateral};
 use super::kinematics::Kinematics;
 use super::modes::Modal;
 use super::newmark::Newmark;
 use super::record::Recorder;
 use super::state::{Sizes, State};
+use super::steering::Steering;
 use super::{Event, ExternalLoads, ModalExtras, SimResult, SolverOptions, Status};
 use crate::bridge::ModalBasis;
 use crate::field::RoadProfile;
 use crate::linalg::Lu;
+use crate::vehicle::VehicleModel;
 
 /// How one step ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,6 +37,8 @@ pub struct Problem<'a> {
     pub kin: Kinematics,
     pub tyres: Vec<Tyre>,
     pub modal: Modal<'a>,
+    /// The slip-angle tyre law's placement models and the driver (`tyre_lateral = "slip"`).
+    pub steering: Option<Steering>,
 }
 
 impl<'a> Problem<'a> {
@@ -46,7 +50,12 @@ impl<'a> Problem<'a> {
         opts: &SolverOptions,
     ) -> Self {
         let kin = Kinematics::new(basis, event, opts);
-        let tyres = Tyre::all(&kin, event);
+        let steering =
+            (opts.tyre_lateral == TyreLateral::Slip).then(|| Steering::new(&kin, event, opts));
+        let tyres = match &steering {
+            Some(st) => Tyre::all(&kin, &st.models, true),
+            None => Tyre::all(&kin, &event.models, false),
+        };
         Self {
             basis,
             event,
@@ -54,6 +63,31 @@ impl<'a> Problem<'a> {
             kin,
             tyres,
             modal: Modal::new(basis, extras, Newmark::average_acceleration(opts.dt)),
+            steering,
+        }
+    }
+
+    /// The matrices of placement `ii`: its slip model with the slip law, else its model.
+    #[inline(always)]
+    pub fn model(&self, ii: usize) -> &VehicleModel {
+        match &self.steering {
+            Some(st) => &st.models[ii],
+            None => &self.event.models[self.kin.instances[ii].model],
+        }
+    }
+
+    /// The steer angle of each placement for the step being computed (empty without the slip
+    /// law: no tyre reads it).
+    #[inline(always)]
+    pub fn steer(&self) -> &[f64] {
+        self.steering.as_ref().map_or(&[], |st| &st.steer[..])
+    }
+
+    /// After a step's commit: the driver stores the offsets of `s`.
+    #[inline(always)]
+    pub fn commit(&mut self, s: &State) {
+        if let Some(st) = &mut self.steering {
+            st.commit(s);
         }
     }
 
@@ -66,10 +100,16 @@ impl<'a> Problem<'a> {
         }
     }
 
-    /// Contact geometry at time t.
+    /// Contact geometry at time t, the contacts of slip tyres at the lateral positions of the
+    /// vehicle displacements `u` (the state at the step's start), and the driver's steer.
     #[inline(always)]
-    pub fn update(&mut self, t: f64) {
-        self.kin.update(self.basis, self.event, self.road, t);
+    pub fn update(&mut self, t: f64, u: &[f64]) {
+        let offsets = self.steering.is_some().then_some(u);
+        self.kin
+            .update(self.basis, self.event, self.road, t, offsets);
+        if let Some(st) = &mut self.steering {
+            st.update();
+        }
     }
 
     /// Sets q̈ of `state` from the modal equations at its time with the loads at that time
@@ -78,7 +118,7 @@ impl<'a> Problem<'a> {
     /// in equilibrium at the start of a run) and the moving-mass inertia on the left.
     pub fn start(&mut self, state: &mut State, loads: &mut dyn ExternalLoads) -> Result<()> {
         let t0 = state.t;
-        self.update(t0);
+        self.update(t0, &state.u);
         let n = self.modal.n;
         let mut rhs = vec![0.0; n];
         loads.modal(t0, &state.q, &state.qd, &mut rhs);
@@ -106,7 +146,8 @@ impl<'a> Problem<'a> {
             let tyre = &self.tyres[ci];
             let lateral = tyre.lateral.is_some();
             let d = DeckMotion::under(g, &shapes, ci, lateral, (&state.q, &state.qd, &zero));
-            let (pv, pl) = tyre.forces(&d, &state.u, &state.ud);
+            let (pv, pl) = tyre.forces(&d, &state.u, &state.ud, self.steer());
+            let pl = tyre.saturated(pv, pl);
             let phi = &kin.phi[ci * n..(ci + 1) * n];
             let psi = &kin.phil[ci * n..(ci + 1) * n];
             for i in 0..n {

@@ -90,6 +90,69 @@ impl Stability {
 }
 
 impl Bicycle {
+    /// The equivalent bicycle of a vehicle model with slip-angle tyres at speed V (m/s); None
+    /// when it has none, or no steered or no unsteered tyre.
+    ///
+    /// - mass: the laterally moving masses (the DOFs with role `Lateral`: body and wheel sets);
+    /// - centre of gravity: the centroid of the static wheel loads (for the 3-D truck the body's
+    ///   and the wheel sets' centre alike, since both scale with the wheel loads);
+    /// - yaw inertia: the body's (DOF `body_yaw`) plus each wheel set's m·x², x its axle's
+    ///   distance from the centre of gravity;
+    /// - front axle: the steered tyres, C_f their C_α summed, a their distance ahead of the
+    ///   centre of gravity; rear: the other tyres, C_r summed, b their C_α-weighted mean distance
+    ///   behind it. Exact for two axles; with more, the rear axles' yaw damping Σ C_i b_i² is
+    ///   taken as C_r b².
+    pub fn of_model(m: &crate::vehicle::VehicleModel, speed: f64) -> Option<Self> {
+        let slip: Vec<_> = m
+            .contacts
+            .iter()
+            .filter_map(|c| c.cornering.map(|k| (c, k)))
+            .collect();
+        if slip.is_empty() {
+            return None;
+        }
+        let w: f64 = m.contacts.iter().map(|c| c.static_load).sum();
+        let x_cg = m
+            .contacts
+            .iter()
+            .map(|c| c.static_load * c.offset)
+            .sum::<f64>()
+            / w;
+        let lateral = crate::vehicle::DofRole::Lateral;
+        let mass: f64 = (0..m.n_dof())
+            .filter(|&i| m.dof_roles[i] == lateral)
+            .map(|i| m.m[(i, i)])
+            .sum();
+        let yaw = m.dof_names.iter().position(|n| n == "body_yaw")?;
+        let mut yaw_inertia = m.m[(yaw, yaw)];
+        let (mut cf, mut cfa, mut cr, mut crb) = (0.0, 0.0, 0.0, 0.0);
+        for (c, k) in &slip {
+            let x = c.offset - x_cg;
+            if let Some(sp) = c.lateral_spring {
+                yaw_inertia += m.m[(sp.dof, sp.dof)] * x * x;
+            }
+            if k.steered {
+                cf += k.stiffness;
+                cfa -= k.stiffness * x;
+            } else {
+                cr += k.stiffness;
+                crb += k.stiffness * x;
+            }
+        }
+        if cf == 0.0 || cr == 0.0 {
+            return None;
+        }
+        Some(Self {
+            mass,
+            yaw_inertia,
+            a: cfa / cf,
+            b: crb / cr,
+            c_front: cf,
+            c_rear: cr,
+            speed,
+        })
+    }
+
     fn check(&self) -> Result<()> {
         for (k, v) in [
             ("mass", self.mass),
@@ -314,6 +377,9 @@ impl Bicycle {
             for j in 0..4 {
                 a[(4 + N - 1, j)] = k[j];
             }
+            // the companion row holds q_j ~ ε^{j−6}/c₆ (1e10 at ε = 0.2 s): unbalanced, the
+            // eigenvalues lose the loop's slow roots, so balance first
+            balance(&mut a);
             guesses = a
                 .eigenvalues()
                 .map_err(|e| anyhow!("bicycle model: the loop eigenvalue problem failed: {e:?}"))?;
@@ -367,6 +433,48 @@ impl Bicycle {
             }
         }
         None
+    }
+}
+
+/// Balances a square matrix in place by a diagonal similarity D⁻¹AD with powers of 2 (the
+/// Parlett–Reinsch iteration: each row and column pair scaled until their off-diagonal 1-norms
+/// agree within a factor 2), which leaves the eigenvalues unchanged and makes them accurate.
+fn balance(a: &mut Mat<f64>) {
+    let n = a.nrows();
+    loop {
+        let mut done = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += a[(j, i)].abs();
+                    r += a[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let (s, mut f) = (c + r, 1.0);
+            let (mut c2, mut r2) = (c, r);
+            while c2 < r2 / 2.0 {
+                f *= 2.0;
+                c2 *= 4.0;
+            }
+            while c2 > r2 * 2.0 {
+                f /= 2.0;
+                r2 *= 4.0;
+            }
+            if (c2 + r2) / f < 0.95 * s {
+                done = false;
+                for j in 0..n {
+                    a[(i, j)] /= f;
+                    a[(j, i)] *= f;
+                }
+            }
+        }
+        if done {
+            return;
+        }
     }
 }
 

@@ -26,7 +26,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Contact, ContactSpring, DofRole, VehicleError, VehicleModel};
+use super::{Contact, ContactSpring, Cornering, DofRole, VehicleError, VehicleModel};
 use crate::linalg::{DMat, Lu};
 use crate::shared::GRAVITY as G;
 
@@ -80,7 +80,23 @@ pub struct TruckSuspension {
     /// Body width and height for the body's inertia (m).
     pub body_width: f64,
     pub body_height: f64,
+    /// Cornering stiffness C_α of one tyre at `reference_wheel_load` (N/rad), scaled with the
+    /// wheel load like the other tyre values; for `[solver] tyre_lateral = "slip"`. Default
+    /// [`DEFAULT_CORNERING_STIFFNESS`], a placeholder. Not serialised when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tyre_cornering_stiffness: Option<f64>,
+    /// Tyre–road friction coefficient μ of the slip law's saturation |F_y| ≤ μ·F_z. Default
+    /// [`DEFAULT_TYRE_FRICTION`], a placeholder. Not serialised when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tyre_friction: Option<f64>,
 }
+
+/// Placeholder cornering stiffness per tyre at the reference wheel load (N/rad): C_α/W = 5.44 /rad
+/// at seed 004's 73.6 kN wheel (a heavy-truck tyre has roughly 5–9 /rad). Not measured.
+pub const DEFAULT_CORNERING_STIFFNESS: f64 = 4.0e5;
+
+/// Placeholder tyre–road friction coefficient (a wet road; the accident tool's default).
+pub const DEFAULT_TYRE_FRICTION: f64 = 0.5;
 
 impl Default for TruckSuspension {
     fn default() -> Self {
@@ -100,6 +116,8 @@ impl Default for TruckSuspension {
             overhang: 2.5,
             body_width: 2.5,
             body_height: 2.5,
+            tyre_cornering_stiffness: None,
+            tyre_friction: None,
         }
     }
 }
@@ -229,6 +247,7 @@ impl VehicleSpec {
                             vertical: None,
                             lateral_spring: None,
                             mass: if mass { load / G } else { 0.0 },
+                            cornering: None,
                         });
                     }
                 }
@@ -401,6 +420,22 @@ impl VehicleSpec {
             ));
         };
         let s = &self.suspension;
+        let c_alpha = s
+            .tyre_cornering_stiffness
+            .unwrap_or(DEFAULT_CORNERING_STIFFNESS);
+        let mu = s.tyre_friction.unwrap_or(DEFAULT_TYRE_FRICTION);
+        for (key, v) in [
+            ("suspension.tyre_cornering_stiffness", c_alpha),
+            ("suspension.tyre_friction", mu),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(bad(
+                    name,
+                    key,
+                    format!("must be a positive number, got {v}"),
+                ));
+            }
+        }
         let wheel_loads: Vec<f64> = self.axle_weights.iter().map(|w| w / 2.0).collect();
         if !(s.wheel_mass * G < s.reference_wheel_load) {
             return Err(bad(
@@ -479,6 +514,12 @@ impl VehicleSpec {
                     k: ft * s.tyre_ky,
                     c: ft * s.tyre_cy,
                 });
+                b.contacts[last].cornering = Some(Cornering {
+                    stiffness: ft * c_alpha,
+                    friction: mu,
+                    yaw_dof: 4,
+                    steered: a == 0,
+                });
                 b.k[(dy, dy)] += ft * s.tyre_ky;
                 b.c[(dy, dy)] += ft * s.tyre_cy;
             }
@@ -536,6 +577,7 @@ impl Builder {
             vertical: Some(ContactSpring { dof, k, c }),
             lateral_spring: None,
             mass: 0.0,
+            cornering: None,
         });
     }
 

@@ -63,6 +63,23 @@ pub struct Contact {
     pub lateral_spring: Option<ContactSpring>,
     /// Mass that follows the deck surface (moving-mass model), kg.
     pub mass: f64,
+    /// The tyre's slip-angle data (3-D models), used with `[solver] tyre_lateral = "slip"`.
+    pub cornering: Option<Cornering>,
+}
+
+/// A tyre's slip-angle law F_y = −C_α·α, |F_y| ≤ μ·F_z (docs/vehicles.md): its cornering
+/// stiffness, friction coefficient, the body yaw DOF that sets the wheel's heading and whether it
+/// is steered (the front axle).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cornering {
+    /// C_α (N/rad).
+    pub stiffness: f64,
+    /// μ.
+    pub friction: f64,
+    /// The body's yaw DOF.
+    pub yaw_dof: usize,
+    /// The driver's steer angle acts on this wheel.
+    pub steered: bool,
 }
 
 /// A vehicle model.

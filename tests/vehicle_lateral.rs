@@ -1,0 +1,436 @@
+//! Free lateral motion of the 3-D truck on slip-angle tyres with seed 000's driver in the
+//! coupled solver (docs/vehicles.md, "Free lateral motion with the driver"): the steady state
+//! against the bicycle closed form, the closed loop's decay against the stability report,
+//! partitioned vs monolithic coupling, options off and thread-count identity.
+
+mod common;
+
+use wvb::bridge::ModalBasis;
+use wvb::field::RoadProfile;
+use wvb::scenario::Scenario;
+use wvb::solver::{
+    driver_stability, simulate, Coupling, Event, ExternalLoads, ModalExtras, SimResult,
+    SolverOptions,
+};
+use wvb::vehicle::lateral::Bicycle;
+
+/// The test truck (2 axles, 30 + 60 kN, 5 m, track 1.8 m, 20 m/s) on a 30 m girder, in lane 1,
+/// with the lines `solver` (at least `dt`) in `[solver]` and `extra` appended (e.g. a
+/// `[driver]`). It starts `approach` m before the deck and enters it at `entry` s.
+fn scenario(solver: &str, extra: &str, approach: f64, entry: f64) -> String {
+    format!(
+        r#"
+name = "lateral_truck"
+[bridge]
+lanes = [-1.75, 1.75]
+[bridge.girder]
+spans = [30.0]
+elements_per_span = 10
+[bridge.girder.section]
+e = 3.45e10
+a = 6.0
+iy = 3.2
+iz = 60.0
+j = 8.0
+mass_per_length = 16000.0
+mass_inertia_per_length = 250000.0
+[bridge.modes]
+n_modes = 4
+[bridge.damping]
+type = "constant"
+ratio = 0.02
+[solver]
+approach = {approach}
+{solver}
+[[vehicles]]
+name = "truck"
+lane = 1
+speed = 20.0
+entry_time = {entry}
+[vehicles.model]
+kind = "truck3d"
+axle_weights = [30e3, 60e3]
+axle_spacings = [5.0]
+track_width = 1.8
+{extra}
+"#
+    )
+}
+
+/// A driver stable on the test truck: the report's rightmost roots −0.266 ± 0.822i 1/s, the
+/// next −0.97 1/s. The delay is 20.5 steps of 5 ms, so the delayed offset is interpolated.
+const DRIVER: &str = "[driver]\nlambda1 = 0.005\nlambda2 = 0.01\ndelay_s = 0.1025\n";
+
+const SLIP: &str = "dt = 0.005\ntyre_lateral = \"slip\"";
+
+struct Case {
+    basis: ModalBasis,
+    event: Event,
+    opts: SolverOptions,
+}
+
+impl Case {
+    fn new(text: &str, t_end: f64) -> Self {
+        let sc = Scenario::parse(text, "test").unwrap();
+        let basis = sc.modal_basis().unwrap();
+        let event = sc.event().unwrap();
+        let mut opts = sc.solver_options(&basis, &event.models).unwrap();
+        opts.t_end = Some(t_end);
+        opts.record_histories = true;
+        Self { basis, event, opts }
+    }
+
+    fn run(&self, loads: &mut dyn ExternalLoads) -> SimResult {
+        let r = simulate(
+            &self.basis,
+            &ModalExtras::default(),
+            &self.event,
+            &RoadProfile::smooth(),
+            &self.opts,
+            loads,
+        )
+        .unwrap();
+        assert_eq!(r.status, wvb::solver::Status::Ok);
+        r
+    }
+}
+
+/// A side force F_S (N, +y of the vehicle) at the body's centre of gravity and a yaw moment M_z
+/// (N·m, turning left) on the 3-D truck's body (DOFs body_y = 1, body_yaw = 4), ramped in
+/// smoothly, F(t) = F·(1 − cos πτ)/2 over [t₀, t₁], then held; or a pulse (`pulse`: on over
+/// [t₀, t₁] only).
+struct BodyLoad {
+    fs: f64,
+    mz: f64,
+    t: (f64, f64),
+    pulse: bool,
+}
+
+impl ExternalLoads for BodyLoad {
+    fn modal(&mut self, _: f64, _: &[f64], _: &[f64], _: &mut [f64]) {}
+    fn vehicle(&mut self, t: f64, _: usize, _: f64, force: &mut [f64]) {
+        let (t0, t1) = self.t;
+        let s = if self.pulse {
+            if (t0..=t1).contains(&t) {
+                1.0
+            } else {
+                0.0
+            }
+        } else if t <= t0 {
+            0.0
+        } else if t >= t1 {
+            1.0
+        } else {
+            (1.0 - (std::f64::consts::PI * (t - t0) / (t1 - t0)).cos()) / 2.0
+        };
+        force[1] += s * self.fs;
+        force[4] += s * self.mz;
+    }
+}
+
+/// The body's lane offset Y and yaw ψ at the end of the run (from the histories).
+fn last(r: &SimResult) -> (f64, f64) {
+    let h = r.histories.as_ref().unwrap();
+    (
+        *h.lateral_offset[0].last().unwrap(),
+        *h.yaw[0].last().unwrap(),
+    )
+}
+
+/// (a) The truck on the rigid approach road (it never reaches the deck) in a side force and
+/// yaw moment ramped over 60 s and held to 200 s: the steady lane offset, heading, sideslip and
+/// steer equal the bicycle closed form with the truck's own a, b, C_f, C_r.
+///
+/// Why the 3-D truck's suspension does not change it: in the steady state every velocity is 0,
+/// so each tyre's force is C_α·(ψ + δ_axle) with the wheel's heading the body's yaw (the wheel
+/// sets have no yaw DOF and no roll steer), and the springs only pass the forces on. The whole
+/// vehicle's force and yaw-moment balance is then ΣF = F_S, Σ x_i F_i = M_z about the centre
+/// of gravity, the bicycle's two equations with C_f, C_r the axle sums; the driver's δ = −λ₁Y
+/// fixes Y. Roll and the wheel sets' spring deflections take up the rest without entering the
+/// slip angles. Tolerance: the coupling tolerance (1e-9 of the largest wheel load on the forces,
+/// 1e-9 relative) and the transient left after 140 s of hold, e^{σ·140 s} with the report's
+/// σ (below 1e-15 here): 1e-7 of each value.
+#[test]
+fn steady_state_equals_the_bicycle_closed_form() {
+    let text = scenario(SLIP, DRIVER, 6000.0, 300.0);
+    let case = Case::new(&text, 200.0);
+    let m = &case.event.models[0];
+    let bike = Bicycle::of_model(m, 20.0).unwrap();
+    // the truck's own geometry: centre of gravity at the load centroid 10/3 m behind the front
+    // axle, C_α of each tyre 4e5·W/73 550
+    let ref_w = 30e3 * wvb::shared::GRAVITY / 4.0;
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
+    assert!(close(bike.a, 10.0 / 3.0) && close(bike.b, 5.0 - 10.0 / 3.0));
+    assert!(close(bike.c_front, 2.0 * 4e5 * 15e3 / ref_w));
+    assert!(close(bike.c_rear, 2.0 * 4e5 * 30e3 / ref_w));
+    let st = driver_stability(&case.event, &case.opts).unwrap()[0]
+        .clone()
+        .unwrap();
+    assert!(
+        st.stable(),
+        "the test loop must be stable: {:?}",
+        st.roots[0]
+    );
+    let (fs, mz) = (3000.0, -1200.0);
+    let mut loads = BodyLoad {
+        fs,
+        mz,
+        t: (0.0, 60.0),
+        pulse: false,
+    };
+    let r = case.run(&mut loads);
+    let driver = case.opts.driver.unwrap();
+    let ss = bike.steady_state(&driver, fs, mz).unwrap();
+    assert!(
+        ss.offset.abs() > 0.05 && ss.steer.abs() > 1e-4,
+        "a non-trivial steady state"
+    );
+    let (y, yaw) = last(&r);
+    let steer = -driver.lambda1 * y; // Ẏ = 0 in the steady state
+    println!(
+        "bicycle: offset {:.9} m, heading {:.9e} rad, sideslip {:.9e}, steer {:.9e}; truck: offset {y:.9} m, yaw {yaw:.9e} rad, steer {steer:.9e}; rightmost root {:.5}",
+        ss.offset, ss.heading, ss.sideslip, ss.steer, st.roots[0]
+    );
+    for (what, got, want) in [
+        ("offset", y, ss.offset),
+        ("heading", yaw, ss.heading),
+        ("sideslip", -yaw, ss.sideslip),
+        ("steer", steer, ss.steer),
+    ] {
+        let rel = (got - want).abs() / want.abs();
+        println!("{what}: relative difference {rel:.2e}");
+        assert!(rel <= 1e-7, "{what}: {got} vs the closed form {want}");
+    }
+}
+
+/// Times and values of the local extrema of a sampled series within [t0, t1], each refined by
+/// the parabola through the three samples around it.
+fn extrema(t: &[f64], y: &[f64], (t0, t1): (f64, f64)) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for k in 1..y.len() - 1 {
+        if t[k] < t0 || t[k] > t1 {
+            continue;
+        }
+        let (a, b, c) = (y[k - 1], y[k], y[k + 1]);
+        if (b - a) * (c - b) < 0.0 {
+            let h = t[k + 1] - t[k];
+            let den = a - 2.0 * b + c;
+            let x = 0.5 * (a - c) / den;
+            out.push((t[k] + x * h, b - 0.25 * (a - c) * x));
+        }
+    }
+    out
+}
+
+/// The decay rate σ and angular frequency ω of a damped oscillation from its extrema: spaced by
+/// π/ω, each |Y| e^{σπ/ω} times the one before.
+fn fit_oscillation(ext: &[(f64, f64)]) -> (f64, f64) {
+    let n = ext.len() - 1;
+    let half = (ext[n].0 - ext[0].0) / n as f64;
+    let sigma = (ext[n].1.abs() / ext[0].1.abs()).ln() / (ext[n].0 - ext[0].0);
+    (sigma, std::f64::consts::PI / half)
+}
+
+/// (b) The closed loop's free decay after a side-force pulse against the stability report's
+/// rightmost root, fitted from the lane offset's extrema between 15 and 45 s.
+///
+/// The report is the rigid bicycle; the 3-D truck's lateral suspension makes it a different
+/// system: with the slip law each wheel set hangs on its upper lateral spring k with the tyre's
+/// dashpot C_α/V to the road, a first-order lag of τ = C_α/(V k) in the tyre force (0.067 s for
+/// seed 004's springs at 20 m/s, comparable with the driver's delay), and the lateral springs
+/// below the centre of gravity couple the roll. So this check stiffens the lateral suspension
+/// 100-fold (τ = 6.7e-4 s) and puts the lateral springs at the centre of gravity (no roll
+/// coupling), with Δt = 2.5 ms. Tolerance 1 % on σ and ω: the remaining lag τ/ε = 0.7 % of the
+/// delay, the faster root (−0.97 1/s) left at 15 s below 2e-5 of the slow one, and Newmark's
+/// period error (ωΔt)²/12 = 4e-7. Seed 004's own suspension is run too, and its fitted root is
+/// printed (docs/vehicles.md records it): the lag moves the root, which is why the report is
+/// called an equivalent-bicycle estimate there.
+#[test]
+fn closed_loop_decay_agrees_with_the_stability_report() {
+    let stiff = "[vehicles.model.suspension]\nlateral_spring_height = 1.5\nupper_ky = 299e5\n";
+    let mut fitted = Vec::new();
+    for (susp, dt) in [(stiff, 0.0025), ("", 0.005)] {
+        let solver = format!("dt = {dt}\ntyre_lateral = \"slip\"");
+        let text = scenario(&solver, &format!("{DRIVER}{susp}"), 6000.0, 300.0);
+        let case = Case::new(&text, 45.0);
+        let st = driver_stability(&case.event, &case.opts).unwrap()[0]
+            .clone()
+            .unwrap();
+        let root = st.roots[0];
+        let mut loads = BodyLoad {
+            fs: 3000.0,
+            mz: 0.0,
+            t: (0.0, 0.5),
+            pulse: true,
+        };
+        let r = case.run(&mut loads);
+        let h = r.histories.as_ref().unwrap();
+        let ext = extrema(&h.time, &h.lateral_offset[0], (15.0, 45.0));
+        assert!(ext.len() >= 6, "{} extrema", ext.len());
+        let (sigma, omega) = fit_oscillation(&ext);
+        println!(
+            "suspension {:?}: report {root:.5}, fitted σ = {sigma:.5} 1/s, ω = {omega:.5} rad/s from {} extrema",
+            if susp.is_empty() { "seed 004" } else { "stiff" },
+            ext.len()
+        );
+        fitted.push((root, sigma, omega));
+    }
+    let (root, sigma, omega) = fitted[0];
+    assert!(
+        (sigma - root.re).abs() <= 0.01 * root.re.abs(),
+        "σ {sigma} vs {}",
+        root.re
+    );
+    assert!(
+        (omega - root.im.abs()).abs() <= 0.01 * root.im.abs(),
+        "ω {omega} vs {}",
+        root.im
+    );
+}
+
+/// (c) Partitioned vs monolithic coupling with the slip law and the driver on the deck (8
+/// modes, lateral ones among them), a side-force and yaw-moment pulse while the truck crosses
+/// and a friction coefficient low enough that all tyres saturate (|ΣH|/ΣP reaches μ), with the
+/// tyres' vertical forces changing under the deck's motion: both solve
+/// the same equations. Tolerance 1e-6 of the largest static wheel load on the wheel forces and
+/// of each peak on the responses, offset and yaw (the couplings converge to 1e-9 of it).
+#[test]
+fn monolithic_agrees_with_partitioned_with_the_slip_law() {
+    let extra = format!("{DRIVER}[vehicles.model.suspension]\ntyre_friction = 0.05\n");
+    let text = scenario(SLIP, &extra, 20.0, 1.0).replace("n_modes = 4", "n_modes = 8");
+    let mut case = Case::new(&text, 3.0);
+    let mut run = |c: Coupling| {
+        case.opts.coupling = c;
+        case.run(&mut BodyLoad {
+            fs: 30e3,
+            mz: 3e3,
+            t: (1.2, 1.8),
+            pulse: true,
+        })
+    };
+    let (p, m) = (run(Coupling::Partitioned), run(Coupling::Monolithic));
+    let (hp, hm) = (p.histories.unwrap(), m.histories.unwrap());
+    let mu_max = hp.friction_utilisation[0]
+        .iter()
+        .fold(0.0f64, |a, &b| a.max(b));
+    println!("largest friction utilisation {mu_max}");
+    assert!((mu_max - 0.05).abs() < 1e-9, "the tyres must saturate");
+    let w_max = 30e3 / 2.0;
+    let diff = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    let peak = |a: &[f64]| a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let mut worst_force = 0.0f64;
+    for (a, b) in hp.contact_force.iter().zip(&hm.contact_force) {
+        worst_force = worst_force.max(diff(a, b));
+    }
+    let mut worst = 0.0f64;
+    let series = hp.dynamic_values.iter().zip(&hm.dynamic_values).chain([
+        (&hp.lateral_offset[0], &hm.lateral_offset[0]),
+        (&hp.yaw[0], &hm.yaw[0]),
+        (&hp.friction_utilisation[0], &hm.friction_utilisation[0]),
+    ]);
+    for (a, b) in series {
+        worst = worst.max(diff(a, b) / peak(a));
+    }
+    println!(
+        "wheel forces {worst_force:.2e} N ({:.1e} of W), responses, offset, yaw, friction {worst:.2e}; offset peak {:.4e} m",
+        worst_force / w_max,
+        peak(&hp.lateral_offset[0])
+    );
+    assert!(worst_force <= 1e-6 * w_max && worst <= 1e-6);
+}
+
+/// (d) Options off. Without the new keys a scenario serialises (and so hashes) as before; an
+/// explicit `tyre_lateral = "spring"` is the default; and the slip law leaves models without
+/// lateral tyre DOFs (moving forces) bit for bit. That the spring law computes what main did is
+/// `options_off_simulate_outputs_are_unchanged` (tests/vehicle_safety.rs) against main's files.
+#[test]
+fn options_off_are_unchanged() {
+    let plain = scenario("dt = 0.005", "", 20.0, 1.0);
+    let sc = Scenario::parse(&plain, "test").unwrap();
+    let toml = toml::to_string(&sc).unwrap();
+    for key in [
+        "tyre_lateral",
+        "driver",
+        "tyre_cornering_stiffness",
+        "tyre_friction",
+    ] {
+        assert!(!toml.contains(key), "`{key}` serialised");
+    }
+    let spring = Scenario::parse(
+        &scenario("dt = 0.005\ntyre_lateral = \"spring\"", "", 20.0, 1.0),
+        "test",
+    )
+    .unwrap();
+    assert_eq!(spring.solver, sc.solver);
+    let forces = |solver: &str| {
+        let text = scenario(solver, "", 20.0, 1.0)
+            .replace("kind = \"truck3d\"", "kind = \"moving_force\"");
+        let case = Case::new(&text, 3.0);
+        case.run(&mut wvb::solver::NoLoads)
+    };
+    let (a, b) = (forces("dt = 0.005"), forces(SLIP));
+    for (x, y) in a
+        .histories
+        .unwrap()
+        .dynamic_values
+        .iter()
+        .zip(&b.histories.unwrap().dynamic_values)
+    {
+        assert!(x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits()));
+    }
+}
+
+/// Bad inputs are errors naming the key and the fix.
+#[test]
+fn bad_driver_inputs_name_their_key() {
+    let err = |solver: &str, extra: &str| {
+        let text = scenario(solver, extra, 20.0, 1.0);
+        format!("{:#}", Scenario::parse(&text, "test").unwrap_err())
+    };
+    let e = err("dt = 0.005", DRIVER);
+    assert!(e.contains("tyre_lateral") && e.contains("[driver]"), "{e}");
+    let e = err(
+        SLIP,
+        "[driver]\nlambda1 = 0.2\nlambda2 = 0.7\ndelay_s = 0.001\n",
+    );
+    assert!(e.contains("delay_s") && e.contains("solver.dt"), "{e}");
+    let e = err(
+        SLIP,
+        "[driver]\nlambda1 = -0.2\nlambda2 = 0.7\ndelay_s = 0.05\n",
+    );
+    assert!(e.contains("lambda1"), "{e}");
+    let e = err(
+        SLIP,
+        "[driver]\nlambda1 = 0.2\nlambda2 = 0.7\ndelay = 0.05\n",
+    );
+    assert!(e.contains("delay"), "{e}");
+    let e = err(SLIP, "[vehicles.model.suspension]\ntyre_friction = 0.0\n");
+    assert!(e.contains("tyre_friction"), "{e}");
+    // an unstable loop (seed 000's gains read in rad with a 0.5 s reaction time) stops the run
+    let text = scenario(
+        SLIP,
+        "[driver]\nlambda1 = 0.2\nlambda2 = 0.7\ndelay_s = 0.5\n",
+        20.0,
+        1.0,
+    );
+    let case = Case::new(&text, 3.0);
+    let e = simulate(
+        &case.basis,
+        &ModalExtras::default(),
+        &case.event,
+        &RoadProfile::smooth(),
+        &case.opts,
+        &mut wvb::solver::NoLoads,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("unstable") && e.contains("allow_unstable") && e.contains("delay_s"),
+        "{e}"
+    );
+}
