@@ -434,3 +434,123 @@ fn bad_driver_inputs_name_their_key() {
         "{e}"
     );
 }
+
+/// The stability report against roots found independently: Newton's method on the exact
+/// characteristic function from a grid of starting points over Re s ∈ [−2, 1], Im s ∈ [0, 10]
+/// 1/s. For these drivers the report used to miss the slow oscillatory pair (the unbalanced
+/// Padé matrix lost it) and called loops stable that the time response shows unstable.
+#[test]
+fn stability_report_finds_the_slow_roots() {
+    use rustfft::num_complex::Complex64 as C;
+    let text = scenario(SLIP, DRIVER, 6000.0, 300.0);
+    let case = Case::new(&text, 1.0);
+    let bike = Bicycle::of_model(&case.event.models[0], 20.0).unwrap();
+    for (l1, l2, eps) in [
+        (0.02, 0.02, 0.2),
+        (0.01, 0.01, 0.2),
+        (0.005, 0.01, 0.1025),
+        (0.2, 0.7, 0.05),
+    ] {
+        let d = wvb::vehicle::lateral::Driver {
+            lambda1: l1,
+            lambda2: l2,
+            delay: eps,
+        };
+        let mut best: Option<C> = None;
+        for i in 0..=12 {
+            for j in 0..=20 {
+                let mut s = C::new(-2.0 + 0.25 * i as f64, 0.5 * j as f64);
+                for _ in 0..100 {
+                    let f = bike.characteristic(&d, s);
+                    let h = 1e-6 * (1.0 + s.norm());
+                    let df = (bike.characteristic(&d, s + h) - bike.characteristic(&d, s - h))
+                        / (2.0 * h);
+                    let step = f / df;
+                    s -= step;
+                    if step.norm() < 1e-13 * (1.0 + s.norm()) {
+                        break;
+                    }
+                }
+                let converged = bike.characteristic(&d, s).norm() < 1e-9;
+                if converged && s.re.is_finite() && best.is_none_or(|b| s.re > b.re + 1e-9) {
+                    best = Some(s);
+                }
+            }
+        }
+        let best = best.unwrap();
+        let st = bike.stability(&d).unwrap();
+        println!(
+            "({l1}, {l2}, {eps}): report {:.6}, grid {best:.6}",
+            st.roots[0]
+        );
+        assert!(
+            (st.max_real - best.re).abs() <= 1e-8 * (1.0 + best.norm())
+                && (st.roots[0].im.abs() - best.im.abs()).abs() <= 1e-8 * (1.0 + best.norm()),
+            "report {} vs {best}",
+            st.roots[0]
+        );
+    }
+}
+
+/// (e) A small campaign (tests/data/campaign_small.toml, 6 samples, 3-D trucks on a rough deck)
+/// with the slip law and the driver: identical over 1 and 2 threads, and the lane offset and yaw
+/// columns present, one value per sample, finite and ≥ 0 for samples that ran. (Without
+/// `allow_unstable` these samples stop with the stability error naming the `[driver]` keys.)
+#[test]
+fn slip_campaign_is_identical_over_thread_counts() {
+    let text = std::fs::read_to_string(common::repo("tests/data/campaign_small.toml"))
+        .unwrap()
+        .replace(
+            "free_vibration = 0.5",
+            "free_vibration = 0.5\ntyre_lateral = \"slip\"",
+        )
+        .replace(
+            "../../traffic_data/sutong_day.csv",
+            common::repo("traffic_data/sutong_day.csv")
+                .to_str()
+                .unwrap(),
+        );
+    // the campaign's multi-axle trucks at their own speeds are not all stable with this driver
+    // (rightmost roots up to +0.09 1/s, slow against the 30 s windows): run them anyway
+    let text = format!("{text}\n{DRIVER}allow_unstable = true\n");
+    let dir = common::tmp("lateral_campaign");
+    std::fs::create_dir_all(&dir).unwrap();
+    let sc = dir.join("scenario.toml");
+    std::fs::write(&sc, text).unwrap();
+    let run = |out: &str, threads: &str| {
+        let out = dir.join(out);
+        common::ok(
+            common::wvb()
+                .arg("run")
+                .arg(&sc)
+                .args(["--quiet", "--samples", "6", "--threads", threads, "--out"])
+                .arg(&out),
+        );
+        out
+    };
+    let (a, b) = (run("t1", "1"), run("t2", "2"));
+    let ta = common::samples(&a);
+    common::assert_same_results(&ta, &common::samples(&b), "slip campaign: threads 1 vs 2");
+    let (id, status) = (ta.u64s("sample_id").unwrap(), ta.strs("status").unwrap());
+    let (off, yaw) = (
+        ta.f64s("max_lane_offset_m").unwrap(),
+        ta.f64s("max_yaw_rad").unwrap(),
+    );
+    let mut ran = 0;
+    for k in 0..ta.n_rows() {
+        let first = id.iter().position(|&i| i == id[k]).unwrap();
+        assert_eq!(off[k].to_bits(), off[first].to_bits());
+        if status[k] == "ok" {
+            ran += 1;
+            assert!(
+                off[k] >= 0.0 && off[k].is_finite() && yaw[k] >= 0.0,
+                "row {k}"
+            );
+        }
+    }
+    println!(
+        "rows ok {ran}; largest offset {:?} m",
+        off.iter().cloned().fold(0.0f64, f64::max)
+    );
+    assert!(ran > 0);
+}

@@ -112,6 +112,12 @@ pub struct TooManyFailed {
 }
 
 impl Campaign {
+    /// The vehicles move freely sideways on slip-angle tyres: the samples carry the lateral
+    /// columns.
+    fn free_lateral(&self) -> bool {
+        self.scenario.solver.tyre_lateral == crate::solver::TyreLateral::Slip
+    }
+
     /// Validates the scenario's campaign sections, checks the traffic against the vehicle model
     /// and the bridge, and builds the shared parts (the modal basis once). Fails before any
     /// sample runs.
@@ -432,7 +438,10 @@ impl Campaign {
                 speed_mps: w.setups[k].speed,
                 rows: vec![WindPeaks::default(); self.basis.responses.len()],
             }),
-            vehicles: self.scenario.vehicle_outputs().then(SampleVehicles::none),
+            vehicles: self
+                .scenario
+                .vehicle_outputs()
+                .then(|| SampleVehicles::none().free_lateral(self.free_lateral())),
         };
         if window.vehicles.is_empty() {
             res.status = SampleStatus::Empty;
@@ -491,7 +500,7 @@ impl Campaign {
                 }
                 res.mean_iterations = r.mean_iterations;
                 if let Some(v) = res.vehicles.as_mut() {
-                    *v = SampleVehicles::of(&r.vehicles);
+                    *v = SampleVehicles::of(&r.vehicles).free_lateral(self.free_lateral());
                 }
                 if event.models.iter().any(|m| m.body_vertical.is_some()) {
                     res.max_body_acc_mps2 = r

@@ -175,6 +175,14 @@ impl SampleVehicles {
         }
     }
 
+    /// With `free` (a campaign with slip-angle tyres, whose samples all carry the lateral
+    /// columns): the lateral extremes, NaN for a sample that was not simulated or has no vehicle
+    /// moving sideways; without, none.
+    pub fn free_lateral(self, free: bool) -> Self {
+        let lateral = free.then(|| self.lateral.unwrap_or([f64::NAN; 2]));
+        Self { lateral, ..self }
+    }
+
     /// Nothing simulated.
     pub fn none() -> Self {
         Self {
