@@ -73,6 +73,10 @@ enum Cmd {
         /// (docs/vehicles.md).
         #[arg(long, requires = "sutong_rush", value_name = "MPS")]
         unilateral_wind: Option<f64>,
+        /// With --sutong-rush: also time the window with the 20 m/s vehicle wind, slip-angle
+        /// tyres and a driver on every truck (free lateral motion, docs/vehicles.md).
+        #[arg(long, requires = "sutong_rush")]
+        lateral: bool,
     },
     /// Run the built-in validation suite (closed forms, published benchmarks, convergence).
     Validate,
@@ -132,8 +136,9 @@ fn main() -> ExitCode {
             sutong_rush: true,
             repeats,
             unilateral_wind,
+            lateral,
             ..
-        } => cli::bench::sutong_rush(repeats, unilateral_wind),
+        } => cli::bench::sutong_rush(repeats, unilateral_wind, lateral),
         Cmd::Bench { repeats, .. } => cli::bench::run(repeats),
         Cmd::Validate => cli::validate::run(),
         Cmd::Field(c) => cli::field::run(c),

@@ -554,3 +554,41 @@ fn slip_campaign_is_identical_over_thread_counts() {
     );
     assert!(ran > 0);
 }
+
+/// The limit of the report stated in docs/vehicles.md: seed 000's gains read in rad/m and
+/// rad·s/m with ε = 0.05 s give a stable equivalent bicycle (rightmost root −0.287 1/s), but the
+/// 3-D truck on seed 004's lateral suspension (its tyre-force lag C_α/(V k) = 0.067 s and the
+/// roll) is unstable: after a small side-force pulse the lane offset grows.
+#[test]
+fn seed000_gains_are_unstable_on_the_compliant_truck() {
+    let driver = "[driver]\nlambda1 = 0.2\nlambda2 = 0.7\ndelay_s = 0.05\n";
+    let case = Case::new(&scenario(SLIP, driver, 6000.0, 300.0), 12.0);
+    let st = driver_stability(&case.event, &case.opts).unwrap()[0]
+        .clone()
+        .unwrap();
+    assert!(
+        st.stable() && (st.max_real + 0.287).abs() < 1e-3,
+        "{:?}",
+        st.roots[0]
+    );
+    let r = case.run(&mut BodyLoad {
+        fs: 300.0,
+        mz: 0.0,
+        t: (0.0, 0.2),
+        pulse: true,
+    });
+    let h = r.histories.as_ref().unwrap();
+    let peak = |t0: f64, t1: f64| {
+        h.time
+            .iter()
+            .zip(&h.lateral_offset[0])
+            .filter(|(t, _)| (t0..t1).contains(*t))
+            .fold(0.0f64, |m, (_, y)| m.max(y.abs()))
+    };
+    let (early, late) = (peak(1.0, 3.0), peak(10.0, 12.0));
+    println!(
+        "|Y| peak 1–3 s {early:.3e} m, 10–12 s {late:.3e} m: growth {:.1}×",
+        late / early
+    );
+    assert!(late > 10.0 * early);
+}

@@ -150,8 +150,10 @@ pub fn wind(samples: Option<u64>) -> Result<()> {
 /// CPU seconds per run (best and median), steps and coupling iterations; then the same with
 /// vehicle wind on every truck (issue 12's ≤ 20 % budget). With `unilateral_wind` = U also with
 /// a steady U m/s crosswind and unilateral tyres (the cost of lift-off and landing; U above about
-/// 40 m/s lifts the lighter trucks), each kind of run interleaved with the others.
-pub fn sutong_rush(repeats: usize, unilateral_wind: Option<f64>) -> Result<()> {
+/// 40 m/s lifts the lighter trucks), each kind of run interleaved with the others. With
+/// `lateral` also with the 20 m/s vehicle wind, slip-angle tyres and the driver
+/// [`RUSH_DRIVER`] on every truck (run even where a truck's loop is unstable).
+pub fn sutong_rush(repeats: usize, unilateral_wind: Option<f64>, lateral: bool) -> Result<()> {
     use wvb::campaign::{Campaign, Overrides};
     use wvb::shared::os::thread_cpu_seconds;
     use wvb::solver::{simulate_in, Scratch};
@@ -181,6 +183,14 @@ pub fn sutong_rush(repeats: usize, unilateral_wind: Option<f64>) -> Result<()> {
         None => None,
     };
     let mut cpu_unilateral = Vec::new();
+    let lateral_opts = wvb::solver::SolverOptions {
+        tyre_lateral: wvb::solver::TyreLateral::Slip,
+        driver: Some(RUSH_DRIVER),
+        allow_unstable_driver: true,
+        vehicle_outputs: true,
+        ..opts.clone()
+    };
+    let mut cpu_lateral = Vec::new();
     let mut run = |loads: &mut dyn wvb::solver::ExternalLoads,
                    opts: &wvb::solver::SolverOptions| {
         let extras = ModalExtras::default();
@@ -199,6 +209,11 @@ pub fn sutong_rush(repeats: usize, unilateral_wind: Option<f64>) -> Result<()> {
             let c0 = thread_cpu_seconds();
             let r = run(&mut loads.clone(), uopts)?;
             cpu_unilateral.push((thread_cpu_seconds() - c0, r));
+        }
+        if lateral {
+            let c0 = thread_cpu_seconds();
+            let r = run(&mut vehicle_wind, &lateral_opts)?;
+            cpu_lateral.push((thread_cpu_seconds() - c0, r));
         }
     }
     let r = last.unwrap();
@@ -245,8 +260,30 @@ pub fn sutong_rush(repeats: usize, unilateral_wind: Option<f64>) -> Result<()> {
             100.0 * (best / cpu[0] - 1.0)
         );
     }
+    if !cpu_lateral.is_empty() {
+        cpu_lateral.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (best, r) = &cpu_lateral[0];
+        let offset = r.vehicles.iter().map(|o| o.max_offset).fold(0.0, f64::max);
+        println!(
+            "  with the 20 m/s vehicle wind, slip-angle tyres and the driver (lambda1 = {}, lambda2 = {}, delay_s = {}): status {}, {:.2} iterations per step, largest lane offset {offset:.3} m; CPU best {best:.3} s, median {:.3} s: {:+.1} % (best against best)",
+            RUSH_DRIVER.lambda1,
+            RUSH_DRIVER.lambda2,
+            RUSH_DRIVER.delay,
+            r.status.label(),
+            r.mean_iterations,
+            cpu_lateral[cpu_lateral.len() / 2].0,
+            100.0 * (best / cpu[0] - 1.0)
+        );
+    }
     Ok(())
 }
+
+/// The driver of the rush-hour bench's lateral run (rad/m, rad·s/m, s).
+const RUSH_DRIVER: wvb::vehicle::lateral::Driver = wvb::vehicle::lateral::Driver {
+    lambda1: 0.005,
+    lambda2: 0.01,
+    delay: 0.1,
+};
 
 /// The vehicle-wind loads of the rush-hour bench: the T1 placeholder class (docs/vehicles.md)
 /// on every placement, lane factor 1, a steady crosswind of `u` m/s towards +Y, quasi-static. Per
