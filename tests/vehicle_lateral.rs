@@ -592,3 +592,49 @@ fn seed000_gains_are_unstable_on_the_compliant_truck() {
     );
     assert!(late > 10.0 * early);
 }
+
+/// Contact positions with the slip law: every contact sits at its wheel's lateral displacement
+/// (the step's start), so a uniform wheel displacement of 0.5 m (vehicle axes) puts the deck
+/// shapes and the contact Y where a lane 0.5·d further along Y puts them (d the travel
+/// direction), for both directions; without offsets (the spring law) they stay on the lane.
+#[test]
+fn contacts_follow_the_wheels_lateral_offsets() {
+    use wvb::solver::kinematics::Kinematics;
+    for dir in ["increasing", "decreasing"] {
+        let text = scenario(SLIP, "", 0.0, 0.2)
+            .replace("lane = 1", &format!("lane = 1\ndirection = \"{dir}\""))
+            .replace("n_modes = 4", "n_modes = 8");
+        let case = Case::new(&text, 3.0);
+        let d = if dir == "increasing" { 1.0 } else { -1.0 };
+        let m = &case.event.models[0];
+        let mut u = vec![0.0; m.n_dof()];
+        for c in &m.contacts {
+            u[c.lateral_spring.unwrap().dof] = 0.5;
+        }
+        let road = RoadProfile::smooth();
+        let mut moved = Kinematics::new(&case.basis, &case.event, &case.opts);
+        moved.update(&case.basis, &case.event, &road, 1.0, Some(&u));
+        let mut shifted_event = case.event.clone();
+        shifted_event.placements[0].lane_y += d * 0.5;
+        let mut shifted = Kinematics::new(&case.basis, &shifted_event, &case.opts);
+        shifted.update(&case.basis, &shifted_event, &road, 1.0, None);
+        let mut lane = Kinematics::new(&case.basis, &case.event, &case.opts);
+        lane.update(&case.basis, &case.event, &road, 1.0, None);
+        assert!(moved.geom.iter().all(|g| g.on_deck));
+        for (a, b) in moved.geom.iter().zip(&shifted.geom) {
+            assert!((a.y - b.y).abs() < 1e-12, "{dir}: y {} vs {}", a.y, b.y);
+        }
+        let scale = shifted.phi.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let diff = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max)
+        };
+        assert!(diff(&moved.phi, &shifted.phi) <= 1e-12 * scale);
+        // and the offset matters: the torsion-carrying shapes differ from the lane's
+        let change = diff(&moved.phi, &lane.phi) / scale;
+        println!("{dir}: largest change of φ from the lane position {change:.3e} of the largest φ");
+        assert!(change > 1e-3);
+    }
+}
