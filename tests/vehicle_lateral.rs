@@ -638,3 +638,60 @@ fn contacts_follow_the_wheels_lateral_offsets() {
         assert!(change > 1e-3);
     }
 }
+
+/// `wvb simulate` with the slip law and the driver: it prints each vehicle's closed-loop report
+/// before the run, writes the lane offset and yaw histories, and refuses an unstable loop
+/// naming the `[driver]` keys unless `allow_unstable = true`.
+#[test]
+fn simulate_prints_the_report_and_writes_the_lateral_histories() {
+    let dir = common::tmp("lateral_simulate");
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, driver: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, scenario(SLIP, driver, 20.0, 1.0)).unwrap();
+        path
+    };
+    let sc = write("stable.toml", DRIVER);
+    let out = dir.join("out");
+    let text = common::ok(
+        common::wvb()
+            .arg("simulate")
+            .arg(&sc)
+            .arg("--out")
+            .arg(&out),
+    );
+    assert!(
+        text.contains("rightmost root -0.2662 ± 0.8218i 1/s: stable"),
+        "{text}"
+    );
+    let h = wvb::output::table::read_parquet(&out.join("histories.parquet")).unwrap();
+    for c in ["truck_lateral_offset_m", "truck_yaw_rad"] {
+        assert!(h.f64s(c).unwrap().iter().all(|v| v.is_finite()), "{c}");
+    }
+    let unstable = "[driver]\nlambda1 = 0.2\nlambda2 = 0.7\ndelay_s = 0.5\n";
+    let sc = write("unstable.toml", unstable);
+    let o = common::wvb()
+        .arg("simulate")
+        .arg(&sc)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("allow_unstable"),
+        "{err}"
+    );
+    let sc = write(
+        "allowed.toml",
+        &format!("{unstable}allow_unstable = true\n"),
+    );
+    let text = common::ok(
+        common::wvb()
+            .arg("simulate")
+            .arg(&sc)
+            .arg("--out")
+            .arg(&out),
+    );
+    assert!(text.contains("UNSTABLE"), "{text}");
+}
