@@ -57,8 +57,8 @@ track_width = 1.8
     )
 }
 
-/// A driver stable on the test truck: the report's rightmost roots −0.266 ± 0.822i 1/s, the
-/// next −0.97 1/s. The delay is 20.5 steps of 5 ms, so the delayed offset is interpolated.
+/// A driver stable on the test truck: its equivalent bicycle's rightmost roots −0.266 ± 0.822i
+/// 1/s, the next −0.97 1/s (the truck's own −0.296 ± 0.876i). The delay is 20.5 steps of 5 ms, so the delayed offset is interpolated.
 const DRIVER: &str = "[driver]\nlambda1 = 0.005\nlambda2 = 0.01\ndelay_s = 0.1025\n";
 
 const SLIP: &str = "dt = 0.005\ntyre_lateral = \"slip\"";
@@ -169,7 +169,7 @@ fn steady_state_equals_the_bicycle_closed_form() {
     assert!(
         st.stable(),
         "the test loop must be stable: {:?}",
-        st.roots[0]
+        st.vehicle.roots[0]
     );
     let (fs, mz) = (3000.0, -1200.0);
     let mut loads = BodyLoad {
@@ -189,7 +189,7 @@ fn steady_state_equals_the_bicycle_closed_form() {
     let steer = -driver.lambda1 * y; // Ẏ = 0 in the steady state
     println!(
         "bicycle: offset {:.9} m, heading {:.9e} rad, sideslip {:.9e}, steer {:.9e}; truck: offset {y:.9} m, yaw {yaw:.9e} rad, steer {steer:.9e}; rightmost root {:.5}",
-        ss.offset, ss.heading, ss.sideslip, ss.steer, st.roots[0]
+        ss.offset, ss.heading, ss.sideslip, ss.steer, st.vehicle.roots[0]
     );
     for (what, got, want) in [
         ("offset", y, ss.offset),
@@ -256,7 +256,7 @@ fn closed_loop_decay_agrees_with_the_stability_report() {
         let st = driver_stability(&case.event, &case.opts).unwrap()[0]
             .clone()
             .unwrap();
-        let root = st.roots[0];
+        let (bike, root) = (st.bicycle.roots[0], st.vehicle.roots[0]);
         let mut loads = BodyLoad {
             fs: 3000.0,
             mz: 0.0,
@@ -269,22 +269,27 @@ fn closed_loop_decay_agrees_with_the_stability_report() {
         assert!(ext.len() >= 6, "{} extrema", ext.len());
         let (sigma, omega) = fit_oscillation(&ext);
         println!(
-            "suspension {:?}: report {root:.5}, fitted σ = {sigma:.5} 1/s, ω = {omega:.5} rad/s from {} extrema",
+            "suspension {:?}: bicycle {bike:.5}, vehicle {root:.5}, fitted σ = {sigma:.5} 1/s, ω = {omega:.5} rad/s from {} extrema",
             if susp.is_empty() { "seed 004" } else { "stiff" },
             ext.len()
         );
-        fitted.push((root, sigma, omega));
+        fitted.push((bike, root, sigma, omega));
     }
-    let (root, sigma, omega) = fitted[0];
+    let close = |fit: f64, root: f64, tol: f64| (fit - root.abs()).abs() <= tol * root.abs();
+    // the stiff truck: the bicycle (1 %, above) and the vehicle's own roots
+    let (bike, root, sigma, omega) = fitted[0];
+    for (r, tol) in [(bike, 0.01), (root, 1e-3)] {
+        assert!(
+            close(-sigma, r.re, tol) && close(omega, r.im, tol),
+            "{r} vs σ {sigma}, ω {omega}"
+        );
+    }
+    // seed 004's suspension: the vehicle's own roots; tolerance 1e-3: Newmark's period error
+    // (ωΔt)²/12 = 2e-6 and the faster roots left after 15 s
+    let (_, root, sigma, omega) = fitted[1];
     assert!(
-        (sigma - root.re).abs() <= 0.01 * root.re.abs(),
-        "σ {sigma} vs {}",
-        root.re
-    );
-    assert!(
-        (omega - root.im.abs()).abs() <= 0.01 * root.im.abs(),
-        "ω {omega} vs {}",
-        root.im
+        close(-sigma, root.re, 1e-3) && close(omega, root.im, 1e-3),
+        "{root} vs σ {sigma}, ω {omega}"
     );
 }
 
@@ -495,7 +500,7 @@ fn stability_report_finds_the_slow_roots() {
 /// (e) A small campaign (tests/data/campaign_small.toml, 6 samples, 3-D trucks on a rough deck)
 /// with the slip law and the driver: identical over 1 and 2 threads, and the lane offset and yaw
 /// columns present, one value per sample, finite and ≥ 0 for samples that ran. (Without
-/// `allow_unstable` these samples stop with the stability error naming the `[driver]` keys.)
+/// `allow_unstable` that sample stops with the stability error naming the `[driver]` keys.)
 #[test]
 fn slip_campaign_is_identical_over_thread_counts() {
     let text = std::fs::read_to_string(common::repo("tests/data/campaign_small.toml"))
@@ -510,8 +515,8 @@ fn slip_campaign_is_identical_over_thread_counts() {
                 .to_str()
                 .unwrap(),
         );
-    // the campaign's multi-axle trucks at their own speeds are not all stable with this driver
-    // (rightmost roots up to +0.09 1/s, slow against the 30 s windows): run them anyway
+    // the campaign's trucks at their own speeds are not all stable with this driver (one sample
+    // has a truck with a root at +0.035 ± 1.22i 1/s, slow against the 30 s windows): run anyway
     let text = format!("{text}\n{DRIVER}allow_unstable = true\n");
     let dir = common::tmp("lateral_campaign");
     std::fs::create_dir_all(&dir).unwrap();
@@ -555,22 +560,26 @@ fn slip_campaign_is_identical_over_thread_counts() {
     assert!(ran > 0);
 }
 
-/// The limit of the report stated in docs/vehicles.md: seed 000's gains read in rad/m and
-/// rad·s/m with ε = 0.05 s give a stable equivalent bicycle (rightmost root −0.287 1/s), but the
-/// 3-D truck on seed 004's lateral suspension (its tyre-force lag C_α/(V k) = 0.067 s and the
-/// roll) is unstable: after a small side-force pulse the lane offset grows.
+/// Why the report takes the whole vehicle's roots (docs/vehicles.md): seed 000's gains read in
+/// rad/m and rad·s/m with ε = 0.05 s give a stable equivalent bicycle (rightmost root −0.287
+/// 1/s), but the 3-D truck on seed 004's lateral suspension (its tyre-force lag C_α/(V k) =
+/// 0.067 s and the roll) is unstable: its own roots have a pair in the right half-plane, and
+/// after a small side-force pulse the lane offset grows.
 #[test]
 fn seed000_gains_are_unstable_on_the_compliant_truck() {
     let driver = "[driver]\nlambda1 = 0.2\nlambda2 = 0.7\ndelay_s = 0.05\n";
-    let case = Case::new(&scenario(SLIP, driver, 6000.0, 300.0), 12.0);
+    let mut case = Case::new(&scenario(SLIP, driver, 6000.0, 300.0), 12.0);
+    case.opts.allow_unstable_driver = true;
     let st = driver_stability(&case.event, &case.opts).unwrap()[0]
         .clone()
         .unwrap();
     assert!(
-        st.stable() && (st.max_real + 0.287).abs() < 1e-3,
+        st.bicycle.stable() && (st.bicycle.max_real + 0.287).abs() < 1e-3,
         "{:?}",
-        st.roots[0]
+        st.bicycle.roots[0]
     );
+    println!("the vehicle's rightmost root {:.5}", st.vehicle.roots[0]);
+    assert!(!st.stable(), "the vehicle's own roots say unstable");
     let r = case.run(&mut BodyLoad {
         fs: 300.0,
         mz: 0.0,
@@ -661,7 +670,7 @@ fn simulate_prints_the_report_and_writes_the_lateral_histories() {
             .arg(&out),
     );
     assert!(
-        text.contains("rightmost root -0.2662 ± 0.8218i 1/s: stable"),
+        text.contains("(equivalent bicycle -0.2662 ± 0.8218i): stable"),
         "{text}"
     );
     let h = wvb::output::table::read_parquet(&out.join("histories.parquet")).unwrap();

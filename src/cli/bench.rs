@@ -261,6 +261,15 @@ pub fn sutong_rush(repeats: usize, unilateral_wind: Option<f64>, lateral: bool) 
         );
     }
     if !cpu_lateral.is_empty() {
+        // the pre-run stability report of every truck (skipped by the runs: allow_unstable)
+        let c0 = thread_cpu_seconds();
+        let loops = wvb::solver::driver_stability(&event, &lateral_opts)?;
+        let report = thread_cpu_seconds() - c0;
+        let unstable = loops.iter().flatten().filter(|l| !l.stable()).count();
+        println!(
+            "  the driver's stability report of the {} trucks: {report:.3} CPU-s; {unstable} unstable",
+            loops.len()
+        );
         cpu_lateral.sort_by(|a, b| a.0.total_cmp(&b.0));
         let (best, r) = &cpu_lateral[0];
         let offset = r.vehicles.iter().map(|o| o.max_offset).fold(0.0, f64::max);

@@ -326,14 +326,16 @@ fn print_driver_report(
         let name = sc.vehicle_name(i);
         match st {
             Some(st) => {
-                let r = st.roots[0];
+                let (r, b) = (st.vehicle.roots[0], st.bicycle.roots[0]);
                 println!(
-                    "driver (lambda1 = {} rad/m, lambda2 = {} rad·s/m, delay_s = {} s): vehicle `{name}` equivalent bicycle, rightmost root {:.4} ± {:.4}i 1/s: {}",
+                    "driver (lambda1 = {} rad/m, lambda2 = {} rad·s/m, delay_s = {} s): vehicle `{name}` rightmost root {:.4} ± {:.4}i 1/s (equivalent bicycle {:.4} ± {:.4}i): {}",
                     d.lambda1,
                     d.lambda2,
                     d.delay,
                     r.re,
                     r.im.abs(),
+                    b.re,
+                    b.im.abs(),
                     if st.stable() { "stable" } else { "UNSTABLE" }
                 );
             }

@@ -509,10 +509,25 @@ fn check(
     Ok(())
 }
 
-/// The closed loop of each placement's equivalent bicycle with the driver
-/// ([`Bicycle::of_model`] at the placement's speed), in placement order: None for a placement
-/// without slip tyres, and for every placement without a driver or the slip law.
-pub fn driver_stability(event: &Event, opts: &SolverOptions) -> Result<Vec<Option<Stability>>> {
+/// A placement's closed loop with the driver: its equivalent bicycle's roots and the whole
+/// vehicle's on a rigid road near them ([`steering::vehicle_roots`]; the bicycle's when none
+/// converges). The vehicle's decide.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriverLoop {
+    pub bicycle: Stability,
+    pub vehicle: Stability,
+}
+
+impl DriverLoop {
+    pub fn stable(&self) -> bool {
+        self.vehicle.stable()
+    }
+}
+
+/// The closed loop of each placement with the driver ([`Bicycle::of_model`] and the placement's
+/// slip model at its speed), in placement order: None for a placement without slip tyres, and
+/// for every placement without a driver or the slip law.
+pub fn driver_stability(event: &Event, opts: &SolverOptions) -> Result<Vec<Option<DriverLoop>>> {
     event
         .placements
         .iter()
@@ -520,10 +535,21 @@ pub fn driver_stability(event: &Event, opts: &SolverOptions) -> Result<Vec<Optio
             let (Some(driver), TyreLateral::Slip) = (opts.driver, opts.tyre_lateral) else {
                 return Ok(None);
             };
-            let Some(bike) = Bicycle::of_model(&event.models[p.model], p.speed) else {
+            let model = &event.models[p.model];
+            let Some(bike) = Bicycle::of_model(model, p.speed) else {
                 return Ok(None);
             };
-            bike.stability(&driver).map(Some)
+            let bicycle = bike.stability(&driver)?;
+            let slip = steering::slip_model(model, p.speed);
+            let roots = steering::vehicle_roots(&slip, &driver)?;
+            let vehicle = match roots.first() {
+                Some(r) => Stability {
+                    max_real: r.re,
+                    roots,
+                },
+                None => bicycle.clone(),
+            };
+            Ok(Some(DriverLoop { bicycle, vehicle }))
         })
         .collect()
 }
@@ -554,11 +580,12 @@ fn check_driver(event: &Event, opts: &SolverOptions) -> Result<()> {
     }
     for (i, st) in driver_stability(event, opts)?.into_iter().enumerate() {
         if let Some(st) = st.filter(|s| !s.stable()) {
-            let r = st.roots[0];
+            let r = st.vehicle.roots[0];
             bail!(
-                "vehicle {i}: the driver's closed loop is unstable (rightmost root {:.4} ± {:.4}i 1/s) with [driver] lambda1 = {}, lambda2 = {}, delay_s = {}: shorten delay_s or change the gains, or set [driver] allow_unstable = true to run it anyway",
+                "vehicle {i}: the driver's closed loop is unstable (rightmost root {:.4} ± {:.4}i 1/s; equivalent bicycle {:.4} 1/s) with [driver] lambda1 = {}, lambda2 = {}, delay_s = {}: shorten delay_s or change the gains, or set [driver] allow_unstable = true to run it anyway",
                 r.re,
                 r.im.abs(),
+                st.bicycle.max_real,
                 d.lambda1,
                 d.lambda2,
                 d.delay

@@ -16,6 +16,7 @@ use super::state::State;
 use super::{Event, SolverOptions};
 use crate::vehicle::lateral::Driver;
 use crate::vehicle::{ContactSpring, VehicleModel};
+use rustfft::num_complex::Complex64;
 
 /// A model's matrices with the slip law at speed V (m/s): each slip tyre's lateral spring
 /// (k_y, c_y) out of K and C, the law's dashpot C_α/V into C, −C_α at (wheel y, body yaw) into K
@@ -148,4 +149,138 @@ impl Steering {
             }
         }
     }
+}
+
+/// The roots of a placement's whole vehicle on a rigid road with the driver: the zeros of
+///   χ(s) = det(s²M + sC + K + e^{−sε}(λ₁ + λ₂s)·b·e_yᵀ),
+/// with M (diagonal), C, K the placement's slip model, b the steer input (C_α on each steered
+/// tyre's wheel DOF) and e_y the body's lateral DOF. The guesses are the eigenvalues of the
+/// first-order loop (u, u̇) with the delay's Padé approximant
+/// ([`crate::vehicle::lateral::delayed_loop_eigenvalues`]) with real part above −10 1/s (the
+/// region where a loop loses its stability); each is refined by Newton's method on χ'/χ (a
+/// central difference of the determinant's ratio, the rows scaled by their masses and the
+/// determinant carried as mantissa and exponent, so large models do not overflow). Returns the
+/// distinct converged roots, rightmost first; empty for a model without steered slip tyres or
+/// a body lateral DOF.
+pub fn vehicle_roots(m: &VehicleModel, driver: &Driver) -> anyhow::Result<Vec<Complex64>> {
+    let n = m.n_dof();
+    let Some(ey) = m.dof_names.iter().position(|x| x == "body_y") else {
+        return Ok(Vec::new());
+    };
+    let mut b = vec![0.0; n];
+    for c in &m.contacts {
+        if let (Some(sp), Some(k)) = (c.lateral_spring, c.cornering) {
+            if k.steered {
+                b[sp.dof] += k.stiffness;
+            }
+        }
+    }
+    if b.iter().all(|v| *v == 0.0) {
+        return Ok(Vec::new());
+    }
+    // ẋ = [[0, I], [−M⁻¹K, −M⁻¹C]] x + [0; M⁻¹b] δ,  δ = −(λ₁ Y + λ₂ Ẏ)(t − ε)
+    let mut plant = faer::Mat::<f64>::zeros(2 * n, 2 * n);
+    let (mut bx, mut kx) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
+    for i in 0..n {
+        let mi = m.m[(i, i)];
+        plant[(i, n + i)] = 1.0;
+        for j in 0..n {
+            plant[(n + i, j)] = -m.k[(i, j)] / mi;
+            plant[(n + i, n + j)] = -m.c[(i, j)] / mi;
+        }
+        bx[n + i] = b[i] / mi;
+    }
+    (kx[ey], kx[n + ey]) = (driver.lambda1, driver.lambda2);
+    let guesses: Vec<Complex64> =
+        crate::vehicle::lateral::delayed_loop_eigenvalues(&plant, &bx, &kx, driver.delay)?
+            .into_iter()
+            .filter(|g| g.re > -10.0)
+            .collect();
+    let mut work = vec![Complex64::new(0.0, 0.0); n * n];
+    let mut det = |s: Complex64| -> (Complex64, i64) {
+        let fb = (-s * driver.delay).exp() * (driver.lambda1 + driver.lambda2 * s);
+        for i in 0..n {
+            let scale = 1.0 / m.m[(i, i)];
+            for j in 0..n {
+                let mut v = s * s * m.m[(i, j)] + s * m.c[(i, j)] + m.k[(i, j)];
+                if j == ey {
+                    v += fb * b[i];
+                }
+                work[i * n + j] = v * scale;
+            }
+        }
+        scaled_det(&mut work, n)
+    };
+    let mut roots: Vec<Complex64> = Vec::new();
+    for g in guesses {
+        let mut s = g;
+        let mut converged = false;
+        for _ in 0..100 {
+            let h = 1e-6 * (1.0 + s.norm());
+            let (d0, e0) = det(s);
+            let (dp, ep) = det(s + h);
+            let (dm, em) = det(s - h);
+            if d0.norm() == 0.0 {
+                converged = true;
+                break;
+            }
+            let ratio = |d: Complex64, e: i64| d / d0 * 2f64.powi((e - e0) as i32);
+            let g = (ratio(dp, ep) - ratio(dm, em)) / (2.0 * h);
+            if g.norm() == 0.0 || !g.norm().is_finite() {
+                break;
+            }
+            let step = 1.0 / g;
+            s -= step;
+            if step.norm() < 1e-10 * (1.0 + s.norm()) {
+                converged = true;
+                break;
+            }
+        }
+        if converged
+            && s.re.is_finite()
+            && !roots
+                .iter()
+                .any(|r| (r - s).norm() < 1e-6 * (1.0 + s.norm()))
+        {
+            roots.push(s);
+        }
+    }
+    roots.sort_by(|a, b| b.re.total_cmp(&a.re));
+    Ok(roots)
+}
+
+/// The determinant of the complex n×n matrix `a` (row-major, overwritten) by Gaussian
+/// elimination with partial pivoting, as (mantissa, exponent of 2).
+fn scaled_det(a: &mut [Complex64], n: usize) -> (Complex64, i64) {
+    let (mut mant, mut exp) = (Complex64::new(1.0, 0.0), 0i64);
+    for c in 0..n {
+        let p = (c..n)
+            .max_by(|&i, &j| a[i * n + c].norm().total_cmp(&a[j * n + c].norm()))
+            .unwrap_or(c);
+        let piv = a[p * n + c];
+        if piv.norm() == 0.0 {
+            return (Complex64::new(0.0, 0.0), 0);
+        }
+        if p != c {
+            for k in 0..n {
+                a.swap(p * n + k, c * n + k);
+            }
+            mant = -mant;
+        }
+        mant *= piv;
+        let e = mant.norm().log2().floor();
+        mant /= 2f64.powi(e as i32);
+        exp += e as i64;
+        for r in c + 1..n {
+            let f = a[r * n + c] / piv;
+            if f.norm() == 0.0 {
+                continue;
+            }
+            for k in c..n {
+                let v = a[c * n + k];
+                a[r * n + k] -= f * v;
+            }
+        }
+    }
+    (mant, exp)
 }

@@ -338,62 +338,13 @@ impl Bicycle {
         self.check()?;
         let (am, bm, _) = self.matrices();
         let k = Self::feedback(driver, self.speed);
-        // [N/N] Padé of e^{−sε}: P(s)/Q(s), P = Σ c_j (−sε)^j, Q = Σ c_j (sε)^j
-        const N: usize = 6;
-        let mut guesses: Vec<Complex64>;
-        if driver.delay > 0.0 {
-            let mut c = [0.0; N + 1];
-            for (j, cj) in c.iter_mut().enumerate() {
-                *cj = fact(2 * N - j) * fact(N) / (fact(2 * N) * fact(j) * fact(N - j));
-            }
-            // H(s) = P/Q = d + C (sI − Ad)⁻¹ Bd, controllable canonical form of the monic Q
-            let qn = c[N] * driver.delay.powi(N as i32);
-            let q: Vec<f64> = (0..=N)
-                .map(|j| c[j] * driver.delay.powi(j as i32) / qn)
-                .collect();
-            let p: Vec<f64> = (0..=N)
-                .map(|j| c[j] * (-driver.delay).powi(j as i32) / qn)
-                .collect();
-            let d = p[N];
-            let cd: Vec<f64> = (0..N).map(|j| p[j] - d * q[j]).collect();
-            let n = 4 + N;
-            let mut a = Mat::<f64>::zeros(n, n);
-            // plant with δ = −(d K x + Cd ξ)
-            for i in 0..4 {
-                for j in 0..4 {
-                    a[(i, j)] = am[i][j] - bm[i] * d * k[j];
-                }
-                for j in 0..N {
-                    a[(i, 4 + j)] = -bm[i] * cd[j];
-                }
-            }
-            // ξ' = Ad ξ + e_N (K x): companion rows
-            for j in 0..N - 1 {
-                a[(4 + j, 4 + j + 1)] = 1.0;
-            }
-            for j in 0..N {
-                a[(4 + N - 1, 4 + j)] = -q[j];
-            }
+        let mut plant = Mat::<f64>::zeros(4, 4);
+        for i in 0..4 {
             for j in 0..4 {
-                a[(4 + N - 1, j)] = k[j];
+                plant[(i, j)] = am[i][j];
             }
-            // the companion row holds q_j ~ ε^{j−6}/c₆ (1e10 at ε = 0.2 s): unbalanced, the
-            // eigenvalues lose the loop's slow roots, so balance first
-            balance(&mut a);
-            guesses = a
-                .eigenvalues()
-                .map_err(|e| anyhow!("bicycle model: the loop eigenvalue problem failed: {e:?}"))?;
-        } else {
-            let mut a = Mat::<f64>::zeros(4, 4);
-            for i in 0..4 {
-                for j in 0..4 {
-                    a[(i, j)] = am[i][j] - bm[i] * k[j];
-                }
-            }
-            guesses = a
-                .eigenvalues()
-                .map_err(|e| anyhow!("bicycle model: the loop eigenvalue problem failed: {e:?}"))?;
         }
+        let mut guesses = delayed_loop_eigenvalues(&plant, &bm, &k, driver.delay)?;
         let mut roots: Vec<Complex64> = Vec::new();
         for g in guesses.drain(..) {
             if let Some(r) = self.newton(driver, g) {
@@ -434,6 +385,66 @@ impl Bicycle {
         }
         None
     }
+}
+
+/// The eigenvalues of the loop ẋ = A x + B δ, δ(t) = −K x(t − ε) with the delay replaced by its
+/// [6/6] Padé approximant P/Q (P = Σ c_j (−sε)^j, Q = Σ c_j (sε)^j) in controllable canonical
+/// form, H = d + C_d (sI − A_d)⁻¹ B_d for the monic Q: the guesses for the exact roots. The loop
+/// matrix is balanced first (its companion row spans ten orders of magnitude). ε = 0: the
+/// eigenvalues of A − BK.
+pub fn delayed_loop_eigenvalues(
+    plant: &Mat<f64>,
+    b: &[f64],
+    k: &[f64],
+    delay: f64,
+) -> Result<Vec<Complex64>> {
+    const N: usize = 6;
+    let m = plant.nrows();
+    let mut a = if delay > 0.0 {
+        let mut c = [0.0; N + 1];
+        for (j, cj) in c.iter_mut().enumerate() {
+            *cj = fact(2 * N - j) * fact(N) / (fact(2 * N) * fact(j) * fact(N - j));
+        }
+        let qn = c[N] * delay.powi(N as i32);
+        let q: Vec<f64> = (0..=N).map(|j| c[j] * delay.powi(j as i32) / qn).collect();
+        let p: Vec<f64> = (0..=N)
+            .map(|j| c[j] * (-delay).powi(j as i32) / qn)
+            .collect();
+        let d = p[N];
+        let cd: Vec<f64> = (0..N).map(|j| p[j] - d * q[j]).collect();
+        let mut a = Mat::<f64>::zeros(m + N, m + N);
+        // plant with δ = −(d K x + C_d ξ)
+        for i in 0..m {
+            for j in 0..m {
+                a[(i, j)] = plant[(i, j)] - b[i] * d * k[j];
+            }
+            for j in 0..N {
+                a[(i, m + j)] = -b[i] * cd[j];
+            }
+        }
+        // ξ' = A_d ξ + e_N (K x): companion rows
+        for j in 0..N - 1 {
+            a[(m + j, m + j + 1)] = 1.0;
+        }
+        for j in 0..N {
+            a[(m + N - 1, m + j)] = -q[j];
+        }
+        for j in 0..m {
+            a[(m + N - 1, j)] = k[j];
+        }
+        a
+    } else {
+        let mut a = Mat::<f64>::zeros(m, m);
+        for i in 0..m {
+            for j in 0..m {
+                a[(i, j)] = plant[(i, j)] - b[i] * k[j];
+            }
+        }
+        a
+    };
+    balance(&mut a);
+    a.eigenvalues()
+        .map_err(|e| anyhow!("the driver loop's eigenvalue problem failed: {e:?}"))
 }
 
 /// Balances a square matrix in place by a diagonal similarity D⁻¹AD with powers of 2 (the
