@@ -90,6 +90,69 @@ impl Stability {
 }
 
 impl Bicycle {
+    /// The equivalent bicycle of a vehicle model with slip-angle tyres at speed V (m/s); None
+    /// when it has none, or no steered or no unsteered tyre.
+    ///
+    /// - mass: the laterally moving masses (the DOFs with role `Lateral`: body and wheel sets);
+    /// - centre of gravity: the centroid of the static wheel loads (for the 3-D truck the body's
+    ///   and the wheel sets' centre alike, since both scale with the wheel loads);
+    /// - yaw inertia: the body's (DOF `body_yaw`) plus each wheel set's m·x², x its axle's
+    ///   distance from the centre of gravity;
+    /// - front axle: the steered tyres, C_f their C_α summed, a their distance ahead of the
+    ///   centre of gravity; rear: the other tyres, C_r summed, b their C_α-weighted mean distance
+    ///   behind it. Exact for two axles; with more, the rear axles' yaw damping Σ C_i b_i² is
+    ///   taken as C_r b².
+    pub fn of_model(m: &crate::vehicle::VehicleModel, speed: f64) -> Option<Self> {
+        let slip: Vec<_> = m
+            .contacts
+            .iter()
+            .filter_map(|c| c.cornering.map(|k| (c, k)))
+            .collect();
+        if slip.is_empty() {
+            return None;
+        }
+        let w: f64 = m.contacts.iter().map(|c| c.static_load).sum();
+        let x_cg = m
+            .contacts
+            .iter()
+            .map(|c| c.static_load * c.offset)
+            .sum::<f64>()
+            / w;
+        let lateral = crate::vehicle::DofRole::Lateral;
+        let mass: f64 = (0..m.n_dof())
+            .filter(|&i| m.dof_roles[i] == lateral)
+            .map(|i| m.m[(i, i)])
+            .sum();
+        let yaw = m.dof_names.iter().position(|n| n == "body_yaw")?;
+        let mut yaw_inertia = m.m[(yaw, yaw)];
+        let (mut cf, mut cfa, mut cr, mut crb) = (0.0, 0.0, 0.0, 0.0);
+        for (c, k) in &slip {
+            let x = c.offset - x_cg;
+            if let Some(sp) = c.lateral_spring {
+                yaw_inertia += m.m[(sp.dof, sp.dof)] * x * x;
+            }
+            if k.steered {
+                cf += k.stiffness;
+                cfa -= k.stiffness * x;
+            } else {
+                cr += k.stiffness;
+                crb += k.stiffness * x;
+            }
+        }
+        if cf == 0.0 || cr == 0.0 {
+            return None;
+        }
+        Some(Self {
+            mass,
+            yaw_inertia,
+            a: cfa / cf,
+            b: crb / cr,
+            c_front: cf,
+            c_rear: cr,
+            speed,
+        })
+    }
+
     fn check(&self) -> Result<()> {
         for (k, v) in [
             ("mass", self.mass),
@@ -275,59 +338,13 @@ impl Bicycle {
         self.check()?;
         let (am, bm, _) = self.matrices();
         let k = Self::feedback(driver, self.speed);
-        // [N/N] Padé of e^{−sε}: P(s)/Q(s), P = Σ c_j (−sε)^j, Q = Σ c_j (sε)^j
-        const N: usize = 6;
-        let mut guesses: Vec<Complex64>;
-        if driver.delay > 0.0 {
-            let mut c = [0.0; N + 1];
-            for (j, cj) in c.iter_mut().enumerate() {
-                *cj = fact(2 * N - j) * fact(N) / (fact(2 * N) * fact(j) * fact(N - j));
-            }
-            // H(s) = P/Q = d + C (sI − Ad)⁻¹ Bd, controllable canonical form of the monic Q
-            let qn = c[N] * driver.delay.powi(N as i32);
-            let q: Vec<f64> = (0..=N)
-                .map(|j| c[j] * driver.delay.powi(j as i32) / qn)
-                .collect();
-            let p: Vec<f64> = (0..=N)
-                .map(|j| c[j] * (-driver.delay).powi(j as i32) / qn)
-                .collect();
-            let d = p[N];
-            let cd: Vec<f64> = (0..N).map(|j| p[j] - d * q[j]).collect();
-            let n = 4 + N;
-            let mut a = Mat::<f64>::zeros(n, n);
-            // plant with δ = −(d K x + Cd ξ)
-            for i in 0..4 {
-                for j in 0..4 {
-                    a[(i, j)] = am[i][j] - bm[i] * d * k[j];
-                }
-                for j in 0..N {
-                    a[(i, 4 + j)] = -bm[i] * cd[j];
-                }
-            }
-            // ξ' = Ad ξ + e_N (K x): companion rows
-            for j in 0..N - 1 {
-                a[(4 + j, 4 + j + 1)] = 1.0;
-            }
-            for j in 0..N {
-                a[(4 + N - 1, 4 + j)] = -q[j];
-            }
+        let mut plant = Mat::<f64>::zeros(4, 4);
+        for i in 0..4 {
             for j in 0..4 {
-                a[(4 + N - 1, j)] = k[j];
+                plant[(i, j)] = am[i][j];
             }
-            guesses = a
-                .eigenvalues()
-                .map_err(|e| anyhow!("bicycle model: the loop eigenvalue problem failed: {e:?}"))?;
-        } else {
-            let mut a = Mat::<f64>::zeros(4, 4);
-            for i in 0..4 {
-                for j in 0..4 {
-                    a[(i, j)] = am[i][j] - bm[i] * k[j];
-                }
-            }
-            guesses = a
-                .eigenvalues()
-                .map_err(|e| anyhow!("bicycle model: the loop eigenvalue problem failed: {e:?}"))?;
         }
+        let mut guesses = delayed_loop_eigenvalues(&plant, &bm, &k, driver.delay)?;
         let mut roots: Vec<Complex64> = Vec::new();
         for g in guesses.drain(..) {
             if let Some(r) = self.newton(driver, g) {
@@ -367,6 +384,108 @@ impl Bicycle {
             }
         }
         None
+    }
+}
+
+/// The eigenvalues of the loop ẋ = A x + B δ, δ(t) = −K x(t − ε) with the delay replaced by its
+/// [6/6] Padé approximant P/Q (P = Σ c_j (−sε)^j, Q = Σ c_j (sε)^j) in controllable canonical
+/// form, H = d + C_d (sI − A_d)⁻¹ B_d for the monic Q: the guesses for the exact roots. The loop
+/// matrix is balanced first (its companion row spans ten orders of magnitude). ε = 0: the
+/// eigenvalues of A − BK.
+pub fn delayed_loop_eigenvalues(
+    plant: &Mat<f64>,
+    b: &[f64],
+    k: &[f64],
+    delay: f64,
+) -> Result<Vec<Complex64>> {
+    const N: usize = 6;
+    let m = plant.nrows();
+    let mut a = if delay > 0.0 {
+        let mut c = [0.0; N + 1];
+        for (j, cj) in c.iter_mut().enumerate() {
+            *cj = fact(2 * N - j) * fact(N) / (fact(2 * N) * fact(j) * fact(N - j));
+        }
+        let qn = c[N] * delay.powi(N as i32);
+        let q: Vec<f64> = (0..=N).map(|j| c[j] * delay.powi(j as i32) / qn).collect();
+        let p: Vec<f64> = (0..=N)
+            .map(|j| c[j] * (-delay).powi(j as i32) / qn)
+            .collect();
+        let d = p[N];
+        let cd: Vec<f64> = (0..N).map(|j| p[j] - d * q[j]).collect();
+        let mut a = Mat::<f64>::zeros(m + N, m + N);
+        // plant with δ = −(d K x + C_d ξ)
+        for i in 0..m {
+            for j in 0..m {
+                a[(i, j)] = plant[(i, j)] - b[i] * d * k[j];
+            }
+            for j in 0..N {
+                a[(i, m + j)] = -b[i] * cd[j];
+            }
+        }
+        // ξ' = A_d ξ + e_N (K x): companion rows
+        for j in 0..N - 1 {
+            a[(m + j, m + j + 1)] = 1.0;
+        }
+        for j in 0..N {
+            a[(m + N - 1, m + j)] = -q[j];
+        }
+        for j in 0..m {
+            a[(m + N - 1, j)] = k[j];
+        }
+        a
+    } else {
+        let mut a = Mat::<f64>::zeros(m, m);
+        for i in 0..m {
+            for j in 0..m {
+                a[(i, j)] = plant[(i, j)] - b[i] * k[j];
+            }
+        }
+        a
+    };
+    balance(&mut a);
+    a.eigenvalues()
+        .map_err(|e| anyhow!("the driver loop's eigenvalue problem failed: {e:?}"))
+}
+
+/// Balances a square matrix in place by a diagonal similarity D⁻¹AD with powers of 2 (the
+/// Parlett–Reinsch iteration: each row and column pair scaled until their off-diagonal 1-norms
+/// agree within a factor 2), which leaves the eigenvalues unchanged and makes them accurate.
+fn balance(a: &mut Mat<f64>) {
+    let n = a.nrows();
+    loop {
+        let mut done = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += a[(j, i)].abs();
+                    r += a[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let (s, mut f) = (c + r, 1.0);
+            let (mut c2, mut r2) = (c, r);
+            while c2 < r2 / 2.0 {
+                f *= 2.0;
+                c2 *= 4.0;
+            }
+            while c2 > r2 * 2.0 {
+                f /= 2.0;
+                r2 *= 4.0;
+            }
+            if (c2 + r2) / f < 0.95 * s {
+                done = false;
+                for j in 0..n {
+                    a[(i, j)] /= f;
+                    a[(j, i)] *= f;
+                }
+            }
+        }
+        if done {
+            return;
+        }
     }
 }
 
