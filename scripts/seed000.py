@@ -7,7 +7,7 @@ Writes the scenario variants, runs them with `wvb simulate` (two at a time, `nic
 CSV tables of results/seed000/ and one plot per finding (PNG + SVG).
 
     python3 scripts/seed000.py [--wvb /work/bin/wvb-main3] [--work /tmp/seed000] [--jobs 2]
-                               [--seeds 1,...,10] [--lateral] [--delay 0.05]
+                               [--seeds 1,...,10] [--variants off,on,...] [--lateral] [--delay 0.05]
                                [--only-scenarios] [--plot-only]
 
 Variants (each run for every seed: one wind and roughness realisation per seed):
