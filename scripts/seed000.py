@@ -317,6 +317,15 @@ def collect(out, keep=False):
             ok = fw > 0.05
             row[f"deck_{lab}_wind_fpeak_hz"] = float(fw[ok][np.argmax(pw[ok])])
     dt = float(t[1] - t[0])
+    # the truck's lateral motion (0 with lateral tyre springs): RMS over the crossing and the
+    # dominant frequency of the lane offset (seed 000 Figs. 8-9)
+    for k, lab in (("truck_lateral_offset_m", "offset"), ("truck_yaw_rad", "yaw")):
+        y = np.asarray(h[k])[on]
+        row[f"{lab}_rms"] = float(np.sqrt(np.mean(y**2)))
+        row[f"{lab}_mean"] = float(y.mean())
+        p = np.abs(np.fft.rfft(y - y.mean())) ** 2
+        f = np.fft.rfftfreq(len(y), dt)
+        row[f"{lab}_fpeak_hz"] = float(f[1:][np.argmax(p[1:])]) if p[1:].max() > 0 else float("nan")
     spec = {}
     for ax in ("y", "z"):
         a = np.asarray(h[f"truck_seat_acc_{ax}_mps2"])[on]
@@ -481,6 +490,9 @@ METRICS = [  # (column, label, scale, unit)
     ("a_v_mps2", "seat a_v", 1.0, "m/s²"),
     ("max_lateral_offset_m", "max lane offset (abs)", 1.0, "m"),
     ("max_yaw_rad", "max yaw (abs)", 1e3, "mrad"),
+    ("offset_rms", "lane offset RMS", 1e3, "mm"),
+    ("offset_mean", "lane offset mean", 1e3, "mm"),
+    ("yaw_rms", "yaw RMS", 1e3, "mrad"),
     ("deck_vert_min", "mid-span vertical, min (up +)", 1e3, "mm"),
     ("deck_vert_truck_min", "mid-span vertical, truck share min", 1e3, "mm"),
     ("deck_lat_max", "mid-span lateral, max", 1e3, "mm"),
@@ -550,6 +562,8 @@ def tables(prefix):
              ("deck_vert_truck_ext_t_s", "mid-span vertical, truck share: time of its extreme (s, seed clock)"),
              ("deck_tor_truck_ext_t_s", "mid-span torsion, truck share: time of its extreme (s)"),
              ("deck_lat_min", "mid-span lateral, smallest value over the crossing (m)"),
+             ("offset_fpeak_hz", "lane offset: periodogram peak (Hz)"),
+             ("yaw_fpeak_hz", "yaw: periodogram peak (Hz)"),
              ("seat_y_rms", "seat lateral acc., unweighted RMS (m/s²)"),
              ("seat_z_rms", "seat vertical acc., unweighted RMS (m/s²)"),
              ("seat_y_fpeak_0.1_0.5_hz", "seat lateral spectrum, peak in 0.1–0.5 Hz"),
