@@ -7,7 +7,7 @@ Writes the scenario variants, runs them with `wvb simulate` (two at a time, `nic
 CSV tables of results/seed000/ and one plot per finding (PNG + SVG).
 
     python3 scripts/seed000.py [--wvb /work/bin/wvb-main3] [--work /tmp/seed000] [--jobs 2]
-                               [--seeds 1,...,10] [--variants off,on,...] [--lateral] [--delay 0.05]
+                               [--seeds 1,...,10] [--variants off,on,...] [--lateral] [--delay 0.05] [--gains-deg]
                                [--only-scenarios] [--plot-only]
 
 Variants (each run for every seed: one wind and roughness realisation per seed):
@@ -119,7 +119,7 @@ def interference_table(scale=1.0):
     return "{ " + ", ".join(parts) + " }"
 
 
-def scenario(variant, bridge="generator", lateral=False, delay=0.05, name=None):
+def scenario(variant, bridge="generator", lateral=False, delay=0.05, name=None, gains_deg=False):
     """One variant as TOML. bridge = "generator" ([bridge.cable_stayed]) or "import" (basis.json
     next to the scenario, the same basis with the lateral and torsion mid-span points)."""
     name = name or f"seed000_{variant}"
@@ -197,10 +197,14 @@ vehicles = ["truck"]
         s += "# seed 000 eq. 6-10 with PLACEHOLDER factors (README: the seed prints no values)\n"
         s += f"deck_interference = {interference_table(10.0 if variant == 'on_x10' else 1.0)}\n"
     if lateral:
+        # seed 000 eq. 15 prints (0.2, 0.7) without units: read in rad/m and rad s/m, or with
+        # gains_deg in deg/m and deg s/m (the README explains the choice)
+        k = math.pi / 180.0 if gains_deg else 1.0
+        unit = "deg" if gains_deg else "rad"
         s += f"""
-[driver]                            # seed 000 eq. 15, (lambda1, lambda2) = (0.2, 0.7); units and delay are ours
-lambda1 = 0.2                       # rad/m
-lambda2 = 0.7                       # rad s/m
+[driver]                            # seed 000 eq. 15, (lambda1, lambda2) = (0.2, 0.7) read in {unit}/m, {unit} s/m; the delay is ours
+lambda1 = {0.2 * k:.9g}                # rad/m
+lambda2 = {0.7 * k:.9g}                # rad s/m
 delay_s = {delay:g}                      # s
 """
     s += f"""
@@ -258,7 +262,8 @@ def make_basis(args, work):
 def run_case(args, variant, seed, bridge="import"):
     work = pathlib.Path(args.work)
     tag = ("lat_" if args.lateral else "") + variant
-    name, text = scenario(variant, bridge=bridge, lateral=args.lateral, delay=args.delay, name=f"seed000_{tag}")
+    name, text = scenario(variant, bridge=bridge, lateral=args.lateral, delay=args.delay, name=f"seed000_{tag}",
+                          gains_deg=args.gains_deg)
     name += f"_s{seed}" + ("" if bridge == "import" else "_gen")
     path = work / "scen" / f"{name}.toml"
     path.write_text(text)
@@ -373,6 +378,7 @@ def main():
     ap.add_argument("--variants", default=",".join(VARIANTS))
     ap.add_argument("--lateral", action="store_true", help="slip-angle tyres and seed 000's driver")
     ap.add_argument("--delay", type=float, default=0.05, help="driver reaction time (s), with --lateral")
+    ap.add_argument("--gains-deg", action="store_true", help="read seed 000's (0.2, 0.7) in deg/m and deg s/m")
     ap.add_argument("--only-scenarios", action="store_true")
     ap.add_argument("--plot-only", action="store_true")
     args = ap.parse_args()
