@@ -328,6 +328,7 @@ def collect(out, keep=False):
         y = np.asarray(h[k])[on]
         row[f"{lab}_rms"] = float(np.sqrt(np.mean(y**2)))
         row[f"{lab}_mean"] = float(y.mean())
+        row[f"{lab}_max_crossing"] = float(np.abs(y).max())
         p = np.abs(np.fft.rfft(y - y.mean())) ** 2
         f = np.fft.rfftfreq(len(y), dt)
         row[f"{lab}_fpeak_hz"] = float(f[1:][np.argmax(p[1:])]) if p[1:].max() > 0 else float("nan")
@@ -496,6 +497,8 @@ METRICS = [  # (column, label, scale, unit)
     ("a_v_mps2", "seat a_v", 1.0, "m/s²"),
     ("max_lateral_offset_m", "max lane offset (abs)", 1.0, "m"),
     ("max_yaw_rad", "max yaw (abs)", 1e3, "mrad"),
+    ("offset_max_crossing", "max lane offset on the deck (abs)", 1e3, "mm"),
+    ("yaw_max_crossing", "max yaw on the deck (abs)", 1e3, "mrad"),
     ("offset_rms", "lane offset RMS", 1e3, "mm"),
     ("offset_mean", "lane offset mean", 1e3, "mm"),
     ("yaw_rms", "yaw RMS", 1e3, "mrad"),
@@ -716,7 +719,7 @@ def plots(lateral):
     sel = [m for m in METRICS if m[0] in ("min_wheel_force_ratio", "max_ltr", "a_v_mps2", "a_wy_mps2", "deck_lat_max",
                                            "deck_vert_truck_min", "deck_tor_max", "deck_tor_truck_max")]
     if lateral:
-        sel[2:4] = [m for m in METRICS if m[0] in ("max_lateral_offset_m", "max_yaw_rad")]
+        sel[2:4] = [m for m in METRICS if m[0] in ("offset_max_crossing", "yaw_max_crossing")]
     fig, axs = plt.subplots(2, 4, figsize=(14, 6.5))
     for ax, (k, lab, sc, unit) in zip(axs.flat, sel):
         for i, v in enumerate(("windless", "off", "on", "on_deck", "on_vehicle", "on_x10", "still")):
