@@ -577,6 +577,12 @@ fn bad_scenarios_give_clear_errors() {
             "[bridge]\nlanes = []\n\n[bridge.girder]",
             "bridge.lanes = [] defines no lane",
         ),
+        (
+            "nan_surface",
+            "[bridge.girder]",
+            "[bridge]\ndeck_surface_height_m = nan\n\n[bridge.girder]",
+            "bridge.deck_surface_height_m = NaN must be a finite height",
+        ),
         ("nan_point", "x = 12.5", "x = nan", "`midspan` has x = NaN"),
         (
             "support_point",

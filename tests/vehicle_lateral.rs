@@ -8,6 +8,7 @@ mod common;
 use wvb::bridge::ModalBasis;
 use wvb::field::RoadProfile;
 use wvb::scenario::Scenario;
+use wvb::solver::kinematics::Kinematics;
 use wvb::solver::{
     driver_stability, simulate, Coupling, Event, ExternalLoads, ModalExtras, SimResult,
     SolverOptions,
@@ -703,4 +704,65 @@ fn simulate_prints_the_report_and_writes_the_lateral_histories() {
             .arg(&out),
     );
     assert!(text.contains("UNSTABLE"), "{text}");
+}
+
+/// `[bridge] deck_surface_height_m = z`: the contacts' lateral shapes are those of the running
+/// surface, ψ_n = v_n − z·θ_n, so the deck's torsion moves the tyres sideways. Checked against the
+/// basis's own v and θ at each on-deck contact (θ linear between the stations, as the vertical
+/// surface shapes read it), and z absent is z = 0 bit for bit. Tolerance 1e-12 of the largest
+/// shape value: the same products summed in another order.
+#[test]
+fn contacts_read_the_torsion_at_the_running_surface() {
+    let z = 1.5;
+    let plain = scenario("dt = 0.005", "", 20.0, 1.0).replace("n_modes = 4", "n_modes = 8");
+    let raised = plain.replace(
+        "[bridge]\n",
+        &format!("[bridge]\ndeck_surface_height_m = {z}\n"),
+    );
+    let (a, b) = (Case::new(&plain, 3.0), Case::new(&raised, 3.0));
+    assert_eq!(b.opts.deck_surface_height, z);
+    let road = RoadProfile::smooth();
+    let (mut ka, mut kb) = (
+        Kinematics::new(&a.basis, &a.event, &a.opts),
+        Kinematics::new(&b.basis, &b.event, &b.opts),
+    );
+    let n = a.basis.n_modes();
+    let (mut v, mut th0, mut th1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut checked, mut torsion_part) = (0, 0.0f64);
+    for t in [1.3, 1.8, 2.2] {
+        ka.update(&a.basis, &a.event, &road, t, None);
+        kb.update(&b.basis, &b.event, &road, t, None);
+        for (ci, g) in kb.geom.iter().enumerate() {
+            let model = &b.event.models[kb.instances[g.instance].model];
+            if !g.on_deck || model.contacts[g.contact].lateral_spring.is_none() {
+                continue;
+            }
+            let loc = b.basis.deck.locate(g.x).unwrap();
+            b.basis.deck.lateral(loc, &mut v);
+            // θ at the contact from the vertical surface shapes at Y = 0 and Y = 1
+            let mut d = vec![0.0; n];
+            b.basis.deck.vertical(loc, 0.0, &mut th0, &mut d);
+            b.basis.deck.vertical(loc, 1.0, &mut th1, &mut d);
+            let (pa, pb) = (ka.shapes().psi(ci), kb.shapes().psi(ci));
+            let scale = v.iter().fold(1e-300f64, |m, x| m.max(x.abs()));
+            for m in 0..n {
+                assert_eq!(
+                    pa[m].to_bits(),
+                    v[m].to_bits(),
+                    "z absent: contact {ci} mode {m}"
+                );
+                let want = v[m] - z * (th1[m] - th0[m]);
+                torsion_part = torsion_part.max((z * (th1[m] - th0[m])).abs() / scale);
+                assert!(
+                    (pb[m] - want).abs() <= 1e-12 * scale.max(z * (th1[m] - th0[m]).abs()),
+                    "contact {ci} mode {m}: {} vs {want}",
+                    pb[m]
+                );
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked >= 4, "only {checked} contacts on the deck");
+    // the girder's torsion modes make the surface shapes differ from the spine's
+    assert!(torsion_part > 1e-3, "torsion part {torsion_part}");
 }

@@ -257,6 +257,10 @@ pub struct BridgeConfig {
     /// Lateral positions of the lane centrelines (m), lane 1 first (absent: one lane at Y = 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lanes: Option<Vec<f64>>,
+    /// Height of the running surface above the deck axis of the modal model (m; absent: 0, the
+    /// spine's own lateral motion under the tyres): the tyres' lateral deck motion is v − z·θ.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deck_surface_height_m: Option<f64>,
 }
 
 impl BridgeConfig {

@@ -338,6 +338,22 @@ impl DeckShapes {
         }
     }
 
+    /// Lateral (+Y) displacement shapes of the deck at height `z` above its axis (m):
+    /// v_n − z·θ_n (a rotation θ about +X moves a point z above the axis by −z·θ along Y), θ
+    /// interpolated linearly as in [`DeckShapes::vertical`]. At z = 0 exactly
+    /// [`DeckShapes::lateral`].
+    pub fn lateral_at(&self, loc: DeckLocation, z: f64, phi: &mut [f64]) {
+        self.lateral(loc, phi);
+        if z != 0.0 {
+            let DeckLocation { k, xi, .. } = loc;
+            let nm = self.n_modes;
+            let (t0, t1) = (&self.comp(k, TH)[..nm], &self.comp(k + 1, TH)[..nm]);
+            for (n, p) in phi[..nm].iter_mut().enumerate() {
+                *p -= z * (t0[n] + xi * (t1[n] - t0[n]));
+            }
+        }
+    }
+
     /// Curvature w'' of mode n at a location (1/m per unit modal coordinate).
     pub fn curvature(&self, loc: DeckLocation, n: usize) -> f64 {
         let DeckLocation { k, xi, h } = loc;
@@ -679,5 +695,24 @@ mod tests {
         assert!((p[0] - 3.375).abs() < 1e-12 && (dp[0] - 6.75).abs() < 1e-12);
         assert!((d.curvature(loc, 0) - 9.0).abs() < 1e-12);
         assert!(d.locate(2.1).is_none());
+    }
+
+    #[test]
+    fn lateral_at_a_height_adds_the_torsion() {
+        // v = 0.5, θ from 0.1 to 0.3 along a segment [0, 2]
+        let d = DeckShapes::new(vec![0.0, 2.0], 1, |k, c, _| match (k, c) {
+            (_, V) => 0.5,
+            (0, TH) => 0.1,
+            (1, TH) => 0.3,
+            _ => 0.0,
+        });
+        let loc = d.locate(0.5).unwrap();
+        let (mut a, mut b) = ([0.0], [0.0]);
+        d.lateral(loc, &mut a);
+        d.lateral_at(loc, 0.0, &mut b);
+        assert_eq!(a[0].to_bits(), b[0].to_bits());
+        d.lateral_at(loc, 2.0, &mut b);
+        // θ(0.5) = 0.15: 0.5 − 2·0.15
+        assert!((b[0] - 0.2).abs() < 1e-15, "{}", b[0]);
     }
 }

@@ -251,6 +251,11 @@ impl Scenario {
         if self.bridge.modes.n_modes == 0 {
             bail!("bridge.modes.n_modes must be at least 1");
         }
+        if let Some(z) = self.bridge.deck_surface_height_m {
+            if !z.is_finite() {
+                bail!("bridge.deck_surface_height_m = {z} must be a finite height (m) of the running surface above the deck axis");
+            }
+        }
         if let Some(l) = &self.bridge.lanes {
             if l.is_empty() {
                 bail!("bridge.lanes = [] defines no lane: list the lane centrelines Y (m), lane 1 first, or remove the key for one lane at Y = 0");
@@ -536,6 +541,7 @@ impl Scenario {
             coupling: sv.coupling,
             contact: sv.contact,
             vehicle_outputs: self.vehicle_outputs(),
+            deck_surface_height: self.bridge.deck_surface_height_m.unwrap_or(0.0),
             tyre_lateral: sv.tyre_lateral,
             driver: self.driver.map(|d| d.driver()),
             allow_unstable_driver: self.driver.is_some_and(|d| d.allow_unstable),

@@ -5,7 +5,9 @@
 //! Deck motion under a contact at X(t), Y (on the deck; off it only the road r):
 //!   z = φ·q + r,   ż = φ·q̇ + Ẋ(φ'·q + r'),   z̈ = φ·q̈ (the convective terms of z̈ neglected),
 //!   v = ψ·q,       v̇ = ψ·q̇ (lateral deck motion, without the convective term),
-//! with φ, φ', ψ the vertical surface shapes, their X-slopes and the lateral shapes at the contact.
+//! with φ, φ', ψ the vertical surface shapes, their X-slopes and the lateral shapes at the contact:
+//! ψ = v − z·θ at the running surface z = `SolverOptions::deck_surface_height` above the deck
+//! axis (the deck's lateral and torsional motion; ψ = v for z = 0).
 //! Forces on the deck, with the wheel's vertical DOF u_w and lateral DOF u_y (vehicle axes, d = ±1
 //! the direction of travel along X):
 //!   P = W + m z̈ + k_z (z − u_w) + c_z (ż − u̇_w)                 (downward, N)

@@ -65,6 +65,9 @@ pub struct Kinematics {
     /// other wheel of its axle), so both shapes come from one pass (`DeckShapes::vertical_pair`).
     pub pair: Vec<bool>,
     pub n_vehicle_dofs: usize,
+    /// Height of the running surface above the deck axis (m): the lateral shapes ψ of the
+    /// contacts are v − z·θ there (`SolverOptions::deck_surface_height`).
+    pub surface_height: f64,
     /// The run's time span (s): `SolverOptions::t_start`/`t_end`, or the vehicles' defaults.
     pub t_end: f64,
     pub t_start: f64,
@@ -127,6 +130,7 @@ impl Kinematics {
             phil: vec![0.0; nc * n],
             pair,
             n_vehicle_dofs: dofs,
+            surface_height: opts.deck_surface_height,
             t_end: opts.t_end.unwrap_or(t_last + opts.free_vibration),
             t_start,
         }
@@ -198,7 +202,9 @@ impl Kinematics {
                     basis.deck.vertical(loc, self.geom[ci].y, phi, dphi);
                 }
                 if lateral {
-                    basis.deck.lateral(loc, &mut psi[..n]);
+                    basis
+                        .deck
+                        .lateral_at(loc, self.surface_height, &mut psi[..n]);
                 }
                 let second = contacts[self.geom[ci + width - 1].contact].lateral_spring;
                 if both && second.is_some() {
@@ -206,7 +212,7 @@ impl Kinematics {
                     if lateral {
                         b.copy_from_slice(a);
                     } else {
-                        basis.deck.lateral(loc, b);
+                        basis.deck.lateral_at(loc, self.surface_height, b);
                     }
                 }
             }

@@ -99,6 +99,10 @@ pub struct SolverOptions {
     pub free_vibration: f64,
     /// Distance before the deck at which vehicles start, in equilibrium (m).
     pub approach: f64,
+    /// Height of the running surface above the deck axis of the modal model (m, `[bridge]
+    /// deck_surface_height_m`): the lateral deck motion under a contact is v − z·θ there, so the
+    /// deck's torsion moves the tyres sideways. 0: the spine's own lateral motion, as before.
+    pub deck_surface_height: f64,
     /// Contact-force tolerance of the coupling iteration, relative to the largest static contact load.
     pub tolerance: f64,
     pub max_iterations: usize,
@@ -152,6 +156,7 @@ impl Default for SolverOptions {
             dt: 0.005,
             free_vibration: 1.0,
             approach: 0.0,
+            deck_surface_height: 0.0,
             tolerance: 1e-9,
             max_iterations: 100,
             coupling: Coupling::Partitioned,
