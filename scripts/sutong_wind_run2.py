@@ -137,15 +137,78 @@ def analyse(args):
     print(json.dumps(rows, indent=1, default=str))
 
 
+def fig17d(args):
+    """Fig. 17(d): roughness and "additional roughness" (the deck's displacement under the tyre)
+    at one tyre of a 4-axle truck at 49.8 m/s. The wheels' deck and roughness columns triple
+    the per-wheel histories, too much memory for the 10-min window, so this runs run 4's busiest
+    100 s window (sample 155 of sutong_wind_good: 41 trucks at 49.8 m/s)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    d = pathlib.Path(args.work) / "fig17d"
+    if not args.plot_only:
+        cmd = [args.wvb, "simulate", str(ROOT / "scenarios" / "sutong_wind_good.toml"), "--sample", "155", "--out", str(d)]
+        r = subprocess.run(["/usr/bin/time", "-f", "%e %U %S"] + cmd, capture_output=True, text=True)
+        if r.returncode != 0:
+            sys.exit(f"{' '.join(cmd)} failed:\n{r.stderr}")
+        wall, user, sys_ = (float(x) for x in r.stderr.strip().splitlines()[-1].split())
+        (d / "time.txt").write_text(f"{wall} s wall, {user + sys_:.2f} CPU-s\n")
+    names = pq.read_schema(d / "histories.parquet").names
+    forces = [n for n in names if "_4ax_axle" in n and n.endswith("_force_n")]
+    tab = pq.read_table(d / "histories.parquet", columns=["t_s"] + forces)
+    t = tab.column("t_s").to_numpy()
+    # the 4-axle truck and tyre with the smallest force while simulated
+    worst = min((np.where(tab.column(n).to_numpy() != 0.0, tab.column(n).to_numpy(), np.inf).min(), n) for n in forces)
+    wheel = worst[1][: -len("_force_n")]
+    cols = [f"{wheel}_force_n", f"{wheel}_deck_m", f"{wheel}_roughness_m"]
+    w = pq.read_table(d / "histories.parquet", columns=cols)
+    f, deck, rough = (w.column(c).to_numpy() for c in cols)
+    on = deck != 0.0
+    row = dict(
+        wheel=wheel,
+        cost=(d / "time.txt").read_text().strip(),
+        steps_on_deck=int(on.sum()),
+        roughness_rms_mm=1e3 * np.sqrt(np.mean(rough[on] ** 2)),
+        deck_mean_mm=1e3 * deck[on].mean(),
+        deck_sd_mm=1e3 * deck[on].std(),
+        deck_range_mm=1e3 * (deck[on].max() - deck[on].min()),
+        min_force_kn=f[on].min() / 1e3,
+    )
+    with open(OUT / "run2_fig17d.csv", "w", newline="") as fh:
+        wr = csv.DictWriter(fh, list(row))
+        wr.writeheader()
+        wr.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+    fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    ax[0].plot(t[on], 1e3 * rough[on], lw=0.5, label="road roughness r")
+    ax[0].plot(t[on], 1e3 * (rough[on] + deck[on]), lw=0.5, label="r + deck displacement under the tyre")
+    ax[0].set_ylabel("mm (up +)")
+    ax[0].legend(fontsize=7)
+    ax[1].plot(t[on], 1e3 * deck[on], lw=0.8, color="C2", label='deck displacement under the tyre ("additional roughness")')
+    ax[1].set_ylabel("mm (up +)")
+    ax[1].set_xlabel("t (s)")
+    ax[1].legend(fontsize=7)
+    fig.suptitle(f"Run 2 (Fig. 17 d): tyre {wheel} at 49.8 m/s, run 4's busiest 100 s window; PLACEHOLDER coefficients", fontsize=9)
+    fig.tight_layout()
+    for ext in ("png", "svg"):
+        fig.savefig(OUT / f"fig17_d_additional_roughness.{ext}", dpi=110)
+    plt.close(fig)
+    print(json.dumps(row, indent=1, default=str))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--wvb", default=str(ROOT / "target" / "release" / "wvb"))
     ap.add_argument("--work", default="/tmp/run2")
     ap.add_argument("--plot-only", action="store_true")
+    ap.add_argument("--fig17d-only", action="store_true", help="only Fig. 17(d) (its own 100 s run)")
     args = ap.parse_args()
-    if not args.plot_only:
+    if not args.plot_only and not args.fig17d_only:
         run(args)
-    analyse(args)
+    if not args.fig17d_only:
+        analyse(args)
+    fig17d(args)
     return 0
 
 

@@ -95,6 +95,11 @@ pub struct Histories {
     pub dynamic_values: Vec<Vec<f64>>,
     /// Per contact (flat list): force on the deck (N, downward); 0 when off the simulation window.
     pub contact_force: Vec<Vec<f64>>,
+    /// Per contact: the deck surface's vertical displacement under it, φ·q (m, up; seed 004's
+    /// "additional roughness"), and the road roughness r there (m); 0 off the deck (the deck
+    /// term) and while the vehicle is not simulated (both).
+    pub contact_deck: Vec<Vec<f64>>,
+    pub contact_roughness: Vec<Vec<f64>>,
     /// (vehicle index, axle, wheel lateral offset) of each contact, for column names.
     pub contact_labels: Vec<(usize, usize, f64)>,
     /// Per vehicle: body vertical acceleration (m/s²).

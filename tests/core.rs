@@ -782,3 +782,86 @@ fn a_closed_pipe_ends_the_output_without_a_panic() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!err.contains("panicked"), "{err}");
 }
+
+/// The wheels' `…_deck_m` and `…_roughness_m` histories (seed 004's "additional roughness" and
+/// the roughness, Fig. 17 d): a 100 kN moving force at 25 m/s over a 25 m simply supported
+/// girder on an ISO class B road. Under the force at mid-span (t = 0.5 s, x = 12.5 m, a deck
+/// station) the deck term equals minus the mid-span deflection response (positive down) to 1e-9
+/// of its peak (the same modal sum through the element's shape functions and through the
+/// response shape); it is 0 off the deck. The roughness column is the road profile at the
+/// contact, r(x = V·t, 0), to 1e-12 of its largest value.
+#[test]
+fn wheel_histories_hold_the_deck_motion_and_the_roughness_under_the_tyre() {
+    let text = r#"
+name = "deck_under_tyre"
+[bridge.girder]
+spans = [25.0]
+elements_per_span = 40
+planar = true
+[bridge.girder.section]
+e = 2.87e9
+a = 1.0
+iy = 2.9
+mass_per_length = 2303.0
+[bridge.modes]
+n_modes = 8
+[[bridge.response_points]]
+name = "midspan"
+span = "1"
+x = 12.5
+[roughness]
+class = "B"
+[solver]
+dt = 0.002
+free_vibration = 0.2
+[[vehicles]]
+name = "force"
+speed = 25.0
+[vehicles.model]
+kind = "moving_force"
+axle_weights = [100e3]
+"#;
+    let sc = Scenario::parse(text, "test").unwrap();
+    let basis = sc.modal_basis().unwrap();
+    let event = sc.event().unwrap();
+    let mut opts = sc.solver_options(&basis, &event.models).unwrap();
+    opts.record_histories = true;
+    let road = sc.roughness_plan(&basis).unwrap().unwrap().generate(3);
+    let r = simulate(
+        &basis,
+        &ModalExtras::default(),
+        &event,
+        &road,
+        &opts,
+        &mut NoLoads,
+    )
+    .unwrap();
+    let h = r.histories.unwrap();
+    let (deck, rough) = (&h.contact_deck[0], &h.contact_roughness[0]);
+    let mid = &h.dynamic_values[0];
+    let peak = mid.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let k = h.time.iter().position(|&t| (t - 0.5).abs() < 1e-9).unwrap();
+    assert!(
+        (deck[k] + mid[k]).abs() <= 1e-9 * peak,
+        "deck {} vs mid-span deflection {}",
+        deck[k],
+        mid[k]
+    );
+    assert!(deck[k] < 0.0, "the deck sags under the force: {}", deck[k]);
+    let (t_on, t_off) = (0.0, 25.0 / 25.0);
+    let rmax = rough.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(rmax > 1e-4, "the class B road is rough: {rmax}");
+    for (i, &t) in h.time.iter().enumerate() {
+        if t < t_on - 1e-9 || t > t_off + 1e-9 {
+            assert_eq!(deck[i], 0.0, "off the deck at t = {t}");
+        }
+        if rough[i] != 0.0 {
+            let want = road.eval(25.0 * t, 0.0).0;
+            assert!(
+                (rough[i] - want).abs() <= 1e-12 * rmax,
+                "t = {t}: {} vs {want}",
+                rough[i]
+            );
+        }
+    }
+}

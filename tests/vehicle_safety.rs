@@ -188,6 +188,10 @@ fn options_off_simulate_outputs_are_unchanged() {
     let reference = common::repo("tests/data/options_off_reference");
     let strip = |mut t: wvb::output::table::Table| {
         t.metadata = Default::default();
+        // the wheels' deck and roughness columns came after the reference: every other column
+        // must be the reference's, bit for bit
+        t.columns
+            .retain(|(n, _)| !n.ends_with("_deck_m") && !n.ends_with("_roughness_m"));
         t
     };
     assert_same(

@@ -56,9 +56,18 @@ pub fn histories_table(
     }
     for (c, &(v, axle, lat)) in h.contact_labels.iter().enumerate() {
         let side = side_name(lat);
+        let wheel = format!("{}_axle{}_{side}", vehicle_name(v), axle + 1);
         t.push(
-            &format!("{}_axle{}_{side}_force_n", vehicle_name(v), axle + 1),
+            &format!("{wheel}_force_n"),
             Column::F64(h.contact_force[c].clone()),
+        );
+        t.push(
+            &format!("{wheel}_deck_m"),
+            Column::F64(h.contact_deck[c].clone()),
+        );
+        t.push(
+            &format!("{wheel}_roughness_m"),
+            Column::F64(h.contact_roughness[c].clone()),
         );
     }
     for (v, acc) in h.body_acceleration.iter().enumerate() {

@@ -220,6 +220,8 @@ impl<'o> Recorder<'o> {
             static_values: vec![Vec::new(); n_resp],
             dynamic_values: vec![Vec::new(); n_resp],
             contact_force: vec![Vec::new(); nc],
+            contact_deck: vec![Vec::new(); nc],
+            contact_roughness: vec![Vec::new(); nc],
             contact_labels: kin
                 .geom
                 .iter()
@@ -333,6 +335,13 @@ impl<'o> Recorder<'o> {
             }
             if let Some(h) = self.hist.as_mut() {
                 h.contact_force[ci].push(if g.active { s.p[ci] } else { 0.0 });
+                let deck = if g.active && g.on_deck {
+                    dot(kin.shapes().phi(ci), &s.q)
+                } else {
+                    0.0
+                };
+                h.contact_deck[ci].push(deck);
+                h.contact_roughness[ci].push(if g.active { g.r } else { 0.0 });
             }
         }
         if !self.tracks.is_empty() {
