@@ -2,8 +2,9 @@
 """Issue 13, run 2 (seed 004 Fig. 17): the busiest 10 min of the shipped day (9:00-9:10, 219
 trucks, 843 axles) at 20, 30 and 49.8 m/s, run with histories by `wvb simulate --sample k` on
 scenarios/sutong_wind_run2.toml (run 4's scenario on that one 10-min window). Writes
-results/sutong_wind/run2.csv and the plots fig17_*.png/svg. Each run needs ~9 GB of memory
-(the per-wheel histories of 219 trucks over 70 000 steps).
+results/sutong_wind/run2.csv, run2_fig17d.csv and the plots fig17_*.png/svg. Each run needs
+~9 GB of memory (the per-wheel histories of 219 trucks over 70 000 steps), the Fig. 17(d) run
+~17 GB (three columns per wheel).
 
     python3 scripts/sutong_wind_run2.py --wvb target/release/wvb --work /tmp/run2
     python3 scripts/sutong_wind_run2.py --plot-only --work /tmp/run2
@@ -13,11 +14,13 @@ import argparse
 import csv
 import json
 import pathlib
-import subprocess
 import sys
 
 import numpy as np
 import pyarrow.parquet as pq
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from seed001 import timed  # noqa: E402  (wall and wait4 CPU of one command)
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 OUT = ROOT / "results" / "sutong_wind"
@@ -29,15 +32,20 @@ CASES = [
 ]
 
 
+def simulate_sample(args, scenario, sample, out):
+    """`wvb simulate SCENARIO --sample N --out OUT`, its wall and CPU time in OUT/time.txt."""
+    cmd = [args.wvb, "simulate", str(ROOT / "scenarios" / f"{scenario}.toml"), "--sample", str(sample), "--out", str(out)]
+    out.mkdir(parents=True, exist_ok=True)
+    rc, wall, cpu = timed(cmd, out / "simulate.log")
+    if rc != 0:
+        sys.exit(f"{' '.join(cmd)} failed: see {out / 'simulate.log'}")
+    (out / "time.txt").write_text(f"{wall:.2f} s wall, {cpu:.2f} CPU-s\n")
+
+
 def run(args):
     for label, scen, i in CASES:
         out = pathlib.Path(args.work) / f"u{label}"
-        cmd = [args.wvb, "simulate", str(ROOT / "scenarios" / f"{scen}.toml"), "--sample", str(i), "--out", str(out)]
-        r = subprocess.run(["/usr/bin/time", "-f", "%e %U %S"] + cmd, capture_output=True, text=True)
-        if r.returncode != 0:
-            sys.exit(f"{' '.join(cmd)} failed:\n{r.stderr}")
-        wall, user, sys_ = (float(x) for x in r.stderr.strip().splitlines()[-1].split())
-        (out / "time.txt").write_text(f"{wall} s wall, {user + sys_:.2f} CPU-s\n")
+        simulate_sample(args, scen, i, out)
         print(label, "m/s:", (out / "time.txt").read_text().strip(), flush=True)
 
 
@@ -139,9 +147,9 @@ def analyse(args):
 
 def fig17d(args):
     """Fig. 17(d): roughness and "additional roughness" (the deck's displacement under the tyre)
-    at one tyre of a 4-axle truck at 49.8 m/s. The wheels' deck and roughness columns triple
-    the per-wheel histories, too much memory for the 10-min window, so this runs run 4's busiest
-    100 s window (sample 155 of sutong_wind_good: 41 trucks at 49.8 m/s)."""
+    at the tyre with the smallest force of the 4-axle trucks at 49.8 m/s, in run 2's 10-min
+    window (sample 2 of sutong_wind_run2). With the wheels' deck and roughness columns this run
+    needs ~17 GB of memory, so it runs on its own."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -149,12 +157,7 @@ def fig17d(args):
 
     d = pathlib.Path(args.work) / "fig17d"
     if not args.plot_only:
-        cmd = [args.wvb, "simulate", str(ROOT / "scenarios" / "sutong_wind_good.toml"), "--sample", "155", "--out", str(d)]
-        r = subprocess.run(["/usr/bin/time", "-f", "%e %U %S"] + cmd, capture_output=True, text=True)
-        if r.returncode != 0:
-            sys.exit(f"{' '.join(cmd)} failed:\n{r.stderr}")
-        wall, user, sys_ = (float(x) for x in r.stderr.strip().splitlines()[-1].split())
-        (d / "time.txt").write_text(f"{wall} s wall, {user + sys_:.2f} CPU-s\n")
+        simulate_sample(args, "sutong_wind_run2", 2, d)
     names = pq.read_schema(d / "histories.parquet").names
     forces = [n for n in names if "_4ax_axle" in n and n.endswith("_force_n")]
     tab = pq.read_table(d / "histories.parquet", columns=["t_s"] + forces)
@@ -189,7 +192,7 @@ def fig17d(args):
     ax[1].set_ylabel("mm (up +)")
     ax[1].set_xlabel("t (s)")
     ax[1].legend(fontsize=7)
-    fig.suptitle(f"Run 2 (Fig. 17 d): tyre {wheel} at 49.8 m/s, run 4's busiest 100 s window; PLACEHOLDER coefficients", fontsize=9)
+    fig.suptitle(f"Run 2 (Fig. 17 d): tyre {wheel} at 49.8 m/s, the busiest 10 min of the day; PLACEHOLDER coefficients", fontsize=9)
     fig.tight_layout()
     for ext in ("png", "svg"):
         fig.savefig(OUT / f"fig17_d_additional_roughness.{ext}", dpi=110)
@@ -202,7 +205,7 @@ def main():
     ap.add_argument("--wvb", default=str(ROOT / "target" / "release" / "wvb"))
     ap.add_argument("--work", default="/tmp/run2")
     ap.add_argument("--plot-only", action="store_true")
-    ap.add_argument("--fig17d-only", action="store_true", help="only Fig. 17(d) (its own 100 s run)")
+    ap.add_argument("--fig17d-only", action="store_true", help="only Fig. 17(d) (its own run, ~17 GB of memory)")
     args = ap.parse_args()
     if not args.plot_only and not args.fig17d_only:
         run(args)
