@@ -517,8 +517,8 @@ fn wake_factor_scales_the_downwind_vehicle_while_overlapped() {
     }
 }
 
-/// `deck_interference` needs the vehicle length, and `wake_factor` a factor ≥ 0: errors name
-/// the key.
+/// `deck_interference` needs the vehicle length, `wake_factor` a factor ≥ 0 and `entry_ramp_s`
+/// a time ≥ 0: errors name the key.
 #[test]
 fn interference_and_wake_keys_are_checked() {
     let text = std::fs::read_to_string(common::repo("scenarios/vehicle_wind_deck.toml")).unwrap();
@@ -542,6 +542,18 @@ fn interference_and_wake_keys_are_checked() {
         .unwrap_err()
     );
     assert!(e.contains("vehicle_wind.wake_factor = -0.5"), "{e}");
+    let e = format!(
+        "{:#}",
+        Scenario::parse(
+            &text.replace(
+                "lane_factors = [1.0, 0.9]",
+                "lane_factors = [1.0, 0.9]\nentry_ramp_s = -3.0"
+            ),
+            "test.toml"
+        )
+        .unwrap_err()
+    );
+    assert!(e.contains("vehicle_wind.entry_ramp_s = -3"), "{e}");
 }
 
 /// The example scenario (scenarios/vehicle_wind_deck.toml) runs in `wvb simulate`; its
@@ -568,4 +580,100 @@ fn the_interference_example_simulates() {
     let rows = |j: &serde_json::Value| j.as_array().unwrap().clone();
     assert!(!rows(&with).is_empty());
     assert_ne!(with, without, "the interference must change the outputs");
+}
+
+/// A light truck entering a steady crosswind (30 m/s, I_u = 0.1 %) on a rigid road approach of
+/// 250 m at 25 m/s (10 s), then a 40 m girder. Its slowest body mode, a roll–sway oscillation of
+/// period T_n ≈ 2.2 s, is lightly damped. Without `entry_ramp_s` the truck meets the full wind at
+/// once from its windless equilibrium, and its windward wheels overshoot their steady unloading
+/// like a step response (1 + e^{−πζ/√(1−ζ²)}: more than 1.3 for damping ζ below 0.35). With a
+/// 6 s raised-cosine ramp the overshoot is at most 1/((2T/T_n)² − 1) = 3.4 %, plus the 0.1 %
+/// gusts: below 5 %. The steady unloading is the ramped run's mean over the last 2.2 s of the
+/// approach (one period of the residual oscillation). On the deck both runs carry the same
+/// wind loads.
+#[test]
+fn entry_ramp_removes_the_start_transient() {
+    let text = std::fs::read_to_string(common::repo("scenarios/vehicle_wind_deck.toml")).unwrap();
+    let head = text.split("[[vehicles]]").next().unwrap();
+    let truck = &text[text.find("[[vehicles]]").unwrap()
+        ..text.find("[[vehicles]]\nname = \"truck_30t\"").unwrap()];
+    let wind = &text[text.find("[wind]").unwrap()..text.find("[vehicle_wind]").unwrap()];
+    let base = format!(
+        "{head}\napproach = 250.0\nfree_vibration = 0.5\n{truck}{}",
+        wind.replace("mean_speed_mps = 20.0", "mean_speed_mps = 30.0")
+            .replace(
+                "turbulence_intensity_u = 0.12",
+                "turbulence_intensity_u = 0.001"
+            )
+    );
+    let run = |ramp: &str| {
+        let dir = common::tmp_dir(&format!("entry_ramp{}", ramp.len()));
+        let path = dir.join("scenario.toml");
+        let vw = format!(
+            "[vehicle_wind]\nair_density = 1.225\n{ramp}\n[vehicle_wind.classes.light_truck]\ncoefficients = \"T1\"\narea_m2 = 10.5\nh_ref_m = 1.5\nvehicles = [\"light_truck\"]\n"
+        );
+        std::fs::write(&path, format!("{base}\n{vw}")).unwrap();
+        let out = dir.join("out");
+        common::ok(
+            common::wvb()
+                .arg("simulate")
+                .arg(&path)
+                .arg("--out")
+                .arg(&out),
+        );
+        wvb::output::table::read_parquet(&out.join("histories.parquet")).unwrap()
+    };
+    let (plain, ramped) = (run(""), run("entry_ramp_s = 6.0"));
+    let col = |t: &wvb::output::table::Table, c: &str| -> Vec<f64> {
+        match t.column(c) {
+            Some(wvb::output::table::Column::F64(v)) => v.clone(),
+            other => panic!("column {c}: {other:?}"),
+        }
+    };
+    let t = col(&plain, "t_s");
+    assert_eq!(t, col(&ramped, "t_s"));
+    // wheel forces summed over the two axles of one side
+    let side = |tab: &wvb::output::table::Table, s: &str| -> Vec<f64> {
+        let (a, b) = (
+            col(tab, &format!("light_truck_axle1_{s}_force_n")),
+            col(tab, &format!("light_truck_axle2_{s}_force_n")),
+        );
+        a.iter().zip(&b).map(|(x, y)| x + y).collect()
+    };
+    let t_on = t[0];
+    let approach: Vec<usize> = (0..t.len()).filter(|&i| t[i] - t_on < 9.95).collect();
+    let last: Vec<usize> = approach
+        .iter()
+        .copied()
+        .filter(|&i| t[i] - t_on > 9.95 - 2.2)
+        .collect();
+    // the windward side is the one the wind unloads
+    let (l, r) = (side(&ramped, "left"), side(&ramped, "right"));
+    let s = if l[last[0]] < r[last[0]] {
+        "left"
+    } else {
+        "right"
+    };
+    // the ramped run's first step carries no wind load yet: the static wheel loads
+    let static_load = side(&ramped, s)[0];
+    let steady =
+        last.iter().map(|&i| side(&ramped, s)[i]).sum::<f64>() / last.len() as f64 - static_load;
+    assert!(
+        steady < -5000.0,
+        "the wind unloads the windward wheels: {steady} N"
+    );
+    let ratios: Vec<f64> = [&plain, &ramped]
+        .iter()
+        .map(|tab| {
+            let w = side(tab, s);
+            let low = approach.iter().map(|&i| w[i]).fold(f64::INFINITY, f64::min);
+            (low - static_load) / steady
+        })
+        .collect();
+    assert!(
+        ratios[0] > 1.3,
+        "a step in the wind overshoots: {}",
+        ratios[0]
+    );
+    assert!(ratios[1] < 1.05, "the ramp's overshoot: {}", ratios[1]);
 }

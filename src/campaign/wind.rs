@@ -219,6 +219,6 @@ impl VehicleWindMap {
         let cg = vec![self.cg_height; event.models.len()];
         let placed =
             SteadyVehicleWind::for_event(&self.cfg, event, &classes, &lanes, &cg, 0.0, 1.0)?.placed;
-        VehicleWind::new(event, placed).map(|v| v.with_wake(self.cfg.wake_factor))
+        VehicleWind::new(event, placed).map(|v| v.with_config(&self.cfg))
     }
 }

@@ -98,7 +98,28 @@ pub struct VehicleWindConfig {
     /// it along the deck (docs/vehicles.md, "Wake"); None: no wake rule.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wake_factor: Option<f64>,
+    /// Entry ramp (s): in wind-on runs each vehicle's wind loads rise as a raised cosine over
+    /// the first `entry_ramp_s` after it enters the simulation (the start of its approach), as if
+    /// it drove out of a sheltered approach, so that it does not meet the full wind at once from
+    /// its windless equilibrium (docs/vehicles.md, "Entry ramp"); 0: no ramp.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub entry_ramp_s: f64,
     pub classes: BTreeMap<String, VehicleClass>,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+/// The raised cosine ½(1 − cos πτ) of τ ∈ [0, 1]: 0 below, 1 above (smooth start and end).
+pub fn raised_cosine(tau: f64) -> f64 {
+    if tau <= 0.0 {
+        0.0
+    } else if tau >= 1.0 {
+        1.0
+    } else {
+        0.5 * (1.0 - (std::f64::consts::PI * tau).cos())
+    }
 }
 
 impl VehicleWindConfig {
@@ -117,6 +138,12 @@ impl VehicleWindConfig {
             .find(|(_, f)| !(**f >= 0.0 && f.is_finite()))
         {
             bail!("vehicle_wind.lane_factors[{i}] = {f} must be a finite factor ≥ 0");
+        }
+        if !(self.entry_ramp_s >= 0.0 && self.entry_ramp_s.is_finite()) {
+            bail!(
+                "vehicle_wind.entry_ramp_s = {} must be a finite time ≥ 0 s (e.g. 3, shorter than the approach takes), or 0 for no ramp",
+                self.entry_ramp_s
+            );
         }
         if let Some(f) = self.wake_factor {
             if !(f >= 0.0 && f.is_finite()) {
@@ -286,14 +313,7 @@ impl SteadyVehicleWind {
     /// The wind speed at time t (m/s).
     pub fn speed_at(&self, t: f64) -> f64 {
         match self.ramp {
-            Some((t0, t1)) if t < t1 => {
-                if t <= t0 {
-                    0.0
-                } else {
-                    let tau = (t - t0) / (t1 - t0);
-                    self.speed * 0.5 * (1.0 - (std::f64::consts::PI * tau).cos())
-                }
-            }
+            Some((t0, t1)) if t < t1 => self.speed * raised_cosine((t - t0) / (t1 - t0)),
             _ => self.speed,
         }
     }

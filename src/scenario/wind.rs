@@ -765,6 +765,8 @@ pub struct VehicleWind {
     instances: Vec<Instance>,
     /// `[vehicle_wind] wake_factor` (None: no wake rule).
     wake: Option<f64>,
+    /// `[vehicle_wind] entry_ramp_s` (s; 0: none).
+    entry_ramp: f64,
     /// Body length per placement for the wake rule (m): the class's `length_m`, else the
     /// wheelbase.
     body: Vec<f64>,
@@ -802,6 +804,7 @@ impl VehicleWind {
             half_base,
             instances: Vec::new(),
             wake: None,
+            entry_ramp: 0.0,
             body,
         })
     }
@@ -814,10 +817,20 @@ impl VehicleWind {
         }
     }
 
+    /// With the wake rule and the entry ramp of `cfg` (`wake_factor`, `entry_ramp_s`).
+    pub fn with_config(self, cfg: &super::vehicle_wind::VehicleWindConfig) -> Self {
+        Self {
+            entry_ramp: cfg.entry_ramp_s,
+            ..self.with_wake(cfg.wake_factor)
+        }
+    }
+
     /// Whether the loads need the vehicles' positions ([`VehicleWind::locate`]): a class with
-    /// deck-interference factors, or the wake rule.
+    /// deck-interference factors, the wake rule or the entry ramp (which needs the times the
+    /// vehicles enter).
     pub fn needs_positions(&self) -> bool {
         self.wake.is_some()
+            || self.entry_ramp > 0.0
             || self
                 .placed
                 .iter()
@@ -857,7 +870,7 @@ impl VehicleWind {
         };
         let placed =
             super::vehicle_wind::SteadyVehicleWind::for_scenario(sc, event, 0.0, 1.0)?.placed;
-        Self::new(event, placed).map(|v| Some(v.with_wake(cfg.wake_factor)))
+        Self::new(event, placed).map(|v| Some(v.with_config(cfg)))
     }
 }
 
@@ -1449,6 +1462,13 @@ impl ExternalLoads for WindSample<'_> {
         if let Some(f) = vw.wake {
             if vw.in_wake(instance, t, s_w) {
                 loads = loads.scaled(f);
+            }
+        }
+        if vw.entry_ramp > 0.0 {
+            if let Some(inst) = vw.instances.get(instance) {
+                loads = loads.scaled(super::vehicle_wind::raised_cosine(
+                    (t - inst.t_on) / vw.entry_ramp,
+                ));
             }
         }
         p.dofs.add(&loads, force);
