@@ -10,6 +10,7 @@
 pub mod aggregate;
 pub mod lock;
 pub mod preflight;
+pub mod rail;
 pub mod slurm;
 pub mod store;
 pub mod synthetic;
@@ -87,7 +88,7 @@ pub struct Campaign {
     pub scenario: Scenario,
     pub config: CampaignConfig,
     pub basis: ModalBasis,
-    sampler: TrafficSampler,
+    source: Source,
     roughness: Option<RoughnessPlan>,
     opts: SolverOptions,
     plan: VehiclePlan,
@@ -99,6 +100,31 @@ pub struct Campaign {
     facts: CampaignFacts,
     /// The wind of a wind-on campaign (`[wind]`), built once per mean speed.
     wind: Option<wind::CampaignWindRuns>,
+}
+
+/// Where a campaign's samples come from.
+enum Source {
+    /// Road traffic windows (`[traffic]`).
+    Road(Box<TrafficSampler>),
+    /// Rail traffic windows (`[rail_traffic]`).
+    Rail(Box<rail::RailTraffic>),
+}
+
+/// What the traffic source contributes to a campaign (see [`Campaign::assemble`]).
+struct Parts {
+    /// Samples in all (a wind-on campaign's sub-campaigns included).
+    total: u64,
+    traffic_file: Option<String>,
+    traffic_hash: Option<String>,
+    records_skipped: u64,
+    records_filtered: u64,
+    vehicles_mapped: BTreeMap<String, u64>,
+    warnings: Vec<String>,
+    roughness: Option<RoughnessPlan>,
+    opts: SolverOptions,
+    plan: VehiclePlan,
+    wind: Option<wind::CampaignWindRuns>,
+    source: Source,
 }
 
 /// A campaign that finished but whose failed-sample share is above its limit.
@@ -151,7 +177,7 @@ impl Campaign {
         }
         if !scenario.trains.is_empty() {
             bail!(
-                "{origin}: [[trains]] is set, but campaigns run road traffic only (rail runs are single simulations, docs/rail.md): run it with `wvb simulate`, or remove [[trains]] for a road campaign"
+                "{origin}: [[trains]] is set, but [[trains]] is the single rail event of `wvb simulate`; a campaign draws its trains from [rail_traffic] (docs/campaign.md §Rail campaigns): remove [[trains]]"
             );
         }
         if config.samples == 0 {
@@ -175,8 +201,11 @@ impl Campaign {
                 config.max_failed_share
             );
         }
+        if scenario.rail_traffic.is_some() {
+            return Self::new_rail(scenario, config, ov);
+        }
         let traffic = scenario.traffic.clone().ok_or_else(|| {
-            anyhow!("{origin}: no [traffic] section: a campaign needs a traffic source")
+            anyhow!("{origin}: no [traffic] section: a campaign needs a traffic source ([traffic], or [rail_traffic] for trains)")
         })?;
         // formats that number lanes within each direction count the road's lanes from the
         // bridge unless [traffic] n_lanes says otherwise
@@ -279,6 +308,101 @@ impl Campaign {
             };
             map.check(&counts, what).with_context(|| origin.clone())?;
         }
+        let input = sampler.input();
+        let traffic_file = input.file.as_ref().map(|p| {
+            std::fs::canonicalize(p)
+                .unwrap_or_else(|_| p.clone())
+                .display()
+                .to_string()
+        });
+        let parts = Parts {
+            total,
+            traffic_file,
+            traffic_hash: input.content_hash.clone(),
+            records_skipped: input.report.as_ref().map_or(0, |r| r.skipped.len() as u64),
+            records_filtered: sampler.filtered() as u64,
+            vehicles_mapped: check.mapped.clone(),
+            warnings,
+            roughness: scenario.roughness_plan(&basis)?,
+            opts,
+            plan,
+            wind,
+            source: Source::Road(Box::new(sampler)),
+        };
+        Self::assemble(scenario, config, basis, ov, parts)
+    }
+
+    /// A rail campaign (`[rail_traffic]`): checks what it cannot combine with, the rail
+    /// traffic and the step limit, then builds the shared parts as a road campaign does.
+    fn new_rail(scenario: Scenario, config: CampaignConfig, ov: &Overrides) -> Result<Self> {
+        let origin = scenario.origin.clone();
+        for (set, what) in [
+            (scenario.traffic.is_some(), "[traffic] (road traffic)"),
+            (
+                scenario.roughness.is_some(),
+                "[roughness] (road roughness; the rails take [track])",
+            ),
+            (
+                scenario.wind.is_some(),
+                "[wind] (wind on rail campaigns is not yet done)",
+            ),
+            (!scenario.vehicles.is_empty(), "[[vehicles]]"),
+            (config.wind.is_some(), "[campaign.wind]"),
+            (
+                config.vehicle_wind_classes.is_some(),
+                "[campaign] vehicle_wind_classes",
+            ),
+        ] {
+            if set {
+                bail!("{origin}: [rail_traffic] is set, and so is {what}: a rail campaign runs the trains of [rail_traffic] alone; remove {what}, or [rail_traffic] for a road campaign");
+            }
+        }
+        let basis = scenario.modal_basis()?;
+        scenario.check_responses(&basis)?;
+        let rows = config.samples.saturating_mul(basis.responses.len() as u64);
+        if rows > MAX_ROWS {
+            bail!(
+                "{origin}: {} samples × {} responses = {rows} rows, more than the {MAX_ROWS} a campaign table can hold in memory: fewer samples or response points, or several campaigns",
+                config.samples,
+                basis.responses.len()
+            );
+        }
+        let (rail, longest) = rail::RailTraffic::new(&scenario, &basis)?;
+        let steps = longest / scenario.solver.dt;
+        if !(steps <= crate::scenario::MAX_STEPS) {
+            bail!(
+                "{origin}: a sample would run up to {steps:.3e} time steps of {} s (limit {:e}): shorten rail_traffic.window_s, or check solver.dt and the train speeds",
+                scenario.solver.dt,
+                crate::scenario::MAX_STEPS
+            );
+        }
+        let mut warnings = scenario.warnings();
+        warnings.extend(scenario.deck_warnings(&basis));
+        let parts = Parts {
+            total: config.samples,
+            traffic_file: None,
+            traffic_hash: None,
+            records_skipped: 0,
+            records_filtered: 0,
+            vehicles_mapped: BTreeMap::new(),
+            warnings,
+            roughness: None,
+            opts: scenario.solver_options(&basis, &[])?,
+            plan: VehiclePlan::new(&config),
+            wind: None,
+            source: Source::Rail(Box::new(rail)),
+        };
+        Self::assemble(scenario, config, basis, ov, parts)
+    }
+
+    /// The campaign of checked inputs: its identity, output directory, row order and facts.
+    fn assemble(
+        scenario: Scenario,
+        config: CampaignConfig,
+        basis: ModalBasis,
+        ov: &Overrides,
+        parts: Parts,
+    ) -> Result<Self> {
         let shard = ov.shard.unwrap_or(Shard::WHOLE);
         let canonical = toml::to_string(&scenario)
             .map_err(|e| anyhow!("cannot serialise the scenario: {e}"))?;
@@ -286,7 +410,6 @@ impl Campaign {
             campaign: Some(config.clone()),
             ..scenario
         };
-        let input = sampler.input();
         let run = RunId {
             scenario_name: scenario.name.clone(),
             scenario_hash: crate::shared::fnv1a(
@@ -296,16 +419,11 @@ impl Campaign {
                 )
                 .as_bytes(),
             ),
-            traffic_file: input.file.as_ref().map(|p| {
-                std::fs::canonicalize(p)
-                    .unwrap_or_else(|_| p.clone())
-                    .display()
-                    .to_string()
-            }),
-            traffic_hash: input.content_hash.clone(),
+            traffic_file: parts.traffic_file,
+            traffic_hash: parts.traffic_hash,
             wvb_version: env!("CARGO_PKG_VERSION").to_string(),
             seed: config.seed,
-            samples: total,
+            samples: parts.total,
             shard,
         };
         let out = ov
@@ -340,30 +458,29 @@ impl Campaign {
                 .to_string_lossy()
                 .to_string(),
             max_failed_share: config.max_failed_share,
-            records_skipped: input.report.as_ref().map_or(0, |r| r.skipped.len() as u64),
-            records_filtered: sampler.filtered() as u64,
-            vehicles_mapped: check.mapped.clone(),
+            records_skipped: parts.records_skipped,
+            records_filtered: parts.records_filtered,
+            vehicles_mapped: parts.vehicles_mapped,
             f1_hz,
             span_lengths_m: scenario.bridge.span_lengths(),
-            warnings,
-            wind: wind.as_ref().map(|w| w.facts()).transpose()?,
+            warnings: parts.warnings,
+            wind: parts.wind.as_ref().map(|w| w.facts()).transpose()?,
         };
-        let roughness = scenario.roughness_plan(&basis)?;
         Ok(Self {
             scenario,
             config,
+            deck_length: basis.deck.length(),
             basis,
-            sampler,
-            roughness,
-            opts,
-            plan,
+            source: parts.source,
+            roughness: parts.roughness,
+            opts: parts.opts,
+            plan: parts.plan,
             run,
             out,
-            deck_length,
             labels,
             order,
             facts,
-            wind,
+            wind: parts.wind,
         })
     }
 
@@ -380,7 +497,10 @@ impl Campaign {
     /// What the checks before the run did (skipped, filtered and mapped records), in words.
     pub fn input_notes(&self) -> Vec<String> {
         let mut notes = Vec::new();
-        if let Some(r) = &self.sampler.input().report {
+        let Source::Road(sampler) = &self.source else {
+            return notes;
+        };
+        if let Some(r) = &sampler.input().report {
             if !r.skipped.is_empty() {
                 notes.push(format!(
                     "skipped {} malformed row(s) of {} ([traffic] lenient = true), e.g. {}",
@@ -390,10 +510,10 @@ impl Campaign {
                 ));
             }
         }
-        if self.sampler.filtered() > 0 {
+        if sampler.filtered() > 0 {
             notes.push(format!(
                 "[traffic.filter] dropped {} vehicle(s)",
-                self.sampler.filtered()
+                sampler.filtered()
             ));
         }
         for (why, n) in &self.facts.vehicles_mapped {
@@ -420,6 +540,10 @@ impl Campaign {
 
     /// Runs one sample (never panics on bad data: failures become the status and message).
     pub fn sample(&self, i: u64, scratch: &mut Scratch) -> SampleRecord {
+        let sampler = match &self.source {
+            Source::Road(s) => s,
+            Source::Rail(r) => return self.rail_sample(r, i),
+        };
         let cpu0 = thread_cpu_seconds();
         // the speed of a wind-on sample, and the index its random streams are drawn from
         let (speed, j) = match &self.wind {
@@ -430,7 +554,7 @@ impl Campaign {
             None => (None, i),
         };
         let seed = derive(self.config.seed, SAMPLE, j);
-        let window = self.sampler.window(j, self.config.seed, self.deck_length);
+        let window = sampler.window(j, self.config.seed, self.deck_length);
         let n_vehicles = window.vehicles.len() as u32;
         let n_axles_total = window.vehicles.iter().map(|v| v.n_axles() as u32).sum();
         let mean_speed = if window.vehicles.is_empty() {
@@ -459,6 +583,7 @@ impl Campaign {
                 .scenario
                 .vehicle_outputs()
                 .then(|| SampleVehicles::none().free_lateral(self.free_lateral())),
+            rail: None,
         };
         if window.vehicles.is_empty() {
             res.status = SampleStatus::Empty;
@@ -576,7 +701,9 @@ impl Campaign {
             }
             None => (None, i),
         };
-        let window = self.sampler.window(j, self.config.seed, self.deck_length);
+        let window = self
+            .road_sampler()?
+            .window(j, self.config.seed, self.deck_length);
         if window.vehicles.is_empty() {
             return Ok(None);
         }
@@ -611,7 +738,9 @@ impl Campaign {
     pub fn wind_only_cpu(&self, i: u64, scratch: &mut Scratch) -> Result<Option<(f64, f64)>> {
         let Some(w) = &self.wind else { return Ok(None) };
         let (k, j) = w.pick(self.config.seed, i, self.config.samples);
-        let window = self.sampler.window(j, self.config.seed, self.deck_length);
+        let window = self
+            .road_sampler()?
+            .window(j, self.config.seed, self.deck_length);
         if window.vehicles.is_empty() {
             return Ok(None);
         }
@@ -627,6 +756,18 @@ impl Campaign {
         let c1 = thread_cpu_seconds();
         setup.wind_only_run(scratch, &self.basis, &w.extras[k], &opts, &mut loads)?;
         Ok(Some((c1 - c0, thread_cpu_seconds() - c1)))
+    }
+
+    /// The traffic sampler of a road campaign (an error for a rail campaign, whose samples
+    /// [`Campaign::rail_sample_inputs`] describes).
+    fn road_sampler(&self) -> Result<&TrafficSampler> {
+        match &self.source {
+            Source::Road(s) => Ok(s),
+            Source::Rail(_) => bail!(
+                "{}: a rail campaign's samples are trains, not road traffic windows: use `Campaign::rail_sample_inputs`",
+                self.scenario.origin
+            ),
+        }
     }
 
     /// Sample i's road profile (its own roughness realisation, or smooth).
@@ -646,7 +787,9 @@ impl Campaign {
             Some(w) => w.pick(self.config.seed, i, self.config.samples).1,
             None => i,
         };
-        let window = self.sampler.window(j, self.config.seed, self.deck_length);
+        let window = self
+            .road_sampler()?
+            .window(j, self.config.seed, self.deck_length);
         if window.vehicles.is_empty() {
             return Ok(None);
         }
@@ -717,11 +860,19 @@ impl Campaign {
             .and_then(|t| t.speed_mps)
             .map_or(f64::NAN, |v| v * 3.6);
         f.push(("speed_kmh".into(), Factor::Number(speed)));
-        let rough = match &self.scenario.roughness {
-            None => "smooth".to_string(),
-            Some(r) => roughness_label(r),
-        };
-        f.push(("roughness".into(), Factor::Label(rough)));
+        match &self.source {
+            Source::Road(_) => {
+                let rough = match &self.scenario.roughness {
+                    None => "smooth".to_string(),
+                    Some(r) => roughness_label(r),
+                };
+                f.push(("roughness".into(), Factor::Label(rough)));
+            }
+            Source::Rail(_) => f.push((
+                "track".into(),
+                Factor::Label(rail::track_label(&self.scenario)),
+            )),
+        }
         for (k, v) in &self.config.factors {
             f.push((k.clone(), Factor::Label(v.clone())));
         }

@@ -144,6 +144,7 @@ fn synthetic_sample(seed: u64, i: u64, responses: usize) -> SampleRecord {
         mean_iterations: f64::NAN,
         max_body_acc_mps2: f64::NAN,
         vehicles: None,
+        rail: None,
         peaks: vec![RowPeaks::default(); responses],
         wind: None,
     };

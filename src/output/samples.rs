@@ -120,6 +120,48 @@ pub struct SampleRecord {
     /// Vehicle safety and comfort of a campaign with vehicle outputs (every sample of one has
     /// it: scenarios with `[vehicle_wind]` or `contact = "unilateral"`).
     pub vehicles: Option<SampleVehicles>,
+    /// The trains and running-safety maxima of a sample of a rail campaign (every sample of one
+    /// has it).
+    pub rail: Option<SampleRail>,
+}
+
+/// The columns of a rail campaign's running-safety maxima (docs/rail.md §Indices and limits),
+/// each with the name its exceedance has in `rail_exceeded`, in [`SampleRail::maxima`] order.
+pub const RAIL_INDEX_COLUMNS: [(&str, &str); 8] = [
+    ("max_derailment_qp", "derailment"),
+    ("max_wheel_unloading", "unloading"),
+    ("max_wheelset_lateral_n", "lateral_force"),
+    ("max_overturning", "overturning"),
+    ("max_body_acc_z_mps2", "body_acc_z"),
+    ("max_body_acc_y_mps2", "body_acc_y"),
+    ("max_sperling_z", "sperling_z"),
+    ("max_sperling_y", "sperling_y"),
+];
+
+/// The trains of a rail campaign's sample and the maxima of the indices over its cars.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleRail {
+    pub n_trains: u32,
+    /// The trains' composition names in entry order joined by `+` (`none` without trains).
+    pub compositions: String,
+    /// Over the sample's cars: Q/P, ΔP/P̄, |H| (N), D, |body acceleration| vertical and
+    /// lateral (m/s²), Sperling W_z and W_y (NaN when nothing was simulated).
+    pub maxima: [f64; 8],
+    /// The indices of [`RAIL_INDEX_COLUMNS`] that any car exceeded, joined by `+` (in that
+    /// order), or `none`.
+    pub exceeded: String,
+}
+
+impl SampleRail {
+    /// No car simulated (an empty window, or a sample that failed).
+    pub fn none(n_trains: u32, compositions: String) -> Self {
+        Self {
+            n_trains,
+            compositions,
+            maxima: [f64::NAN; 8],
+            exceeded: "none".into(),
+        }
+    }
 }
 
 /// The vehicle safety and comfort of a sample over all its vehicles (docs/vehicles.md).
@@ -316,6 +358,8 @@ pub fn samples_table(
         .iter()
         .any(|s| s.vehicles.as_ref().is_some_and(|v| v.lateral.is_some()));
     let mut v = VehicleRows::default();
+    let railway = samples.iter().any(|s| s.rail.is_some());
+    let mut rail = RailRows::default();
     for s in samples {
         for &j in order {
             let r = &responses[j];
@@ -368,6 +412,18 @@ pub fn samples_table(
                 v.max_offset.push(offset);
                 v.max_yaw.push(yaw);
             }
+            if railway {
+                let x = s
+                    .rail
+                    .clone()
+                    .unwrap_or_else(|| SampleRail::none(0, "none".into()));
+                rail.n_trains.push(x.n_trains);
+                rail.compositions.push(x.compositions);
+                for (col, m) in rail.maxima.iter_mut().zip(x.maxima) {
+                    col.push(m);
+                }
+                rail.exceeded.push(x.exceeded);
+            }
         }
     }
     let mut t = Table::new()
@@ -413,6 +469,14 @@ pub fn samples_table(
             t.push("max_lane_offset_m", Column::F64(v.max_offset));
             t.push("max_yaw_rad", Column::F64(v.max_yaw));
         }
+    }
+    if railway {
+        t.push("n_trains", Column::U32(rail.n_trains));
+        t.push("compositions", Column::Cat(rail.compositions));
+        for ((name, _), m) in RAIL_INDEX_COLUMNS.iter().zip(rail.maxima) {
+            t.push(name, Column::F64(m));
+        }
+        t.push("rail_exceeded", Column::Cat(rail.exceeded));
     }
     for (k, v) in factors {
         t.push(
@@ -469,14 +533,42 @@ pub fn accident_rates(t: &Table) -> Result<Option<Vec<AccidentRate>>> {
     if t.column("accident").is_none() {
         return Ok(None);
     }
-    let (id, st, acc, lift) = (
-        t.u64s("sample_id")?,
-        t.strs("status")?,
-        t.strs("accident")?,
-        t.bools("lift_off")?,
-    );
-    let kinds = ["overturning", "side_slip", "yaw", "any", "lift_off"];
-    let mut events = [0u64; 5];
+    let lift = t.bools("lift_off")?;
+    flag_rates(
+        t,
+        "accident",
+        &["overturning", "side_slip", "yaw"],
+        Some(lift),
+    )
+    .map(Some)
+}
+
+/// Rates of the rail limits exceeded per sample (`rail_exceeded`, per index of
+/// [`RAIL_INDEX_COLUMNS`] and `any`) of a rail campaign's samples table (None without the
+/// column), as [`accident_rates`] counts them.
+pub fn rail_exceedance_rates(t: &Table) -> Result<Option<Vec<AccidentRate>>> {
+    if t.column("rail_exceeded").is_none() {
+        return Ok(None);
+    }
+    let kinds: Vec<&'static str> = RAIL_INDEX_COLUMNS.iter().map(|(_, k)| *k).collect();
+    flag_rates(t, "rail_exceeded", &kinds, None).map(Some)
+}
+
+/// Per-sample rates of the `+`-joined flags of a text column over the `ok` samples: one per
+/// kind, `any` (not `none`), and `lift_off` when its column is given.
+fn flag_rates(
+    t: &Table,
+    column: &str,
+    kinds: &[&'static str],
+    lift: Option<&[bool]>,
+) -> Result<Vec<AccidentRate>> {
+    let (id, st, labels) = (t.u64s("sample_id")?, t.strs("status")?, t.strs(column)?);
+    let mut names = kinds.to_vec();
+    names.push("any");
+    if lift.is_some() {
+        names.push("lift_off");
+    }
+    let mut events = vec![0u64; names.len()];
     let mut n = 0u64;
     let mut k = 0;
     while k < id.len() {
@@ -488,36 +580,36 @@ pub fn accident_rates(t: &Table) -> Result<Option<Vec<AccidentRate>>> {
         }
         if ok {
             n += 1;
-            let types: Vec<&str> = acc[k].split('+').collect();
-            for (j, kind) in kinds.iter().enumerate().take(3) {
+            let types: Vec<&str> = labels[k].split('+').collect();
+            for (j, kind) in kinds.iter().enumerate() {
                 events[j] += types.contains(kind) as u64;
             }
-            events[3] += (acc[k] != "none") as u64;
-            events[4] += lift[k] as u64;
+            events[kinds.len()] += (labels[k] != "none") as u64;
+            if let Some(l) = lift {
+                events[kinds.len() + 1] += l[k] as u64;
+            }
         }
         k = e;
     }
-    Ok(Some(
-        kinds
-            .iter()
-            .zip(events)
-            .map(|(&kind, ev)| {
-                let (lower, upper) = wilson_interval(ev, n, Z_95);
-                AccidentRate {
-                    kind,
-                    events: ev,
-                    samples: n,
-                    rate: if n > 0 {
-                        ev as f64 / n as f64
-                    } else {
-                        f64::NAN
-                    },
-                    lower,
-                    upper,
-                }
-            })
-            .collect(),
-    ))
+    Ok(names
+        .iter()
+        .zip(events)
+        .map(|(&kind, ev)| {
+            let (lower, upper) = wilson_interval(ev, n, Z_95);
+            AccidentRate {
+                kind,
+                events: ev,
+                samples: n,
+                rate: if n > 0 {
+                    ev as f64 / n as f64
+                } else {
+                    f64::NAN
+                },
+                lower,
+                upper,
+            }
+        })
+        .collect())
 }
 
 /// The vehicle columns (one value per row).
@@ -531,6 +623,15 @@ struct VehicleRows {
     accident: Vec<String>,
     max_offset: Vec<f64>,
     max_yaw: Vec<f64>,
+}
+
+/// The rail columns (one value per row).
+#[derive(Default)]
+struct RailRows {
+    n_trains: Vec<u32>,
+    compositions: Vec<String>,
+    maxima: [Vec<f64>; 8],
+    exceeded: Vec<String>,
 }
 
 /// The wind-on columns (one value per row).
@@ -814,6 +915,7 @@ mod tests {
             mean_iterations: 2.0,
             max_body_acc_mps2: 0.3,
             vehicles: None,
+            rail: None,
             peaks,
             wind: None,
         }

@@ -3,6 +3,7 @@
 //! (see the crate documentation for axes and signs).
 
 pub mod campaign;
+pub mod rail_traffic;
 pub mod track;
 pub mod vehicle_wind;
 pub mod wind;
@@ -143,6 +144,9 @@ pub struct Scenario {
     /// Trains of a single rail event (`wvb simulate`, docs/rail.md).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub trains: Vec<track::TrainEntry>,
+    /// Rail traffic of a campaign (`wvb run`, docs/campaign.md §Rail campaigns).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rail_traffic: Option<rail_traffic::RailTrafficConfig>,
     /// Directory for relative paths (not a key: set on load).
     #[serde(skip)]
     pub base_dir: PathBuf,

@@ -161,13 +161,19 @@ impl Scenario {
         Ok(())
     }
 
-    /// The rail event of `[[trains]]`: one assembled model per car kind, one placement per car
-    /// (car k of a train enters k·car_spacing/speed after its first). Also returns each car's
-    /// name.
+    /// The rail event of `[[trains]]` ([`Scenario::rail_event_of`] of the scenario's trains).
     pub fn rail_event(&self) -> Result<(RailEvent, Vec<String>)> {
+        self.rail_event_of(&self.trains)
+    }
+
+    /// The rail event of `trains` (validated as `[[trains]]` are): one assembled model per car
+    /// kind, one placement per car (car k of a train enters k·car_spacing/speed after its
+    /// first). Also returns each car's name (`<train>_c<k>`, train `i` unnamed: `t<i+1>`).
+    pub fn rail_event_of(&self, trains: &[TrainEntry]) -> Result<(RailEvent, Vec<String>)> {
         let mut ev = RailEvent::default();
         let mut names = Vec::new();
-        for (i, t) in self.trains.iter().enumerate() {
+        for (i, t) in trains.iter().enumerate() {
+            let train = t.name.clone().unwrap_or_else(|| format!("t{}", i + 1));
             let track_y = match (t.lane, t.track_y) {
                 (_, Some(y)) => y,
                 (Some(l), None) => self.lane_y(l),
@@ -187,7 +193,7 @@ impl Scenario {
                         entry_time: t.entry_time + k as f64 * t.car_spacing / t.speed,
                     });
                     k += 1;
-                    names.push(format!("{}_c{k}", self.train_name(i)));
+                    names.push(format!("{train}_c{k}"));
                 }
             }
         }

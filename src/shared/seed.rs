@@ -13,6 +13,8 @@
 //! - its turbulent wind from `derive(S, WIND, i)`,
 //! - its random mean wind speed (`[campaign.wind] distribution`) from `derive(S, WIND_SPEED, i)`,
 //! - its railway track irregularity from `derive(S, TRACK, i)`,
+//! - its rail traffic (`[rail_traffic]`: entry times, compositions, speeds) from
+//!   `derive(S, RAIL_TRAFFIC, i)`,
 //!
 //! so the streams of one sample never coincide, and every result is a function of (S, i) alone,
 //! whatever the thread count, the order or the sharding. Sub-streams of a derived seed (the lanes
@@ -33,6 +35,8 @@ pub const WIND: u64 = 0x5749_4e44_464c_4400;
 pub const WIND_SPEED: u64 = 0x5749_4e44_5350_4400;
 /// Purpose tag of a sample's railway track irregularity ("TRACKIRR" in ASCII).
 pub const TRACK: u64 = 0x5452_4143_4b49_5252;
+/// Purpose tag of a sample's rail traffic ("RAILTRFC" in ASCII).
+pub const RAIL_TRAFFIC: u64 = 0x5241_494c_5452_4643;
 
 /// SplitMix64: one step of the generator started at `x` (a bijective 64-bit mix).
 #[inline]
@@ -74,6 +78,7 @@ mod tests {
             derive(s, WIND, 0),
             derive(s, WIND_SPEED, 0),
             derive(s, TRACK, 0),
+            derive(s, RAIL_TRAFFIC, 0),
             derive(s, SAMPLE, 1),
         ];
         for i in 0..seeds.len() {
