@@ -56,13 +56,28 @@ pub fn print(dir: &Path) -> Result<()> {
     for w in &m.warnings {
         println!("warning: {w}");
     }
-    if let Some(rates) =
-        wvb::output::samples::accident_rates(&read_parquet(&dir.join("samples.parquet"))?)?
-    {
-        println!("vehicle accidents per sample (ok samples; 95 % Wilson score intervals):");
+    let samples = read_parquet(&dir.join("samples.parquet"))?;
+    for (rates, what) in [
+        (
+            wvb::output::samples::accident_rates(&samples)?,
+            "vehicle accidents",
+        ),
+        (
+            wvb::output::samples::rail_exceedance_rates(&samples)?,
+            "rail limits exceeded (docs/rail.md)",
+        ),
+    ] {
+        let Some(rates) = rates else { continue };
+        println!("{what} per sample (ok samples; 95 % Wilson score intervals):");
+        let w = rates
+            .iter()
+            .map(|r| r.kind.len())
+            .max()
+            .unwrap_or(0)
+            .max(12);
         for r in rates {
             println!(
-                "  {:<12} {:>6} of {:<6} {:.4}  [{:.4}, {:.4}]",
+                "  {:<w$} {:>6} of {:<6} {:.4}  [{:.4}, {:.4}]",
                 r.kind, r.events, r.samples, r.rate, r.lower, r.upper
             );
         }
