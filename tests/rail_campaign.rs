@@ -353,7 +353,7 @@ headway = { kind = "fixed", headway_s = 25.0 }
     let mut time_sums = Vec::new();
     for i in 0..n {
         let d = cfg.draw(&mut Sampler::new(rng(derive(5, RAIL_TRAFFIC, i))));
-        for tr in 0..3 {
+        for (tr, count) in counts.iter_mut().enumerate() {
             let e: Vec<f64> = d
                 .iter()
                 .filter(|x| x.track == tr)
@@ -361,7 +361,7 @@ headway = { kind = "fixed", headway_s = 25.0 }
                 .collect();
             assert!(e.iter().all(|t| (0.0..60.0).contains(t)));
             assert!(e.windows(2).all(|w| w[1] > w[0]), "entry order");
-            counts[tr].push(e.len() as f64);
+            count.push(e.len() as f64);
             match tr {
                 0 => assert!(e.windows(2).all(|w| w[1] - w[0] >= 5.0 - 1e-12)),
                 1 => {
@@ -461,8 +461,8 @@ fn exceedances_are_flagged_against_the_documented_limits() {
     ];
     let flags = t.strs("rail_exceeded").unwrap();
     let mut both = [[false; 2]; 8];
-    for k in 0..t.n_rows() {
-        let set: Vec<&str> = flags[k].split('+').collect();
+    for (k, flag) in flags.iter().enumerate() {
+        let set: Vec<&str> = flag.split('+').collect();
         let mut any = false;
         for (j, (col, name)) in RAIL_INDEX_COLUMNS.iter().enumerate() {
             let above = t.f64s(col).unwrap()[k] > lim[j];
@@ -470,7 +470,7 @@ fn exceedances_are_flagged_against_the_documented_limits() {
             both[j][above as usize] = true;
             any |= above;
         }
-        assert_eq!(flags[k] == "none", !any, "row {k}: {}", flags[k]);
+        assert_eq!(flag == "none", !any, "row {k}: {flag}");
     }
     assert!(
         both.iter().filter(|b| b[0] && b[1]).count() >= 3,
