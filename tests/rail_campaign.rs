@@ -539,6 +539,17 @@ fn bad_rail_traffic_is_refused_naming_the_key() {
             ("[campaign]", "[roughness]\nclass = \"B\"\n\n[campaign]"),
             "and so is [roughness]",
         ),
+        (
+            ("window_s = 10.0", "window_s = 1e6"),
+            "shorten rail_traffic.window_s",
+        ),
+        (
+            (
+                "[campaign]",
+                "[[trains]]\nspeed = 20.0\ncar_spacing = 19.0\ncars = [{ preset = \"metro\" }]\n\n[campaign]",
+            ),
+            "a campaign draws its trains from [rail_traffic]",
+        ),
     ]
     .into_iter()
     .enumerate()

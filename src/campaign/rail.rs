@@ -79,8 +79,13 @@ impl RailTraffic {
             .collect();
         let (event, _) = scenario.rail_event_of(&config.trains(&probe))?;
         let opts = scenario.rail_options(basis, &event)?;
+        // a sample's approach is `solver.approach`, or at most 100 m (docs/rail.md)
+        let approach = match scenario.solver.approach {
+            a if a > 0.0 => a,
+            _ => 100.0,
+        };
         let longest = config.window_s
-            + (opts.approach + basis.deck.length() + config.max_train_length_m())
+            + (approach + basis.deck.length() + config.max_train_length_m())
                 / config.min_speed_mps()
             + opts.free_vibration;
         let track = scenario.track_plan(basis)?;
