@@ -11,7 +11,10 @@ use std::path::Path;
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{assert_same_results, fails, ok, repo, samples, scenario_variant, tmp, tmp_dir, wvb};
+use common::{
+    assert_same_results, fails, have_pyarrow, ok, repo, samples, scenario_variant, tmp, tmp_dir,
+    wvb,
+};
 use wvb::campaign::{Campaign, Overrides};
 use wvb::output::samples::RAIL_INDEX_COLUMNS;
 use wvb::output::table::Table;
@@ -298,6 +301,36 @@ fn threads_shards_and_resume_give_identical_samples() {
         "uninterrupted vs killed and resumed",
     );
 
+    // the rail columns as a second Parquet reader sees them (docs/campaign.md)
+    if have_pyarrow() {
+        let script = r#"
+import sys, pyarrow.parquet as pq
+s = pq.read_table(sys.argv[1] + "/samples.parquet").schema
+cat = "dictionary<values=string, indices=int32, ordered=0>"
+names = [f.name for f in s]
+rail = ["n_trains", "compositions", "max_derailment_qp", "max_wheel_unloading",
+        "max_wheelset_lateral_n", "max_overturning", "max_body_acc_z_mps2", "max_body_acc_y_mps2",
+        "max_sperling_z", "max_sperling_y", "rail_exceeded"]
+i = names.index("max_body_acc_mps2")
+assert names[i + 1:i + 1 + len(rail)] == rail, names
+assert names[-2:] == ["speed_kmh", "track"], names
+want = dict(n_trains="uint32", compositions=cat, rail_exceeded=cat, track=cat)
+for k in rail + ["track"]:
+    assert str(s.field(k).type) == want.get(k, "double"), (k, s.field(k).type)
+assert "roughness" not in names
+print("pyarrow ok")
+"#;
+        let out = std::process::Command::new("python3")
+            .args(["-c", script])
+            .arg(&a)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
     ok(wvb().arg("fit").arg(&a));
     let summary = ok(wvb().arg("summary").arg(&a));
     assert!(summary.contains("rail limits exceeded"), "{summary}");

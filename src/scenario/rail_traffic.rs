@@ -456,7 +456,7 @@ headway = {headway}
                     d.iter().all(|t| (0.0..600.0).contains(&t.entry_time)),
                     "{h}"
                 );
-                // a fixed headway's trains are exactly headway_s apart (to round-off)
+                // consecutive trains are at least the minimum headway apart (fixed: the headway)
                 assert!(
                     d.windows(2)
                         .all(|w| w[1].entry_time - w[0].entry_time >= min * (1.0 - 1e-12)),
