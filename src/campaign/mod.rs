@@ -5,7 +5,8 @@
 //! seed S draws its streams by the rule of [`crate::shared::seed`] (recorded seed, traffic
 //! window, roughness), so every result is a pure function of (scenario, S, i), whatever the
 //! thread count, order or sharding. The modal basis is built once per campaign and shared
-//! read-only by all samples.
+//! read-only by all samples. A rail campaign (`[rail_traffic]`, [`rail`]) draws trains instead
+//! of road traffic windows and shares everything else.
 
 pub mod aggregate;
 pub mod lock;
@@ -53,6 +54,17 @@ use store::{RunId, Shard, ShardInfo, Store};
 pub const MAX_SAMPLES: u64 = 10_000_000;
 /// Most rows (samples × responses) a campaign's table may have.
 pub const MAX_ROWS: u64 = 60_000_000;
+
+/// Refuses a campaign whose table (samples × responses rows) would exceed [`MAX_ROWS`].
+fn check_rows(origin: &str, total: u64, responses: usize) -> Result<()> {
+    let rows = total.saturating_mul(responses as u64);
+    if rows > MAX_ROWS {
+        bail!(
+            "{origin}: {total} samples × {responses} responses = {rows} rows, more than the {MAX_ROWS} a campaign table can hold in memory: fewer samples or response points, or several campaigns"
+        );
+    }
+    Ok(())
+}
 
 /// Command-line overrides of a run.
 #[derive(Debug, Clone, Default)]
@@ -228,13 +240,7 @@ impl Campaign {
         let total = speeds
             .as_ref()
             .map_or(config.samples, |p| p.total_samples(config.samples));
-        let rows = total.saturating_mul(basis.responses.len() as u64);
-        if rows > MAX_ROWS {
-            bail!(
-                "{origin}: {total} samples × {} responses = {rows} rows, more than the {MAX_ROWS} a campaign table can hold in memory: fewer samples or response points, or several campaigns",
-                basis.responses.len()
-            );
-        }
+        check_rows(&origin, total, basis.responses.len())?;
         let deck_length = basis.deck.length();
         let plan = VehiclePlan::new(&config);
         let mut warnings = scenario.warnings();
@@ -359,14 +365,7 @@ impl Campaign {
         }
         let basis = scenario.modal_basis()?;
         scenario.check_responses(&basis)?;
-        let rows = config.samples.saturating_mul(basis.responses.len() as u64);
-        if rows > MAX_ROWS {
-            bail!(
-                "{origin}: {} samples × {} responses = {rows} rows, more than the {MAX_ROWS} a campaign table can hold in memory: fewer samples or response points, or several campaigns",
-                config.samples,
-                basis.responses.len()
-            );
-        }
+        check_rows(&origin, config.samples, basis.responses.len())?;
         let (rail, longest) = rail::RailTraffic::new(&scenario, &basis)?;
         let steps = longest / scenario.solver.dt;
         if !(steps <= crate::scenario::MAX_STEPS) {

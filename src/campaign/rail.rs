@@ -57,8 +57,8 @@ pub struct RailSampleInputs {
 }
 
 impl RailTraffic {
-    /// Checks `[rail_traffic]` and what a rail campaign cannot combine with, builds the track
-    /// generator, and returns it with the longest sample's duration (s) for the step limit.
+    /// Checks `[rail_traffic]` and the run options of each composition, builds the track
+    /// generator, and returns it with a bound on a sample's duration (s) for the step limit.
     pub fn new(scenario: &Scenario, basis: &ModalBasis) -> Result<(Self, f64)> {
         let origin = &scenario.origin;
         let Some(config) = scenario.rail_traffic.clone() else {
