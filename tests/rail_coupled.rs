@@ -278,6 +278,7 @@ fn run(
         tolerance: 1e-10,
         max_iterations: 200,
         record_histories: true,
+        ..RailOptions::default()
     };
     let r = simulate_rail(basis, &ModalExtras::default(), ev, track, &opts).unwrap();
     assert_eq!(r.status, wvb::solver::Status::Ok, "{:?}", r.status);

@@ -293,39 +293,58 @@ fn write_event(
         }
     }
     if let (Some((speed, spin_up)), Some(rows)) = (e.wind, &wind_rows) {
-        println!("wind at U = {speed} m/s, {spin_up} s of wind only before the event:");
-        println!(
-            "{:<12} {:<13} {:>8} {:>8} {:>14} {:>14} {:>14}",
-            "point", "quantity", "1+I sub", "1+I tot", "wind mean", "wind rms", "wind peak"
-        );
-        for (s, row) in basis.responses.iter().zip(rows) {
-            println!(
-                "{:<12} {:<13} {:>8.4} {:>8.4} {:>14.6e} {:>14.6e} {:>14.6e}",
-                s.point,
-                s.quantity.as_str(),
-                row.impact_factor_sub,
-                row.impact_factor_tot,
-                row.mean,
-                row.rms,
-                row.peak
-            );
-        }
+        print_wind_rows(basis, speed, spin_up, rows);
     }
     println!("wrote {}/histories.parquet and summary.json", out.display());
     Ok(())
 }
 
+/// The wind-on table of a run at U = `speed` with `spin_up` s of wind only: (1 + I) sub and
+/// tot, and the wind-only response's mean, rms and peak per response.
+fn print_wind_rows(basis: &wvb::bridge::ModalBasis, speed: f64, spin_up: f64, rows: &[WindRow]) {
+    println!("wind at U = {speed} m/s, {spin_up} s of wind only before the event:");
+    println!(
+        "{:<12} {:<13} {:>8} {:>8} {:>14} {:>14} {:>14}",
+        "point", "quantity", "1+I sub", "1+I tot", "wind mean", "wind rms", "wind peak"
+    );
+    for (s, row) in basis.responses.iter().zip(rows) {
+        println!(
+            "{:<12} {:<13} {:>8.4} {:>8.4} {:>14.6e} {:>14.6e} {:>14.6e}",
+            s.point,
+            s.quantity.as_str(),
+            row.impact_factor_sub,
+            row.impact_factor_tot,
+            row.mean,
+            row.rms,
+            row.peak
+        );
+    }
+}
+
 /// The wind-on rows of summary.json.
 fn wind_rows(o: &WindOutcome) -> Vec<WindRow> {
-    o.stats
+    rows_of(&o.stats, |j| {
+        (o.impact_factor_sub(j), o.impact_factor_tot(j))
+    })
+}
+
+/// The rows of the wind statistics `stats` with (1 + I) sub and tot of response j from `imp`.
+fn rows_of(
+    stats: &[wvb::scenario::wind::WindStats],
+    imp: impl Fn(usize) -> (f64, f64),
+) -> Vec<WindRow> {
+    stats
         .iter()
         .enumerate()
-        .map(|(j, st)| WindRow {
-            impact_factor_sub: o.impact_factor_sub(j),
-            impact_factor_tot: o.impact_factor_tot(j),
-            mean: st.mean,
-            rms: st.rms,
-            peak: st.peak,
+        .map(|(j, st)| {
+            let (sub, tot) = imp(j);
+            WindRow {
+                impact_factor_sub: sub,
+                impact_factor_tot: tot,
+                mean: st.mean,
+                rms: st.rms,
+                peak: st.peak,
+            }
         })
         .collect()
 }
@@ -337,7 +356,9 @@ pub fn scenario_hash(sc: &Scenario) -> Result<String> {
 }
 
 /// The `[[trains]]` event (docs/rail.md): the cars over the deck on the scenario's `[track]`
-/// (seeded by `--seed`, stream `TRACK`), `histories.parquet` and `summary.json`.
+/// (seeded by `--seed`, stream `TRACK`), with the deck wind of `[wind]` and `[wind.deck]` (seed
+/// stream `WIND`, as road events) and the wind on the trains of `[trains.wind]`;
+/// `histories.parquet` and `summary.json`.
 fn run_trains(sc: &Scenario, a: SimulateArgs) -> Result<()> {
     for w in sc.warnings() {
         eprintln!("warning: {w}");
@@ -352,9 +373,38 @@ fn run_trains(sc: &Scenario, a: SimulateArgs) -> Result<()> {
         Some(plan) => plan.generate(track_seed),
         None => wvb::field::TrackProfile::straight(),
     };
+    let wind = WindSetup::new(sc, &basis, None)?;
     let t0 = std::time::Instant::now();
-    let r =
-        wvb::solver::rail::simulate_rail(&basis, &ModalExtras::default(), &event, &track, &opts)?;
+    let (r, windy) = match &wind {
+        None => (
+            wvb::solver::rail::simulate_rail(
+                &basis,
+                &ModalExtras::default(),
+                &event,
+                &track,
+                &opts,
+            )?,
+            None,
+        ),
+        Some(w) => {
+            use wvb::scenario::track::{rail_wind_length, run_rail_wind};
+            let plan = w.plan(rail_wind_length(w, &basis, &event, &opts))?;
+            let wind_seed = wvb::shared::seed::derive(seed, wvb::shared::seed::WIND, 0);
+            let o = run_rail_wind(
+                w,
+                &mut Scratch::default(),
+                &basis,
+                &w.extras(),
+                &plan,
+                wind_seed,
+                &event,
+                &track,
+                &opts,
+                sc.train_winds()?,
+            )?;
+            (o.coupled.clone(), Some(o))
+        }
+    };
     let elapsed = t0.elapsed().as_secs_f64();
     if r.status != Status::Ok {
         bail!("rail simulation failed: {}", r.status.label());
@@ -369,15 +419,36 @@ fn run_trains(sc: &Scenario, a: SimulateArgs) -> Result<()> {
         .ok_or_else(|| anyhow::anyhow!("the rail run recorded no histories"))?;
     let name = |c: usize| names[c].clone();
     let mut table = wvb::output::rail::rail_histories_table(&basis, h, &name);
-    table.metadata = provenance(&[
+    let mut meta = vec![
         ("wvb_scenario_hash", scenario_hash(sc)?),
         ("wvb_track_seed", seed.to_string()),
-    ]);
+    ];
+    let wind_rows = windy.as_ref().map(|o| {
+        rows_of(&o.stats, |j| {
+            (o.impact_factor_sub(j), o.impact_factor_tot(j))
+        })
+    });
+    if let (Some(w), Some(o)) = (&wind, &windy) {
+        meta.push(("wvb_wind_seed", seed.to_string()));
+        meta.push(("wvb_wind_speed_mps", w.speed.to_string()));
+        let hw = o
+            .wind_only
+            .histories
+            .as_ref()
+            .ok_or_else(|| anyhow::anyhow!("the wind-only run recorded no histories"))?;
+        add_wind_histories(&mut table, &basis, hw);
+    }
+    table.metadata = provenance(&meta);
     table.write_parquet(&out.join("histories.parquet"))?;
     write_atomic(
         &out.join("summary.json"),
-        serde_json::to_string_pretty(&wvb::output::rail::rail_summary_json(&basis, &r, &name))?
-            .as_bytes(),
+        serde_json::to_string_pretty(&wvb::output::rail::rail_summary_json(
+            &basis,
+            &r,
+            wind_rows.as_deref(),
+            &name,
+        ))?
+        .as_bytes(),
     )?;
     println!(
         "{}: {} cars, {} steps of {} s, {} modes, {:.3} s wall, {:.2} coupling iterations per step",
@@ -410,6 +481,9 @@ fn run_trains(sc: &Scenario, a: SimulateArgs) -> Result<()> {
         for f in &s.flags {
             eprintln!("warning: {}: {f}", names[c]);
         }
+    }
+    if let (Some(w), Some(rows)) = (&wind, &wind_rows) {
+        print_wind_rows(&basis, w.speed, w.spin_up_s, rows);
     }
     println!("wrote {}/histories.parquet and summary.json", out.display());
     Ok(())

@@ -19,13 +19,18 @@
 //!   `<car>_body_acc_z_mps2`, `<car>_body_acc_y_mps2` (car body at its centre of mass),
 //!   `<car>_ws<k>_p_left_n`, `_p_right_n` (vertical wheel loads P, N, compression positive) and
 //!   `<car>_ws<k>_h_n` (wheelset lateral force H = Q_L + Q_R, N, +y), k = 1 … 4 front to rear;
-//!   0 before the car starts;
+//!   0 before the car starts; with wind on the train also `<car>_wind_fy_n`, `<car>_wind_fz_n`
+//!   (the wind's lateral and vertical force on the body, N) and `<car>_wind_mx_nm` (its roll
+//!   moment about the body's centre of mass, N·m); with the deck wind, per response
+//!   `<point>_<quantity>_wind_<unit>` (the wind-only response, as for road events);
 //! - `summary.json`: `{ "responses": [...], "cars": [...] }`, one object per response (`point`,
 //!   `span`, `quantity`, `unit`, `static_peak`, `dynamic_peak`, `impact_factor`,
 //!   `t_dynamic_peak_s`) and per car (`car`, `derailment_q_over_p`, `load_reduction`,
 //!   `wheelset_lateral_n`, `overturning`, `body_acc_vertical_mps2`, `body_acc_lateral_mps2`,
 //!   `sperling_vertical`, `sperling_lateral`, `steps_on_deck`, `flags`: the limits exceeded),
-//!   plus the run's `status`, `steps` and `mean_iterations`.
+//!   plus the run's `status`, `steps` and `mean_iterations`; with the deck wind each response
+//!   also has `impact_factor_sub`, `impact_factor_tot`, `wind_mean`, `wind_rms` and `wind_peak`
+//!   (docs/wind.md).
 
 use std::path::{Path, PathBuf};
 
@@ -33,7 +38,7 @@ use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::event::name_unit;
+use super::event::{name_unit, WindRow};
 use super::report::{register_font, save_png_svg, Figure, PlotResult, COLORS};
 use super::table::{provenance, Column, Table};
 use crate::bridge::ModalBasis;
@@ -245,27 +250,49 @@ pub fn rail_histories_table(
                 Column::F64(ch.wheelset_lateral[w].clone()),
             );
         }
+        if !ch.body_loads[0].is_empty() {
+            for (col, v) in ["wind_fy_n", "wind_fz_n", "wind_mx_nm"]
+                .iter()
+                .zip(&ch.body_loads)
+            {
+                t.push(&format!("{n}_{col}"), Column::F64(v.clone()));
+            }
+        }
     }
     t
 }
 
-/// `summary.json` of a rail event.
+/// `summary.json` of a rail event; `wind`: one row per response shape of a wind-on run.
 pub fn rail_summary_json(
     basis: &ModalBasis,
     r: &RailResult,
+    wind: Option<&[WindRow]>,
     car_name: &dyn Fn(usize) -> String,
 ) -> serde_json::Value {
     let responses: Vec<serde_json::Value> = basis
         .responses
         .iter()
         .zip(&r.peaks)
-        .map(|(s, p)| {
-            serde_json::json!({
+        .enumerate()
+        .map(|(j, (s, p))| {
+            let mut row = serde_json::json!({
                 "point": s.point, "span": s.span, "quantity": s.quantity.as_str(),
                 "unit": s.quantity.unit(),
                 "static_peak": p.static_peak(), "dynamic_peak": p.dynamic_peak(),
                 "impact_factor": p.impact_factor(), "t_dynamic_peak_s": p.t_dynamic_peak(),
-            })
+            });
+            if let Some(w) = wind.and_then(|w| w.get(j)) {
+                for (k, v) in [
+                    ("impact_factor_sub", w.impact_factor_sub),
+                    ("impact_factor_tot", w.impact_factor_tot),
+                    ("wind_mean", w.mean),
+                    ("wind_rms", w.rms),
+                    ("wind_peak", w.peak),
+                ] {
+                    row[k] = serde_json::json!(v);
+                }
+            }
+            row
         })
         .collect();
     let cars: Vec<serde_json::Value> = r

@@ -5,14 +5,24 @@
 //! key is refused by the schema with its name, a bad value with `track.<key>` and the fix. The
 //! irregularity covers the deck, `approach_m` before it and [`RUN_OUT_M`] after it, along both
 //! rails; every track of the deck carries the same realisation.
+//!
+//! Wind (docs/rail.md §Wind on the train): with `[wind]` and `[wind.deck]` a rail event runs the
+//! road events' deck wind ([`WindSetup`]: the wind-only spin-up, its hand-over, the wind-only
+//! response as the baseline of (1 + I)), and each train with a `[trains.wind]` table feels the
+//! quasi-steady wind of the deck's record at its cars ([`RailWindLoads`]).
 
 use anyhow::{anyhow, bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
+use super::wind::{point_wind, wind_stats, DeckWindPlan, WindSample, WindSetup, WindStats};
 use super::Scenario;
 use crate::bridge::ModalBasis;
-use crate::field::track::{TrackConfig, TrackPlan};
-use crate::solver::rail::{RailEvent, RailOptions, RailPlacement};
+use crate::field::track::{TrackConfig, TrackPlan, TrackProfile};
+use crate::solver::rail::{
+    rail_span, simulate_rail_with, RailEvent, RailOptions, RailPlacement, RailResult,
+};
+use crate::solver::{Baselines, ExternalLoads, ModalExtras, Scratch, SimResult, SolverOptions};
+use crate::vehicle::rail::wind::{CarWind, TrainWindConfig};
 use crate::vehicle::rail::{RailCar, RailCarParams};
 
 /// Scenario key names of `[track]`: `` `track.dx` ``.
@@ -79,6 +89,10 @@ pub struct TrainEntry {
     pub entry_time: f64,
     pub lane: Option<usize>,
     pub track_y: Option<f64>,
+    /// `[trains.wind]`: the wind on this train's cars (needs `[wind]` with `[wind.deck]`);
+    /// none when absent (the deck alone feels the wind).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<TrainWindConfig>,
 }
 
 impl CarEntry {
@@ -149,6 +163,13 @@ impl Scenario {
                 longest = longest.max(extent);
                 if extent > RUN_OUT_M {
                     bail!("{ck}: the car's wheelsets span {extent} m, more than the {RUN_OUT_M} m of track generated beyond the deck");
+                }
+            }
+            if let Some(w) = &t.wind {
+                w.validate()
+                    .map_err(|e| anyhow!("{key}.wind.{}: {}", e.key, e.message))?;
+                if self.wind.as_ref().and_then(|w| w.deck.as_ref()).is_none() {
+                    bail!("{key}.wind: the train reads the deck's wind record, so it needs [wind] with [wind.deck]; add them, or remove [trains.wind]");
                 }
             }
             if !(t.car_spacing.is_finite() && t.car_spacing > longest) {
@@ -230,6 +251,195 @@ impl Scenario {
             tolerance: sv.tolerance,
             max_iterations: sv.max_iterations,
             record_histories: true,
+            ..RailOptions::default()
         })
     }
+}
+
+impl Scenario {
+    /// The wind on each car of [`Scenario::rail_event`] (its placement order): the car's
+    /// `[trains.wind]`, None without one or with `enabled = false`.
+    pub fn train_winds(&self) -> Result<Vec<Option<CarWind>>> {
+        let mut out = Vec::new();
+        for (i, t) in self.trains.iter().enumerate() {
+            for (j, c) in t.cars.iter().enumerate() {
+                let p = c.build(&format!("trains[{i}].cars[{j}]"))?;
+                let w = t.wind.as_ref().and_then(|w| w.car(&p));
+                out.extend((0..c.count).map(|_| w.clone()));
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// The external loads of a wind-on rail event: the deck's wind (its record's modal loads, as for
+/// road events) and the quasi-steady wind on each car with a [`CarWind`], read from the same
+/// record at the car's centre (`point_wind`: linear in X between the load-grid points, the end
+/// points' wind holding off the deck, and linear in time), the mean speed that of the record's
+/// line (the deck height), the relative wind with the train's speed.
+pub struct RailWindLoads<'s, 'a> {
+    pub sample: &'s mut WindSample<'a>,
+    /// Per placement: its wind and speed (m/s); None: no wind on that car.
+    cars: Vec<Option<(CarWind, f64)>>,
+}
+
+impl<'s, 'a> RailWindLoads<'s, 'a> {
+    /// The loads of `sample` with `cars[i]` on placement i of `event` (one entry per placement).
+    pub fn new(
+        sample: &'s mut WindSample<'a>,
+        event: &RailEvent,
+        cars: Vec<Option<CarWind>>,
+    ) -> Result<Self> {
+        if cars.len() != event.placements.len() {
+            bail!(
+                "train wind given for {} cars, the rail event has {}",
+                cars.len(),
+                event.placements.len()
+            );
+        }
+        let cars = cars
+            .into_iter()
+            .zip(&event.placements)
+            .map(|(w, p)| w.map(|w| (w, p.speed)))
+            .collect();
+        Ok(Self { sample, cars })
+    }
+}
+
+impl ExternalLoads for RailWindLoads<'_, '_> {
+    fn modal(&mut self, t: f64, q: &[f64], qd: &[f64], q_force: &mut [f64]) {
+        self.sample.add_modal(t, q, qd, q_force);
+    }
+
+    fn vehicle(&mut self, t: f64, instance: usize, x_front: f64, force: &mut [f64]) {
+        let Some(Some((w, v))) = self.cars.get(instance) else {
+            return;
+        };
+        let field = &self.sample.field;
+        let (u, vw) = if w.turbulence {
+            point_wind(field, self.sample.t0, t, x_front - w.centre_behind_front)
+        } else {
+            (0.0, 0.0)
+        };
+        let s_w = self.sample.setup().aero.grid.s_w;
+        let loads = w.loads(*v, s_w, field.mean + u, vw);
+        w.add(&loads, force);
+    }
+}
+
+/// One wind-on rail event: the coupled run (its `peaks_sub` = ext[R_wt − R_w], `peaks_tot` =
+/// ext[R_wt − R̄_w]), the deck's wind-only run on the same grid and its statistics, as
+/// `scenario::wind::WindOutcome` for road events.
+#[derive(Debug, Clone)]
+pub struct RailWindOutcome {
+    pub coupled: RailResult,
+    pub wind_only: SimResult,
+    pub stats: Vec<WindStats>,
+}
+
+impl RailWindOutcome {
+    /// ext[R_wt − R_w] / ext[R_st] per response shape.
+    pub fn impact_factor_sub(&self, j: usize) -> f64 {
+        self.coupled.peaks_sub[j].impact_factor()
+    }
+
+    /// ext[R_wt − R̄_w] / ext[R_st] per response shape.
+    pub fn impact_factor_tot(&self, j: usize) -> f64 {
+        self.coupled.peaks_tot[j].impact_factor()
+    }
+}
+
+/// The road solver's options of the wind-only run of a rail event run with `opts`: its span
+/// ([`rail_span`]) preceded by the spin-up ([`WindSetup::span_options`]).
+pub fn rail_wind_options(
+    setup: &WindSetup,
+    basis: &ModalBasis,
+    event: &RailEvent,
+    opts: &RailOptions,
+) -> SolverOptions {
+    let base = SolverOptions {
+        dt: opts.dt,
+        record_histories: opts.record_histories,
+        ..SolverOptions::default()
+    };
+    setup.span_options(basis, rail_span(basis, event, opts), &base)
+}
+
+/// The run length (s) of a wind-on rail event, spin-up included: what [`WindSetup::plan`] must
+/// cover.
+pub fn rail_wind_length(
+    setup: &WindSetup,
+    basis: &ModalBasis,
+    event: &RailEvent,
+    opts: &RailOptions,
+) -> f64 {
+    let o = rail_wind_options(setup, basis, event, opts);
+    o.t_end.unwrap() - o.t_start.unwrap()
+}
+
+/// One wind-on rail event with the deck wind of seed `seed` (`plan` covering the run), exactly
+/// the road events' path ([`WindSetup::run_event`]): the deck's wind-only run with its spin-up
+/// ([`WindSetup::wind_only_run`], deck starting in the static state q̄), its state one step
+/// before the event's start handed over to the coupled rail run (`RailOptions::resume`), the
+/// wind-only response and R̄_w as the baselines of the peaks in [t₀, t₁]. `cars`: the wind on
+/// each car (Scenario::train_winds). Histories when `opts.record_histories` (then with the
+/// cars' wind loads).
+#[allow(clippy::too_many_arguments)]
+pub fn run_rail_wind(
+    setup: &WindSetup,
+    scratch: &mut Scratch,
+    basis: &ModalBasis,
+    extras: &ModalExtras,
+    plan: &DeckWindPlan,
+    seed: u64,
+    event: &RailEvent,
+    track: &TrackProfile,
+    opts: &RailOptions,
+    cars: Vec<Option<CarWind>>,
+) -> Result<RailWindOutcome> {
+    let road = rail_wind_options(setup, basis, event, opts);
+    let (ts, te) = (road.t_start.unwrap(), road.t_end.unwrap());
+    if te - ts > plan.duration + 1e-9 {
+        bail!(
+            "the deck wind record covers {:.1} s, the wind-on rail run lasts {:.1} s (spin-up \
+             included): build the plan for the longest run",
+            plan.duration,
+            te - ts
+        );
+    }
+    let mut wind = setup.sample(plan, seed, ts)?;
+    let (wind_only, handed) = setup.wind_only_run(scratch, basis, extras, &road, &mut wind)?;
+    let Some(state) = handed else {
+        bail!(
+            "[wind] spin_up_s = {} s is shorter than two time steps ({} s): a rail run takes the wind-only run's state over before its cars start; raise spin_up_s",
+            setup.spin_up_s,
+            2.0 * opts.dt
+        );
+    };
+    let with_loads = cars.iter().any(Option::is_some);
+    let ropts = RailOptions {
+        t_start: Some(ts),
+        t_end: Some(te),
+        resume: Some(state),
+        peak_window: road.peak_window,
+        baselines: Baselines {
+            series: Some(wind_only.responses.clone()),
+            offset: Some(setup.mean_response.clone()),
+        },
+        car_load_histories: opts.record_histories && with_loads,
+        ..opts.clone()
+    };
+    let mut loads = RailWindLoads::new(&mut wind, event, cars)?;
+    let coupled = simulate_rail_with(basis, extras, event, track, &ropts, &mut loads)?;
+    let stats = wind_only
+        .responses
+        .iter()
+        .zip(&coupled.peaks)
+        .map(|(r, p)| wind_stats(r, p.static_peak()))
+        .collect();
+    Ok(RailWindOutcome {
+        coupled,
+        wind_only,
+        stats,
+    })
 }

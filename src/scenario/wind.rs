@@ -1189,7 +1189,16 @@ impl WindSetup {
         base: &SolverOptions,
     ) -> SolverOptions {
         let kin = Kinematics::new(basis, event, base);
-        let (t0, t1) = (kin.t_start, kin.t_end);
+        self.span_options(basis, (kin.t_start, kin.t_end), base)
+    }
+
+    /// [`WindSetup::event_options`] for a windless run spanning [t₀, t₁] (a rail event's span).
+    pub fn span_options(
+        &self,
+        basis: &ModalBasis,
+        (t0, t1): (f64, f64),
+        base: &SolverOptions,
+    ) -> SolverOptions {
         let n_spin = self.spin_up_steps(base.dt) as f64;
         SolverOptions {
             t_start: Some(t0 - n_spin * base.dt),
@@ -1407,7 +1416,7 @@ impl WindSetup {
 }
 
 /// Mean, standard deviation and the extreme on the side of `static_peak` of a response series.
-fn wind_stats(r: &[f64], static_peak: f64) -> WindStats {
+pub fn wind_stats(r: &[f64], static_peak: f64) -> WindStats {
     let n = r.len().max(1) as f64;
     let mean = r.iter().sum::<f64>() / n;
     let var = r.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;

@@ -26,6 +26,14 @@
 //! iterations because the wheelsets' mass is small against the deck's modal masses. The
 //! flange forces are evaluated at the car's latest iterate, so they are converged with the rest.
 //!
+//! External loads ([`ExternalLoads`], the road solver's hook): the deck's modal loads of the
+//! step ending at t₁ from the deck state at its start (the deck wind), and forces on each car's
+//! DOFs at t₁ with its front wheelset at X (the wind on the train), constant within the step's
+//! iteration. A car starts in its static equilibrium under the loads at its start. With
+//! [`RailOptions::resume`] a run continues the bridge state of another run on the same grid
+//! (the wind-only run's hand-over, `scenario::wind`); peaks are then taken in the peak window
+//! and against the [`Baselines`] as the road recorder takes them.
+//!
 //! Cars are independent (no coupler: the seed's cars have no longitudinal DOF). A car enters
 //! the run `approach` before the deck at rest in its static equilibrium on the track there,
 //! and its safety indices and ride records are taken while any of its wheelsets is on the deck.
@@ -35,12 +43,12 @@ use anyhow::{bail, Result};
 
 use super::modes::{mul_add, Modal};
 use super::newmark::Newmark;
-use super::{ModalExtras, Status};
+use super::{Baselines, ExternalLoads, ModalExtras, NoLoads, State, Status};
 use crate::bridge::ModalBasis;
 use crate::field::track::TrackProfile;
 use crate::linalg::{DMat, Lu};
 use crate::response::Peaks;
-use crate::vehicle::rail::car::{wheelset_x, BODY, N_DOF, Y, Z};
+use crate::vehicle::rail::car::{wheelset_x, BODY, N_DOF, ROLL, Y, Z};
 use crate::vehicle::rail::safety::{limits, sperling_index};
 use crate::vehicle::rail::{RailCar, RailInput, RideDirection, SafetyIndices, WheelForces};
 
@@ -81,6 +89,22 @@ pub struct RailOptions {
     pub max_iterations: usize,
     /// Keep time histories (deck responses and per-car records).
     pub record_histories: bool,
+    /// With histories: also the external loads on each car body (`CarHistory::body_loads`).
+    pub car_load_histories: bool,
+    /// Start of the run's grid t_start + i·Δt (s); None: the earliest car start. No car may
+    /// start before it.
+    pub t_start: Option<f64>,
+    /// End of the run (s); None: the last car's exit plus `free_vibration`.
+    pub t_end: Option<f64>,
+    /// Continue from the bridge part (q, q̇, q̈, lag states) of a state of a run on the same
+    /// grid (same `dt`, `t_start`; its time a grid time): the wind-only run's hand-over. None:
+    /// the deck starts at rest.
+    pub resume: Option<State>,
+    /// Take peaks only within [t0, t1] (s); None: over the whole run.
+    pub peak_window: Option<(f64, f64)>,
+    /// Baselines of the extra peaks (`RailResult::peaks_sub`, `peaks_tot`), one series value
+    /// per step of the peak window.
+    pub baselines: Baselines,
 }
 
 impl Default for RailOptions {
@@ -92,6 +116,12 @@ impl Default for RailOptions {
             tolerance: 1e-9,
             max_iterations: 100,
             record_histories: false,
+            car_load_histories: false,
+            t_start: None,
+            t_end: None,
+            resume: None,
+            peak_window: None,
+            baselines: Baselines::default(),
         }
     }
 }
@@ -133,6 +163,9 @@ pub struct CarHistory {
     pub x_front: Vec<f64>,
     /// Whether any wheelset is on the deck.
     pub on_deck: Vec<bool>,
+    /// External (wind) loads on the body: lateral force (N), vertical force (N) and the roll
+    /// moment about its centre of mass (N·m); empty unless `RailOptions::car_load_histories`.
+    pub body_loads: [Vec<f64>; 3],
 }
 
 /// Histories of a rail run.
@@ -157,6 +190,10 @@ pub struct RailResult {
     pub max_iterations: usize,
     /// Peaks per response shape (static: the static wheel loads at the same positions).
     pub peaks: Vec<Peaks>,
+    /// Peaks of R − the baseline series and of R − the baseline offset per response shape
+    /// (empty without them), as `SimResult::peaks_sub` and `peaks_tot`.
+    pub peaks_sub: Vec<Peaks>,
+    pub peaks_tot: Vec<Peaks>,
     pub cars: Vec<CarSummary>,
     pub histories: Option<RailHistories>,
 }
@@ -196,6 +233,9 @@ struct CarRun {
     irr: [[[f64; 2]; 4]; 4],
     rails: [RailInput; 4],
     forces: [WheelForces; 4],
+    /// External forces on the car of the step, and whether any is non-zero.
+    ext: Vec<f64>,
+    has_ext: bool,
     static_wheel: f64,
     // accumulators
     maxima: [f64; 4],
@@ -301,6 +341,7 @@ impl CarRun {
         for _ in 0..2 {
             self.rhs.iter_mut().for_each(|v| *v = 0.0);
             car.add_rail_forces(self.v, &self.q, &self.rails, &mut self.rhs);
+            self.add_ext();
             self.k_lu.solve_in_place(&mut self.rhs, &mut self.tmp);
             self.q.copy_from_slice(&self.rhs);
         }
@@ -309,13 +350,31 @@ impl CarRun {
         self.k.mul_vec(&self.q, &mut self.tmp);
         self.rhs.iter_mut().for_each(|v| *v = 0.0);
         car.add_rail_forces(self.v, &self.q, &self.rails, &mut self.rhs);
+        self.add_ext();
         for i in 0..N_DOF {
             self.qdd[i] = (self.rhs[i] - self.tmp[i]) * self.minv[i];
         }
         self.forces = car.wheel_forces(self.v, &self.q, &self.qd, &self.rails);
     }
 
-    /// The step's history part M h_m + C h_c.
+    /// The external forces on car `c` at time t, its front wheelset at `xf` (`ext`).
+    fn take_loads(&mut self, loads: &mut dyn ExternalLoads, c: usize, t: f64, xf: f64) {
+        self.ext.iter_mut().for_each(|v| *v = 0.0);
+        loads.vehicle(t, c, xf, &mut self.ext);
+        self.has_ext = self.ext.iter().any(|v| *v != 0.0);
+    }
+
+    /// Adds the external forces to the right-hand side (nothing without any, so a run without
+    /// loads keeps its bits).
+    fn add_ext(&mut self) {
+        if self.has_ext {
+            for (r, e) in self.rhs.iter_mut().zip(&self.ext) {
+                *r += e;
+            }
+        }
+    }
+
+    /// The step's constant part M h_m + C h_c + f_ext.
     fn history(&mut self, nb: &Newmark) {
         for i in 0..N_DOF {
             let (hm, hc) = nb.history(self.q[i], self.qd[i], self.qdd[i]);
@@ -323,6 +382,11 @@ impl CarRun {
             self.tmp[i] = hc;
         }
         self.c.mul_vec_add(&self.tmp, &mut self.base);
+        if self.has_ext {
+            for (b, e) in self.base.iter_mut().zip(&self.ext) {
+                *b += e;
+            }
+        }
     }
 
     /// Solves the car for the current rails (its end-of-step state) and its wheel forces.
@@ -344,13 +408,50 @@ fn factor(a: &DMat, what: &str) -> Result<Lu> {
 }
 
 /// Runs the cars of `event` over `track` on the deck of `basis` (extras: aeroelastic terms of
-/// the deck, none for a plain run).
+/// the deck, none for a plain run), without external loads.
 pub fn simulate_rail(
     basis: &ModalBasis,
     extras: &ModalExtras,
     event: &RailEvent,
     track: &TrackProfile,
     opts: &RailOptions,
+) -> Result<RailResult> {
+    simulate_rail_with(basis, extras, event, track, opts, &mut NoLoads)
+}
+
+/// The span [t₀, t₁] of a run of `event` from its own start (s): the earliest car start
+/// (`approach` before the deck) to the last car's exit plus `free_vibration` (valid placements
+/// assumed; [`simulate_rail`] checks them).
+pub fn rail_span(basis: &ModalBasis, event: &RailEvent, opts: &RailOptions) -> (f64, f64) {
+    let x0 = basis.deck.x[0];
+    let x1 = basis.deck.x[basis.deck.x.len() - 1];
+    let (mut t_start, mut t_end) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in &event.placements {
+        let Some(car) = event.cars.get(p.model) else {
+            continue;
+        };
+        let cp = &car.params;
+        let extent = wheelset_x(cp, 3) - wheelset_x(cp, 0);
+        t_start = t_start.min(p.entry_time - opts.approach / p.speed);
+        t_end = t_end.max(p.entry_time + (x1 - x0 - extent) / p.speed);
+    }
+    (t_start, t_end + opts.free_vibration)
+}
+
+/// Whether time t is inside the peak window (the road recorder's rule).
+fn in_window(window: Option<(f64, f64)>, t: f64) -> bool {
+    window.is_none_or(|(t0, t1)| t >= t0 && t <= t1)
+}
+
+/// As [`simulate_rail`], with external loads on the deck and the cars (`loads.modal` and
+/// `loads.vehicle` with the car's index and its front wheelset's X).
+pub fn simulate_rail_with(
+    basis: &ModalBasis,
+    extras: &ModalExtras,
+    event: &RailEvent,
+    track: &TrackProfile,
+    opts: &RailOptions,
+    loads: &mut dyn ExternalLoads,
 ) -> Result<RailResult> {
     if !(opts.dt > 0.0 && opts.dt.is_finite()) {
         bail!("rail run: the time step must be positive, got {}", opts.dt);
@@ -370,7 +471,8 @@ pub fn simulate_rail(
     let modal = Modal::new(basis, extras, Newmark::average_acceleration(opts.dt));
     let nb = modal.nb;
     let mut runs = Vec::with_capacity(event.placements.len());
-    let (mut t_start, mut t_end) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut t_start, mut t_end) = rail_span(basis, event, opts);
+    let resume_t = opts.resume.as_ref().map(|r| r.t);
     for (i, p) in event.placements.iter().enumerate() {
         let Some(car) = event.cars.get(p.model) else {
             bail!(
@@ -398,9 +500,11 @@ pub fn simulate_rail(
             keff[(d, d)] += nb.a0 * car.m[(d, d)];
         }
         let t_on = p.entry_time - opts.approach / p.speed;
-        let t_off = p.entry_time + (x1 - x0 - dx[3]) / p.speed;
-        t_start = t_start.min(t_on);
-        t_end = t_end.max(t_off);
+        if let Some(tr) = resume_t {
+            if t_on <= tr {
+                bail!("rail car {i} starts at t = {t_on} s, not after the resumed state's t = {tr} s: hand over earlier");
+            }
+        }
         runs.push(CarRun {
             model: p.model,
             v: p.speed,
@@ -428,6 +532,8 @@ pub fn simulate_rail(
             irr: [[[0.0; 2]; 4]; 4],
             rails: [RailInput::default(); 4],
             forces: [WheelForces::default(); 4],
+            ext: vec![0.0; N_DOF],
+            has_ext: false,
             static_wheel: 0.5 * car.contact.axle_load,
             maxima: [0.0; 4],
             acc_peak: [0.0; 2],
@@ -436,10 +542,56 @@ pub fn simulate_rail(
             history: CarHistory::default(),
         });
     }
-    t_end += opts.free_vibration;
+    if let Some(t) = opts.t_start {
+        if !(t.is_finite() && t <= t_start + 1e-9 * opts.dt) {
+            bail!("rail run: a car starts at t = {t_start} s, before the run's t_start = {t} s: start the run earlier");
+        }
+        t_start = t;
+    }
+    if let Some(t) = opts.t_end {
+        if !(t.is_finite() && t > t_start) {
+            bail!("rail run: t_end = {t} s must be later than t_start = {t_start} s");
+        }
+        t_end = t;
+    }
     let n_steps = ((t_end - t_start) / opts.dt).ceil() as usize;
     if n_steps as f64 > MAX_STEPS {
         bail!("rail run: {n_steps} time steps is too many; check the speeds, entry times and dt");
+    }
+    // the grid step the run continues from (0: from t_start)
+    let first = match &opts.resume {
+        None => 0,
+        Some(r) => {
+            let k = ((r.t - t_start) / opts.dt).round();
+            if !(k >= 0.0 && k <= n_steps as f64) || t_start + k * opts.dt != r.t {
+                bail!(
+                    "rail run: the resumed state's t = {} s is not a time t_start + k·Δt of this run's grid (t_start = {t_start} s, Δt = {} s)",
+                    r.t,
+                    opts.dt
+                );
+            }
+            k as usize
+        }
+    };
+    let time = |step: usize| t_start + (first + step) as f64 * opts.dt;
+    let n_in = (1..=n_steps - first)
+        .filter(|&s| in_window(opts.peak_window, time(s)))
+        .count();
+    let n_resp = basis.responses.len();
+    if let Some(series) = &opts.baselines.series {
+        if series.len() != n_resp || series.iter().any(|s| s.len() != n_in) {
+            bail!(
+                "rail run: the baseline series must give {n_resp} responses of {n_in} values (one per step of the peak window): run the baseline with the same dt, t_start, t_end and peak_window"
+            );
+        }
+    }
+    if opts
+        .baselines
+        .offset
+        .as_ref()
+        .is_some_and(|o| o.len() != n_resp)
+    {
+        bail!("rail run: the baseline offsets must give {n_resp} responses");
     }
     let p_ref = runs.iter().map(|r| r.static_wheel).fold(0.0, f64::max);
     for r in runs.iter_mut() {
@@ -458,12 +610,31 @@ pub fn simulate_rail(
                 v.reserve(n_steps);
             }
             h.on_deck.reserve(n_steps);
+            if opts.car_load_histories {
+                h.body_loads.iter_mut().for_each(|v| v.reserve(n_steps));
+            }
         }
     }
     // deck state and scratch
     let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let (mut q1, mut qd1, mut qdd1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut y = vec![0.0; modal.n_lags() * n];
+    if let Some(r) = &opts.resume {
+        if r.q.len() != n || r.qd.len() != n || r.qdd.len() != n || r.y.len() != y.len() {
+            bail!(
+                "rail run: the resumed state has {}, {}, {} modal values and {} lag values, the run has {n} modes and {} lag values: resume a run of the same basis and extras",
+                r.q.len(),
+                r.qd.len(),
+                r.qdd.len(),
+                r.y.len(),
+                y.len()
+            );
+        }
+        q.copy_from_slice(&r.q);
+        qd.copy_from_slice(&r.qd);
+        qdd.copy_from_slice(&r.qdd);
+        y.copy_from_slice(&r.y);
+    }
     let (mut mpart, mut cpart) = (vec![0.0; n], vec![0.0; n]);
     let (mut hist, mut work) = (vec![0.0; n], vec![0.0; n]);
     let mut f_ext = vec![0.0; n];
@@ -480,7 +651,10 @@ pub fn simulate_rail(
     let nf = 16 * runs.len();
     let (mut fk, mut fnew, mut r_old, mut r_new) =
         (vec![0.0; nf], vec![0.0; nf], vec![0.0; nf], vec![0.0; nf]);
-    let mut peaks = vec![Peaks::default(); basis.responses.len()];
+    let mut peaks = vec![Peaks::default(); n_resp];
+    let mut peaks_sub = vec![Peaks::default(); n_resp * opts.baselines.series.is_some() as usize];
+    let mut peaks_tot = vec![Peaks::default(); n_resp * opts.baselines.offset.is_some() as usize];
+    let mut k_in = 0;
     let mut hist_out = opts.record_histories.then(|| RailHistories {
         t: Vec::with_capacity(n_steps),
         responses: (0..basis.responses.len())
@@ -514,15 +688,17 @@ pub fn simulate_rail(
             }
         }
     };
-    'time: for step in 1..=n_steps {
-        let t0 = t_start + (step - 1) as f64 * opts.dt;
-        let t1 = t_start + step as f64 * opts.dt;
-        // cars starting now: at rest in equilibrium on the track at t0
-        for r in runs.iter_mut() {
+    'time: for step in 1..=n_steps - first {
+        let t0 = time(step - 1);
+        let t1 = time(step);
+        // cars starting now: at rest in equilibrium on the track at t0 under the loads at t0
+        for (c, r) in runs.iter_mut().enumerate() {
             if !r.active && t0 >= r.t_on - 1e-9 * opts.dt {
                 r.active = true;
-                r.locate(basis, track, r.x_front(t0, x0));
+                let xf = r.x_front(t0, x0);
+                r.locate(basis, track, xf);
                 r.rails_from(n, &q, &qd, &qdd);
+                r.take_loads(loads, c, t0, xf);
                 let car = &event.cars[r.model];
                 r.rest_on_rails(car);
             }
@@ -532,6 +708,7 @@ pub fn simulate_rail(
             (mpart[i], cpart[i]) = nb.history(q[i], qd[i], qdd[i]);
         }
         f_ext.iter_mut().for_each(|v| *v = 0.0);
+        loads.modal(t1, &q, &qd, &mut f_ext);
         modal.add_explicit_load((&q, &qd, &qdd), &y, &mut work, &mut f_ext);
         if let (Some(_), Some(m)) = (&full, &modal.implicit) {
             hist.iter_mut().for_each(|v| *v = 0.0);
@@ -539,8 +716,10 @@ pub fn simulate_rail(
             mul_add(&m.damping, &cpart, &mut hist);
             modal.add_lag_history(&y, &qd, &cpart, &mut work, &mut hist);
         }
-        for r in runs.iter_mut().filter(|r| r.active) {
-            r.locate(basis, track, r.x_front(t1, x0));
+        for (c, r) in runs.iter_mut().enumerate().filter(|(_, r)| r.active) {
+            let xf = r.x_front(t1, x0);
+            r.locate(basis, track, xf);
+            r.take_loads(loads, c, t1, xf);
             r.history(&nb);
             r.q1.copy_from_slice(&r.q);
         }
@@ -674,6 +853,11 @@ pub fn simulate_rail(
                 h.body_acc_lateral.push(if r.active { ay } else { 0.0 });
                 h.x_front.push(x_front);
                 h.on_deck.push(on_deck);
+                if opts.car_load_histories {
+                    for (v, d) in h.body_loads.iter_mut().zip([Y, Z, ROLL]) {
+                        v.push(if r.active { r.ext[BODY + d] } else { 0.0 });
+                    }
+                }
             }
         }
         for (j, resp) in basis.responses.iter().enumerate() {
@@ -681,11 +865,22 @@ pub fn simulate_rail(
             let stat: f64 = (0..n)
                 .map(|i| resp.values[i] * f_static[i] / basis.omega[i].powi(2))
                 .sum();
-            peaks[j].record(t1, stat, dynamic);
+            if in_window(opts.peak_window, t1) {
+                peaks[j].record(t1, stat, dynamic);
+                if let Some(series) = &opts.baselines.series {
+                    peaks_sub[j].record(t1, stat, dynamic - series[j][k_in]);
+                }
+                if let Some(offset) = &opts.baselines.offset {
+                    peaks_tot[j].record(t1, stat, dynamic - offset[j]);
+                }
+            }
             if let Some(h) = hist_out.as_mut() {
                 h.responses[j].push(dynamic);
                 h.static_responses[j].push(stat);
             }
+        }
+        if in_window(opts.peak_window, t1) {
+            k_in += 1;
         }
         if let Some(h) = hist_out.as_mut() {
             h.t.push(t1);
@@ -709,6 +904,8 @@ pub fn simulate_rail(
         },
         max_iterations: iter_max,
         peaks,
+        peaks_sub,
+        peaks_tot,
         cars,
         histories: hist_out,
     })

@@ -8,6 +8,7 @@
 //!   each wheelset).
 //! - [`safety`]: Q/P, ΔP/P̄, wheelset lateral force, overturning coefficient, Sperling index,
 //!   and the code limits.
+//! - [`wind`]: quasi-steady static and buffeting wind loads on the car body (seed 002 §2.5).
 //!
 //! The car's stiffness is not symmetric (creep forces), so it is not a
 //! [`VehicleModel`](super::VehicleModel); its coupling to a deck uses [`RailInput`] per
@@ -16,6 +17,7 @@
 pub mod car;
 pub mod contact;
 pub mod safety;
+pub mod wind;
 
 pub use car::{RailCar, RailCarParams, WheelForces};
 pub use contact::{RailInput, WheelRail, WheelsetContact};
