@@ -237,6 +237,13 @@ fn critical_speed_matches_an_independent_lateral_eigenanalysis() {
     for lambda in [0.05, 0.1, 0.2] {
         let mut p = RailCarParams::metro();
         p.wheel_rail.conicity = lambda;
+        // the geometric terms' own number (the hand model has none)
+        let v_geo = RailCar::new(&p)
+            .unwrap()
+            .critical_speed(1.0, 200.0, 80, 1e-4)
+            .expect("hunting below 200 m/s");
+        eprintln!("rail: λ = {lambda}: critical speed with the geometric stiffness {v_geo:.4} m/s");
+        p.geometric_stiffness = false;
         let car = RailCar::new(&p).unwrap();
         let v_lib = car
             .critical_speed(1.0, 200.0, 80, 1e-4)
@@ -279,9 +286,11 @@ fn critical_speed_matches_an_independent_lateral_eigenanalysis() {
 // Stiff suspensions: the car becomes a rigid mass
 // ---------------------------------------------------------------------------------------------
 
-/// The metro car with every suspension stiffness multiplied by `s` and no damping.
+/// The metro car with every suspension stiffness multiplied by `s` and no damping (without the
+/// geometric stiffness, which does not scale with the springs).
 fn stiff_car(s: f64) -> RailCar {
     let mut p = RailCarParams::metro();
+    p.geometric_stiffness = false;
     for st in [&mut p.primary, &mut p.secondary] {
         st.k = st.k.map(|k| k * s);
         st.c = [0.0; 3];

@@ -285,9 +285,11 @@ fn run(
     r
 }
 
-/// The car with every suspension stiffness and damping scaled by `s`.
+/// The car with every suspension stiffness and damping scaled by `s`, without the geometric
+/// stiffness (the independent vertical-plane model has none).
 fn scaled(s: f64) -> RailCarParams {
     let mut p = RailCarParams::metro();
+    p.geometric_stiffness = false;
     for st in [&mut p.primary, &mut p.secondary] {
         st.k = st.k.map(|k| k * s);
         st.c = st.c.map(|c| c * s);

@@ -12,9 +12,10 @@ use wvb::scenario::track::{rail_wind_length, rail_wind_options, run_rail_wind, R
 use wvb::scenario::wind::{point_wind, WindSetup};
 use wvb::scenario::Scenario;
 use wvb::shared::seed::{derive, TRACK, WIND};
+use wvb::shared::GRAVITY;
 use wvb::solver::rail::{simulate_rail, RailEvent, RailOptions};
 use wvb::solver::{ModalExtras, Scratch, Status};
-use wvb::vehicle::rail::car::{BODY, N_DOF, ROLL, Y, Z};
+use wvb::vehicle::rail::car::{BODY, BOGIE, N_DOF, ROLL, WHEELSET, Y, Z};
 use wvb::vehicle::rail::wind::{placeholder_table, TrainWindConfig};
 use wvb::vehicle::rail::{RailCar, RailCarParams, RailInput, SafetyIndices};
 
@@ -99,15 +100,17 @@ fn static_state(car: &RailCar, v: f64, f: &[f64]) -> Vec<f64> {
 
 /// A steady side wind on a car on a rigid straight track: the rails' lateral forces carry the
 /// side force, the wheel loads the weight less the lift, and the wheel-load transfer the
-/// rolling moment about the rail-level axis (statics of the whole car), so the car's
-/// overturning coefficient is |M_x|/(b(W_car − F_z)). Exact statics of the linear model: 1e-9
+/// rolling moment about the rail-level axis plus the weight moved with the displaced centres of
+/// mass, Σ b(P_L − P_R) = g Σ m_i y_i − M_x (statics of the whole car; the body's roll about
+/// the suspension under its gravity moment is in the y_i), so the car's overturning
+/// coefficient is |g Σ m_i y_i − M_x|/(b(W_car − F_z)). Without the geometric stiffness the
+/// model balances −M_x alone (checked too, so the test tells the two apart). Exact statics of the linear model: 1e-9
 /// relative (round-off of the 23 × 23 solve). Each bogie's D is that value to 1e-3: with no
 /// pitching or yawing coefficient the body loads are front-rear symmetric, but the creep forces
 /// share the side force between leading and trailing wheelsets by the direction of travel.
 #[test]
 fn steady_side_wind_on_a_car_is_the_static_closed_form() {
     let p = RailCarParams::metro();
-    let car = RailCar::new(&p).unwrap();
     let cfg: TrainWindConfig = toml::from_str("turbulence = false").unwrap();
     let cw = cfg.car(&p).unwrap();
     let (v, u) = (25.0, 20.0);
@@ -125,44 +128,73 @@ fn steady_side_wind_on_a_car_is_the_static_closed_form() {
     assert_eq!(f[BODY + Y], l.fy);
     assert_eq!(f[BODY + Z], l.fz);
     assert_eq!(f[BODY + ROLL], l.mx_road + p.body.height * l.fy);
-    let q = static_state(&car, v, &f);
-    let rails = [RailInput::default(); 4];
-    let w = car.wheel_forces(v, &q, &[0.0; N_DOF], &rails);
     let b = p.wheel_rail.contact_half_distance;
-    let weight = 4.0 * car.contact.axle_load;
-    let sum_h: f64 = w.iter().map(|f| f.lateral[0] + f.lateral[1]).sum();
-    let sum_p: f64 = w.iter().map(|f| f.vertical[0] + f.vertical[1]).sum();
-    let transfer: f64 = w.iter().map(|f| b * (f.vertical[0] - f.vertical[1])).sum();
-    assert!(
-        (sum_h + l.fy).abs() < 1e-9 * l.fy,
-        "ΣH {sum_h}, F_y {}",
-        l.fy
-    );
-    assert!(
-        (sum_p - (weight - l.fz)).abs() < 1e-9 * weight,
-        "ΣP {sum_p}"
-    );
-    assert!(
-        (transfer + l.mx_road).abs() < 1e-9 * l.mx_road.abs(),
-        "Σb(P_L − P_R) = {transfer}, M_x = {}",
-        l.mx_road
-    );
-    let d = l.mx_road.abs() / (b * (weight - l.fz));
-    let d_car = transfer.abs() / (b * sum_p);
-    assert!(
-        (d_car - d).abs() < 1e-9 * d,
-        "car D = {d_car}, closed form {d}"
-    );
-    let s = SafetyIndices::new(&w, 0.5 * car.contact.axle_load);
-    for (k, dk) in s.overturning.iter().enumerate() {
+    let mut d_of = [0.0; 2];
+    for (gi, geometric) in [false, true].into_iter().enumerate() {
+        let mut pg = p.clone();
+        pg.geometric_stiffness = geometric;
+        let car = RailCar::new(&pg).unwrap();
+        let q = static_state(&car, v, &f);
+        let rails = [RailInput::default(); 4];
+        let w = car.wheel_forces(v, &q, &[0.0; N_DOF], &rails);
+        let weight = 4.0 * car.contact.axle_load;
+        let sum_h: f64 = w.iter().map(|f| f.lateral[0] + f.lateral[1]).sum();
+        let sum_p: f64 = w.iter().map(|f| f.vertical[0] + f.vertical[1]).sum();
+        let transfer: f64 = w.iter().map(|f| b * (f.vertical[0] - f.vertical[1])).sum();
         assert!(
-            (dk - d).abs() < 1e-3 * d,
-            "bogie {k}: D = {dk}, closed form {d}"
+            (sum_h + l.fy).abs() < 1e-9 * l.fy,
+            "ΣH {sum_h}, F_y {}",
+            l.fy
         );
+        assert!(
+            (sum_p - (weight - l.fz)).abs() < 1e-9 * weight,
+            "ΣP {sum_p}"
+        );
+        // the weight moved with the centres of mass of body, bogies and wheelsets
+        let moved = GRAVITY
+            * (p.body.mass * q[BODY + Y]
+                + p.bogie.mass * (q[BOGIE[0] + Y] + q[BOGIE[1] + Y])
+                + p.wheelset.mass * WHEELSET.iter().map(|&k| q[k]).sum::<f64>());
+        // statics: Σ b(P_L − P_R) = Σ m g y − M_x with the geometric terms; the linear
+        // suspension model alone balances −M_x and misses the moved weight
+        let expected = if geometric {
+            moved - l.mx_road
+        } else {
+            -l.mx_road
+        };
+        assert!(
+            (transfer - expected).abs() < 1e-9 * expected.abs(),
+            "geometric {geometric}: Σb(P_L − P_R) = {transfer}, expected {expected} (moved weight {moved})"
+        );
+        let d = expected.abs() / (b * (weight - l.fz));
+        let d_car = transfer.abs() / (b * sum_p);
+        assert!(
+            (d_car - d).abs() < 1e-9 * d,
+            "car D = {d_car}, closed form {d}"
+        );
+        let s = SafetyIndices::new(&w, 0.5 * car.contact.axle_load);
+        for (k, dk) in s.overturning.iter().enumerate() {
+            assert!(
+                (dk - d).abs() < 1e-3 * d,
+                "bogie {k}: D = {dk}, closed form {d}"
+            );
+        }
+        // the wind pushes towards +y: the leeward (left) wheels take the load
+        assert!(w.iter().all(|f| f.vertical[0] > f.vertical[1]));
+        println!(
+            "geometric {geometric}: body y {:.2} mm, roll {:.3} mrad; moved weight {:.2} kN·m; D = {d:.4}, bogies {:?}",
+            1e3 * q[BODY + Y],
+            1e3 * q[BODY + ROLL],
+            moved / 1e3,
+            s.overturning
+        );
+        d_of[gi] = d;
     }
-    println!("bogie D {:?}", s.overturning);
-    // the wind pushes towards +y: the leeward (left) wheels take the load
-    assert!(w.iter().all(|f| f.vertical[0] > f.vertical[1]));
+    assert!(
+        d_of[1] > d_of[0],
+        "the moved weight adds to the overturning"
+    );
+    let d = d_of[1];
     println!(
         "U = {u} m/s, V = {v} m/s: F_y = {:.1} kN, F_z = {:.1} kN, M_x = {:.1} kN·m, D = {d:.4}",
         l.fy / 1e3,
@@ -306,7 +338,10 @@ fn the_deck_before_the_train_is_the_road_wind_only_run() {
                     "{model}, response {j}, step {i}: {a} vs {b}"
                 );
                 let a = h.responses[j][i];
-                assert!((a - b).abs() <= tol.max(1e-15) * peak, "{model}: {a} vs {b}");
+                assert!(
+                    (a - b).abs() <= tol.max(1e-15) * peak,
+                    "{model}: {a} vs {b}"
+                );
             }
             // and the train's response is there once it is on the deck
             let after = (before..h.t.len())
@@ -324,14 +359,20 @@ fn the_deck_before_the_train_is_the_road_wind_only_run() {
     }
 }
 
-/// The windless rail run is the run before the wind was wired in, bit for bit: FNV-1a of every
-/// history value of `scenarios/rail_girder.toml` (track seed 3), the number main f9ad01d gives
-/// (its CLI outputs and this branch's were compared byte for byte).
+/// The windless rail run without the geometric stiffness is the run before the wind was wired
+/// in, bit for bit: FNV-1a of every history value of `scenarios/rail_girder.toml` (track seed
+/// 3), the number main f9ad01d gives (its CLI outputs and this branch's, before the geometric
+/// stiffness, were compared byte for byte).
 #[test]
 fn windless_rail_runs_are_unchanged() {
     let sc = Scenario::load(&common::repo("scenarios/rail_girder.toml")).unwrap();
     let basis = sc.modal_basis().unwrap();
-    let (ev, _) = sc.rail_event().unwrap();
+    let (mut ev, _) = sc.rail_event().unwrap();
+    for car in ev.cars.iter_mut() {
+        let mut p = car.params.clone();
+        p.geometric_stiffness = false;
+        *car = RailCar::new(&p).unwrap();
+    }
     let opts = sc.rail_options(&basis, &ev).unwrap();
     let track = sc
         .track_plan(&basis)

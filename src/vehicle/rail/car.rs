@@ -101,6 +101,15 @@ pub struct RailCarParams {
     /// Per bogie side (two per bogie).
     pub secondary: Suspension,
     pub wheel_rail: WheelRail,
+    /// The geometric stiffness of the preloaded suspension springs and the wheel loads' shift
+    /// with the wheelset (docs/rail.md §Geometric stiffness); default true. false: the linear
+    /// suspension model of the first validation (part 1).
+    #[serde(default = "yes")]
+    pub geometric_stiffness: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl RailCarParams {
@@ -143,6 +152,7 @@ impl RailCarParams {
                 height: 0.9,
             },
             wheel_rail: WheelRail::default(),
+            geometric_stiffness: true,
         }
     }
 
@@ -220,6 +230,37 @@ fn point_rows(p: [f64; 3]) -> [[f64; 5]; 3] {
         [1.0, 0.0, -pz, px, 0.0],
         [0.0, 1.0, py, 0.0, px],
     ]
+}
+
+/// Adds to `k` (on the 35 coordinates) the geometric stiffness of a vertical spring carrying the
+/// compressive preload `n` (N) from the point `pa` of the upper body `a` to the point `pb` of the
+/// lower body `b` (each relative to its centre of mass; the points coincide at rest). The preload
+/// acts on `a` at its material point A and on `b` at the point under A's current position, so the
+/// pair keeps one line of action (the spring's lateral P-Δ term −n/L is part of its measured
+/// lateral stiffness). With ω = (φ, −θ, ψ) the second-order rise of a body point p is
+/// `½[ψφ p_x − ψθ p_y − p_z(φ² + θ²)]`; the generalised forces are `Q_a = n ∂²z_A/∂q_a² q_a`,
+/// `Q_b = −n ∂²z_B/∂q_b² q_b − n (s_y e_φ + s_x e_θ)` with s the horizontal offset of A from B;
+/// K_g = −∂Q/∂q. Summed over a body's springs this is the −m g (h − h_spring) φ of the gravity
+/// moment, and the moved weight m g s reaches the lower body's wheel loads.
+fn add_geometric(k: &mut DMat, a: usize, pa: [f64; 3], b: usize, pb: [f64; 3], n: f64) {
+    let (oa, ob) = (5 * a, 5 * b);
+    for (o, p, sign) in [(oa, pa, 1.0), (ob, pb, -1.0)] {
+        let m = sign * n;
+        let [px, py, pz] = p;
+        k[(o + ROLL, o + ROLL)] += m * pz;
+        k[(o + PITCH, o + PITCH)] += m * pz;
+        for (i, j, v) in [(ROLL, YAW, -0.5 * px), (PITCH, YAW, 0.5 * py)] {
+            k[(o + i, o + j)] += m * v;
+            k[(o + j, o + i)] += m * v;
+        }
+    }
+    let (ta, tb) = (point_rows(pa), point_rows(pb));
+    for (row, d) in [(ROLL, 1), (PITCH, 0)] {
+        for j in 0..5 {
+            k[(ob + row, oa + j)] += n * ta[d][j];
+            k[(ob + row, ob + j)] -= n * tb[d][j];
+        }
+    }
 }
 
 /// Where coordinate `e` of the 35 lands in q (free) or in r (a wheelset's z or φ, or its pitch
@@ -305,7 +346,17 @@ impl RailCar {
         }
         let mut k_e = DMat::zeros(N_EXT, N_EXT);
         let mut c_e = DMat::zeros(N_EXT, N_EXT);
+        // the vertical preload of each spring: the secondary carries a quarter of the body, the
+        // primary an eighth of it and a quarter of its bogie
+        let preload_sec = GRAVITY * p.body.mass / 4.0;
+        let preload_pri = GRAVITY * (p.body.mass / 8.0 + p.bogie.mass / 4.0);
+        let mut k_g = DMat::zeros(N_EXT, N_EXT);
+        let geometric = p.geometric_stiffness;
         let mut spring = |a: usize, pa: [f64; 3], bb: usize, pb: [f64; 3], s: &Suspension| {
+            if geometric {
+                let n = if a == 0 { preload_sec } else { preload_pri };
+                add_geometric(&mut k_g, a, pa, bb, pb, n);
+            }
             let (ta, tb) = (point_rows(pa), point_rows(pb));
             for d in 0..3 {
                 // deflection row g on the 35 coordinates: u_d(A) − u_d(B)
@@ -357,6 +408,9 @@ impl RailCar {
                     );
                 }
             }
+        }
+        if geometric {
+            k_e.add_scaled(1.0, &k_g);
         }
         // Partition q_e = S q + R r.
         let maps: Vec<Map> = (0..N_EXT).map(|e| map(e, b)).collect();
@@ -530,7 +584,13 @@ impl RailCar {
                 + dot(&self.react_k[w][1], q, &r)
                 + dot(&self.react_c[w][1], qd, &rd);
             let sum = w0 + rz;
-            let diff = (rphi - r0 * h) / b;
+            // the wheels bear on the rails: with the geometric terms their loads act at ±b
+            // about the rails' centreline, Δy from the wheelset's centre (W Δy/b, linearised)
+            let diff = if p.geometric_stiffness {
+                (rphi - r0 * h + w0 * (q[i] - 0.5 * (rail.y[0] + rail.y[1]))) / b
+            } else {
+                (rphi - r0 * h) / b
+            };
             WheelForces {
                 vertical: [0.5 * (sum + diff), 0.5 * (sum - diff)],
                 lateral,
