@@ -517,3 +517,81 @@ fn simulate_runs_trains_in_wind() {
         "{err}"
     );
 }
+
+/// A car in a steady wind (the mean alone, `turbulence = false`) on the perfect rigid track of
+/// the approach starts in its static state under the wind and stays in it: its wheel loads and
+/// lateral forces at every approach step are those of the static solve of
+/// `steady_side_wind_on_a_car_is_the_static_closed_form`, to round-off of the Newmark steps from
+/// an exact equilibrium (1e-9 of the static wheel load).
+#[test]
+fn a_car_in_steady_wind_on_the_approach_keeps_its_static_state() {
+    let dir = common::tmp_dir("rail_wind_steady");
+    let text = std::fs::read_to_string(common::repo(WIND_SCENARIO)).unwrap();
+    let cut = text.find("[track]").unwrap();
+    let end = text.find("[wind]").unwrap();
+    let steady = format!("{}{}", &text[..cut], &text[end..]).replacen(
+        "[trains.wind]",
+        "[trains.wind]\nturbulence = false",
+        1,
+    );
+    let path = dir.join("steady.toml");
+    std::fs::write(&path, steady).unwrap();
+    let sc = Scenario::load(&path).unwrap();
+    let basis = sc.modal_basis().unwrap();
+    let (ev, _) = sc.rail_event().unwrap();
+    let opts = sc.rail_options(&basis, &ev).unwrap();
+    let wind = WindSetup::new(&sc, &basis, None).unwrap().unwrap();
+    let plan = wind
+        .plan(rail_wind_length(&wind, &basis, &ev, &opts))
+        .unwrap();
+    let o = run_rail_wind(
+        &wind,
+        &mut Scratch::default(),
+        &basis,
+        &wind.extras(),
+        &plan,
+        derive(0, WIND, 0),
+        &ev,
+        &TrackProfile::straight(),
+        &opts,
+        sc.train_winds().unwrap(),
+    )
+    .unwrap();
+    let h = o.coupled.histories.as_ref().unwrap();
+    let ch = &h.cars[0];
+    let p = &ev.cars[0].params;
+    let cw = sc.train_winds().unwrap()[0].clone().unwrap();
+    let l = cw.loads(
+        ev.placements[0].speed,
+        wind.aero.grid.s_w,
+        wind.field.mean_at(wind.field.reference_height_m),
+        0.0,
+    );
+    let mut f = vec![0.0; N_DOF];
+    cw.add(&l, &mut f);
+    let car = &ev.cars[0];
+    let v = ev.placements[0].speed;
+    let q = static_state(car, v, &f);
+    let w = car.wheel_forces(v, &q, &[0.0; N_DOF], &[RailInput::default(); 4]);
+    let p_bar = 0.5 * car.contact.axle_load;
+    let mut steps = 0;
+    for i in 0..h.t.len() {
+        if ch.body_loads[0][i] == 0.0 || ch.on_deck[i] || ch.x_front[i] >= basis.deck.x[0] {
+            continue;
+        }
+        steps += 1;
+        for k in 0..4 {
+            for side in 0..2 {
+                let e = (ch.wheel_loads[2 * k + side][i] - w[k].vertical[side]).abs();
+                assert!(
+                    e < 1e-9 * p_bar,
+                    "step {i}, wheelset {k}, side {side}: {e} N"
+                );
+            }
+            let eh = (ch.wheelset_lateral[k][i] - (w[k].lateral[0] + w[k].lateral[1])).abs();
+            assert!(eh < 1e-9 * p_bar, "step {i}, wheelset {k}: H off by {eh} N");
+        }
+    }
+    assert!(steps > 1000, "{steps} approach steps");
+    assert!(p.geometric_stiffness);
+}
