@@ -580,15 +580,15 @@ fn a_car_in_steady_wind_on_the_approach_keeps_its_static_state() {
             continue;
         }
         steps += 1;
-        for k in 0..4 {
+        for (k, wk) in w.iter().enumerate() {
             for side in 0..2 {
-                let e = (ch.wheel_loads[2 * k + side][i] - w[k].vertical[side]).abs();
+                let e = (ch.wheel_loads[2 * k + side][i] - wk.vertical[side]).abs();
                 assert!(
                     e < 1e-9 * p_bar,
                     "step {i}, wheelset {k}, side {side}: {e} N"
                 );
             }
-            let eh = (ch.wheelset_lateral[k][i] - (w[k].lateral[0] + w[k].lateral[1])).abs();
+            let eh = (ch.wheelset_lateral[k][i] - (wk.lateral[0] + wk.lateral[1])).abs();
             assert!(eh < 1e-9 * p_bar, "step {i}, wheelset {k}: H off by {eh} N");
         }
     }
