@@ -595,3 +595,46 @@ fn a_car_in_steady_wind_on_the_approach_keeps_its_static_state() {
     assert!(steps > 1000, "{steps} approach steps");
     assert!(p.geometric_stiffness);
 }
+
+/// Without histories the wind-only run takes the diagonalised recurrence instead of the Newmark
+/// step (as campaign samples do); the hand-over then gives the same deck state to round-off
+/// (tests/aero.rs), so the rail run's peaks, (1 + I) and car indices agree with the histories
+/// run to 1e-9 relative.
+#[test]
+fn peaks_without_histories_match_the_histories_run() {
+    let c = case(&common::repo(WIND_SCENARIO));
+    let with = c.run();
+    let mut fast = case(&common::repo(WIND_SCENARIO));
+    fast.opts.record_histories = false;
+    let without = fast.run();
+    assert!(without.coupled.histories.is_none());
+    let close = |a: f64, b: f64, what: &str| {
+        assert!(
+            (a - b).abs() <= 1e-9 * a.abs().max(b.abs()),
+            "{what}: {a} vs {b}"
+        );
+    };
+    for j in 0..c.basis.responses.len() {
+        close(
+            with.coupled.peaks[j].dynamic_peak(),
+            without.coupled.peaks[j].dynamic_peak(),
+            "dynamic peak",
+        );
+        close(
+            with.impact_factor_sub(j),
+            without.impact_factor_sub(j),
+            "(1 + I)_sub",
+        );
+        close(
+            with.impact_factor_tot(j),
+            without.impact_factor_tot(j),
+            "(1 + I)_tot",
+        );
+        close(with.stats[j].rms, without.stats[j].rms, "wind rms");
+    }
+    for (a, b) in with.coupled.cars.iter().zip(&without.coupled.cars) {
+        close(a.overturning, b.overturning, "D");
+        close(a.derailment, b.derailment, "Q/P");
+        close(a.body_acc_lateral, b.body_acc_lateral, "a_y");
+    }
+}
