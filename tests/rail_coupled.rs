@@ -278,15 +278,18 @@ fn run(
         tolerance: 1e-10,
         max_iterations: 200,
         record_histories: true,
+        ..RailOptions::default()
     };
     let r = simulate_rail(basis, &ModalExtras::default(), ev, track, &opts).unwrap();
     assert_eq!(r.status, wvb::solver::Status::Ok, "{:?}", r.status);
     r
 }
 
-/// The car with every suspension stiffness and damping scaled by `s`.
+/// The car with every suspension stiffness and damping scaled by `s`, without the geometric
+/// stiffness (the independent vertical-plane model has none).
 fn scaled(s: f64) -> RailCarParams {
     let mut p = RailCarParams::metro();
+    p.geometric_stiffness = false;
     for st in [&mut p.primary, &mut p.secondary] {
         st.k = st.k.map(|k| k * s);
         st.c = st.c.map(|c| c * s);

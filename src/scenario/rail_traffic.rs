@@ -293,6 +293,8 @@ impl RailTrafficConfig {
                     entry_time: d.entry_time,
                     lane: tr.lane,
                     track_y: tr.track_y,
+                    // rail campaigns are windless (`[wind]` is refused beside `[rail_traffic]`)
+                    wind: None,
                 }
             })
             .collect()
@@ -399,6 +401,7 @@ impl Scenario {
                     entry_time: 0.0,
                     lane: None,
                     track_y: Some(0.0),
+                    wind: None,
                 })
                 .collect(),
             ..self.clone()
