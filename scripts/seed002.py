@@ -49,7 +49,7 @@ IZ_FACTORS = [0.5, 1.0, 2.0, 4.0]  # cases 8-11
 AXLE_N = 9.81 * (35000.0 / 4 + 3000.0 / 2 + 1400.0)
 AXLE_SPACINGS = [2.2, 10.4, 2.2]  # wheelbase 2.2 m, bogie centres 12.6 m
 CONTACT_WIDTH = 1.493  # 2b, the wheels' contact points (m)
-FIG_DECIMATE = 5  # series kept for the figures: every 5th step of 2 ms = 100 Hz
+FIG_DECIMATE = 10  # series kept for the figures: every 10th step of 2 ms = 50 Hz
 
 # Table 1 of seed 002 (as described in §4.2-4.6). wind: none | mean | natural | deck (natural wind
 # on the deck only, none on the train); vehicle: train | moving-mass.
@@ -467,7 +467,7 @@ def plots():
     ax.set_ylabel("coach 8 body vertical acceleration (m/s²)")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    ax.set_title("Coach 8 (car 9) on the deck, seed 1, 100 Hz samples of the 2 ms record")
+    ax.set_title("Coach 8 (car 9) on the deck, seed 1, 50 Hz samples of the 2 ms record")
     save(fig, "fig5_coach8_vertical_acceleration")
 
     # Fig. 6: wheelset lateral force with and without irregularity.
