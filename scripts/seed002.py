@@ -22,6 +22,7 @@ Histories (≈ 57 MB per run) stay in the work directory; only decimated series 
 import argparse
 import csv
 import json
+import os
 import pathlib
 import re
 import sys
@@ -266,7 +267,7 @@ def run_simulate(args, case, seed):
     out.mkdir(parents=True, exist_ok=True)
     row = dict(case=case, label=c["label"], seed=seed, binary=pathlib.Path(wvb).name)
     rc, wall, cpu = timed([wvb, "simulate", str(path), "--out", str(out), "--seed", str(seed)], out / "simulate.log")
-    row.update(rc=rc, wall_s=round(wall, 2), cpu_s=round(cpu, 2))
+    row.update(rc=rc, wall_s=round(wall, 2), cpu_s=round(cpu, 2), load1=round(os.getloadavg()[0], 2))
     if rc == 0:
         row.update(collect_run(out, case, seed, case in FIG_CASES))
         (out / "histories.parquet").unlink(missing_ok=True)
