@@ -70,6 +70,10 @@ CASES = {
 # The windless companions of cases 8-11 (the stiffness alone, no wind): run with the windless binary.
 for k, f in zip((108, 109, 110, 111), IZ_FACTORS):
     CASES[k] = dict(label=f"I_z x {f:g}, no wind", wind="none", track=True, vehicle="train", iz=f)
+# The deck wind with the train as moving masses (runs without wind in rail runs): the bridge's
+# response to the train's masses and the wind in one time-domain run.
+CASES[702] = dict(label="moving masses, mean wind", wind="mean", track=False, vehicle="moving-mass", iz=1.0)
+CASES[703] = dict(label="moving masses, natural wind", wind="natural", track=False, vehicle="moving-mass", iz=1.0)
 # Cases that are the same scenario as another (same seeds, so the same bits): not run twice.
 ALIAS = {9: 3, 109: 1}
 
@@ -186,13 +190,15 @@ def scenario(case):
 
 
 def needs_wind_binary(case):
-    return CASES[case]["wind"] != "none"
+    """Wind during a rail run (deck or train); road vehicles in wind run on any binary."""
+    return CASES[case]["wind"] != "none" and CASES[case]["vehicle"] == "train"
 
 
 def seeds_for(case, seeds):
-    """Randomness: the track (FRA class 6) and the wind; a smooth, windless run is deterministic."""
+    """Randomness: the track (FRA class 6) and the turbulence; a smooth run without turbulence is
+    deterministic."""
     c = CASES[case]
-    return seeds if (c["track"] or c["wind"] != "none") else [1]
+    return seeds if (c["track"] or c["wind"] in ("natural", "deck")) else [1]
 
 
 def second_difference(x, dt):
@@ -227,11 +233,18 @@ def collect_run(out, case, seed, fig):
     row["mid_acc_z_rms_mps2"] = float(np.sqrt(np.mean(a**2)))
     names = h.schema.names
     wind_col = "mid_displacement_wind_m"
-    if wind_col in names:
+    w = None
+    if wind_col in names:  # wind-on runs: the wind-only run R_w on the same grid
         w = h.column(wind_col).to_numpy()
+        aw = second_difference(w, dt)
         row["mid_disp_z_wind_mean_m"] = float(w.mean())
+        row["mid_disp_z_wind_rms_m"] = float(np.sqrt(np.mean((w - w.mean()) ** 2)))
+        row["mid_acc_z_wind_max_mps2"] = float(np.abs(aw).max())
+        row["mid_acc_z_wind_rms_mps2"] = float(np.sqrt(np.mean(aw**2)))
     if fig and seed == 1:
-        keep = {"t_s": t, "mid_disp_z_m": z}
+        keep = {"t_s": t, "mid_disp_z_m": z, "mid_acc_z_mps2": np.concatenate(([0.0], a, [0.0]))}
+        if w is not None:
+            keep["mid_disp_z_wind_m"] = w
         for col, name in (
             ("lrt_c9_body_acc_z_mps2", "coach8_acc_z_mps2"),
             ("lrt_c9_body_acc_y_mps2", "coach8_acc_y_mps2"),
@@ -253,7 +266,7 @@ def collect_run(out, case, seed, fig):
     return row
 
 
-FIG_CASES = {1, 2, 3, 4, 5, 6, 7}
+FIG_CASES = {1, 2, 3, 4, 5, 6, 7, 702, 703}
 
 
 def run_simulate(args, case, seed):
@@ -354,6 +367,10 @@ def aggregate(runs, modal, buff):
         "mid_disp_z_rms_m",
         "mid_acc_z_max_mps2",
         "mid_acc_z_rms_mps2",
+        "mid_disp_z_wind_mean_m",
+        "mid_disp_z_wind_rms_m",
+        "mid_acc_z_wind_max_mps2",
+        "mid_acc_z_wind_rms_mps2",
     ]
     rows = []
     for case, c in CASES.items():
@@ -495,6 +512,22 @@ def plots():
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     save(fig, "midspan_vertical_train_vs_moving_masses")
+
+    # The deck with the train's masses: no wind, mean wind, natural wind (cases 7, 702, 703).
+    if all(s.get(k) is not None for k in (7, 702, 703)):
+        fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+        for k, lab in ((7, "no wind (case 7)"), (702, "mean wind 30 m/s (702)"), (703, "natural wind 30 m/s, seed 1 (703)")):
+            d = s[k]
+            ax[0].plot(d["t_s"], d["mid_disp_z_m"], lw=0.8, label=lab)
+            ax[1].plot(d["t_s"], d["mid_acc_z_mps2"], lw=0.6, label=lab)
+        ax[0].set_ylabel("mid-span vertical\ndisplacement, down (m)")
+        ax[1].set_ylabel("mid-span vertical\nacceleration (m/s²)")
+        ax[1].set_xlabel("t (s)")
+        for a in ax:
+            a.grid(alpha=0.3)
+        ax[0].legend(fontsize=8)
+        ax[0].set_title("Main-span centre under the train's masses (moving masses) in wind")
+        save(fig, "midspan_moving_masses_in_wind")
 
     # Indices per case (bars with the seeds' range).
     done = [k for k in sorted(cases) if cases[k]["status"] == "done" and "acc_z_mps2" in cases[k] and cases[k]["acc_z_mps2"]]
