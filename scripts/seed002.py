@@ -46,8 +46,9 @@ U_DECK = 30.0  # m/s, mean wind at deck level
 WIND_DT_S = 0.2  # s, the deck wind record step (Nyquist 2.5 Hz covers the modes below 2 Hz)
 IZ_BASE = 600.0  # m^4, the tuned lateral second moment of scenarios/seed002_bridge.toml
 IZ_FACTORS = [0.5, 1.0, 2.0, 4.0]  # cases 8-11
+GRAVITY = 9.80665  # m/s^2, wvb's shared::GRAVITY
 # metro preset (docs/rail.md): W = g (m_c/4 + m_t/2 + m_w) per axle
-AXLE_N = 9.81 * (35000.0 / 4 + 3000.0 / 2 + 1400.0)
+AXLE_N = GRAVITY * (35000.0 / 4 + 3000.0 / 2 + 1400.0)
 AXLE_SPACINGS = [2.2, 10.4, 2.2]  # wheelbase 2.2 m, bogie centres 12.6 m
 CONTACT_WIDTH = 1.493  # 2b, the wheels' contact points (m)
 FIG_DECIMATE = 10  # series kept for the figures: every 10th step of 2 ms = 50 Hz
