@@ -138,14 +138,28 @@ coefficients = {{ alpha_deg = [-6.0, 0.0, 6.0], cd = [0.08, 0.08, 0.08], cl = [-
     return s
 
 
-def train_block():
+def train_wind_block(kind):
+    """[trains.wind] (wind in rail runs): the cars read the deck's wind record at their centres;
+    "mean": the mean speed only; "deck": no wind on the train (case 4). The coefficients, the
+    area (55 m^2) and the reference height (3.7 m) are the binary's placeholders."""
+    if kind == "none":
+        return ""
+    if kind == "deck":
+        return "[trains.wind]\nenabled = false                    # case 4: bridge buffeting, no wind on the train\n"
+    s = '[trains.wind]\ncoefficients = "light-rail-placeholder"   # NOT measured (the seed\'s cross-slot values are not given)\n'
+    if kind == "mean":
+        s += "turbulence = false                 # the mean speed only\n"
+    return s
+
+
+def train_block(kind):
     return f"""
 [[trains]]
 name = "lrt"                       # cars lrt_c1 (locomotive), lrt_c2 ... lrt_c9 (coaches 1-8), lrt_c10 (locomotive)
 speed = {SPEED:g}                      # m/s = 90 km/h
 lane = {TRACK_LANE}
 car_spacing = {CAR_SPACING:g}
-[[trains.cars]]
+{train_wind_block(kind)}[[trains.cars]]
 preset = "metro"                   # locomotives and coaches share the placeholder metro preset
 count = {N_CARS}
 """
@@ -186,7 +200,7 @@ def scenario(case):
         s += TRACK_BLOCK
     if c["wind"] != "none":
         s += wind_block(c["wind"])
-    s += train_block() if c["vehicle"] == "train" else moving_mass_block()
+    s += train_block(c["wind"]) if c["vehicle"] == "train" else moving_mass_block()
     return s
 
 
