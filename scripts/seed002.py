@@ -233,7 +233,9 @@ def collect_run(out, case, seed, fig):
         for key, col in CAR_METRICS:
             row[col] = max(c[key] for c in cars)
         row["h_kn"] = row.pop("h_n") / 1e3
-        row["flags"] = ";".join(sorted({f for c in cars for f in c["flags"]}))
+        # the limits exceeded (the index names, e.g. "Q/P;ΔP/P̄") and by how many cars
+        row["flags"] = ";".join(sorted({f.split(" = ")[0] for c in cars for f in c["flags"]}))
+        row["cars_flagged"] = sum(1 for c in cars if c["flags"])
     for r in summ["responses"]:
         if r["point"] == "mid" and r["quantity"] == "displacement":
             row["mid_disp_z_peak_m"] = r["dynamic_peak"]
