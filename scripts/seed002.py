@@ -476,8 +476,8 @@ def plots():
     for tag, a, title in (("y", ax[0], "lateral (towards +Y)"), ("z", ax[1], "vertical (down)")):
         mean = np.array([float(r[f"wind_mid_disp_{tag}_mean_m"]) for r in b])
         rms = np.array([float(r[f"wind_mid_disp_{tag}_rms_m"]) for r in b])
-        a.errorbar(f_lat, mean, yerr=3 * rms, fmt="o-", capsize=4, label="30 m/s natural wind: mean ± 3σ")
-        a.plot(f_lat, mean, "s", color="C1", label="30 m/s mean wind (static)")
+        # the mean is the static response to the mean wind (the `static` model's, case 2)
+        a.errorbar(f_lat, mean, yerr=3 * rms, fmt="o-", capsize=4, label="30 m/s: mean (= mean wind alone) ± 3σ of the buffeting")
         a.axhline(0.0, color="k", lw=0.8, label="no wind")
         for x, r in zip(f_lat, b):
             a.annotate(f"I_z×{float(r['iz_factor']):g}", (x, float(r[f"wind_mid_disp_{tag}_mean_m"])), textcoords="offset points", xytext=(4, 6), fontsize=8)
