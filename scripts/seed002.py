@@ -75,6 +75,10 @@ for k, f in zip((108, 109, 110, 111), IZ_FACTORS):
 # response to the train's masses and the wind in one time-domain run.
 CASES[702] = dict(label="moving masses, mean wind", wind="mean", track=False, vehicle="moving-mass", iz=1.0)
 CASES[703] = dict(label="moving masses, natural wind", wind="natural", track=False, vehicle="moving-mass", iz=1.0)
+# Track sensitivity (not the seed's): case 1 on rougher FRA classes, for the magnitude of the car
+# accelerations against the seed's 1.503 m/s^2.
+for k, cls in ((205, 5), (204, 4), (203, 3)):
+    CASES[k] = dict(label=f"FRA class {cls}, no wind", wind="none", track=True, vehicle="train", iz=1.0, track_class=cls)
 # Cases that are the same scenario as another (same seeds, so the same bits): not run twice.
 ALIAS = {9: 3, 109: 1}
 
@@ -184,10 +188,11 @@ track_width = {CONTACT_WIDTH}
     return s
 
 
-TRACK_BLOCK = """
+def track_block(cls):
+    return f"""
 [track]
 spectrum = "fra"
-class = 6                          # "American six" (seed 002 §4.4)
+class = {cls}                          # 6: "American six" (seed 002 §4.4)
 approach_m = 150.0
 """
 
@@ -197,7 +202,7 @@ def scenario(case):
     s = base_text(c["iz"]).replace('name = "seed002_bridge"', f'name = "seed002_case{case}"', 1)
     s = f"# Seed 002 case {case}: {c['label']}. Written by scripts/seed002.py.\n" + s
     if c["track"]:
-        s += TRACK_BLOCK
+        s += track_block(c.get("track_class", 6))
     if c["wind"] != "none":
         s += wind_block(c["wind"])
     s += train_block(c["wind"]) if c["vehicle"] == "train" else moving_mass_block()
