@@ -456,6 +456,16 @@ def load_series(case):
     return {k: data[:, i] for i, k in enumerate(head)}
 
 
+def tick_label(case):
+    """Axis label of a case: the seed's number, 8*-11* for the windless stiffness companions,
+    F5-F3 for the track-class sensitivity."""
+    if 108 <= case <= 111:
+        return f"{case - 100}*"
+    if 203 <= case <= 205:
+        return f"F{case - 200}"
+    return str(case)
+
+
 def plots():
     import matplotlib
 
@@ -560,8 +570,8 @@ def plots():
         hi = np.array([float(cases[k][key + "_max"]) for k in done])
         x = np.arange(len(done))
         a.bar(x, v, yerr=[v - lo, hi - v], capsize=3, color="C0")
-        a.set_xticks(x, [str(k) if k < 100 else f"{k - 100}*" for k in done], fontsize=8)
-        a.set_xlabel("case (* = windless companion)")
+        a.set_xticks(x, [tick_label(k) for k in done], fontsize=8)
+        a.set_xlabel("case (* = windless companion, Fn = case 1 on FRA class n)")
         a.set_ylabel(lab)
         a.grid(alpha=0.3, axis="y")
     fig.suptitle("Train indices per case: mean over seeds, bars = min-max")
