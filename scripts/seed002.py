@@ -571,7 +571,7 @@ def plots():
         x = np.arange(len(done))
         a.bar(x, v, yerr=[v - lo, hi - v], capsize=3, color="C0")
         a.set_xticks(x, [tick_label(k) for k in done], fontsize=8)
-        a.set_xlabel("case (* = windless companion, Fn = case 1 on FRA class n)")
+        a.set_xlabel("case (n*: windless; Fn: case 1 on FRA n)")
         a.set_ylabel(lab)
         a.grid(alpha=0.3, axis="y")
     fig.suptitle("Train indices per case: mean over seeds, bars = min-max")
