@@ -31,7 +31,7 @@ import numpy as np
 import pyarrow.parquet as pq
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from seed001 import timed  # noqa: E402  (wall and wait4 CPU of one command)
+from seed001 import timed
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 OUT = ROOT / "results" / "seed002"
@@ -56,29 +56,29 @@ FIG_DECIMATE = 10  # series kept for the figures: every 10th step of 2 ms = 50 H
 # Table 1 of seed 002 (as described in §4.2-4.6). wind: none | mean | natural | deck (natural wind
 # on the deck only, none on the train); vehicle: train | moving-mass.
 CASES = {
-    1: dict(label="no wind", wind="none", track=True, vehicle="train", iz=1.0),
-    2: dict(label="mean wind", wind="mean", track=True, vehicle="train", iz=1.0),
-    3: dict(label="natural wind", wind="natural", track=True, vehicle="train", iz=1.0),
-    4: dict(label="bridge buffeting, no wind on the train", wind="deck", track=True, vehicle="train", iz=1.0),
-    5: dict(label="no irregularity, no wind", wind="none", track=False, vehicle="train", iz=1.0),
-    6: dict(label="no irregularity, natural wind", wind="natural", track=False, vehicle="train", iz=1.0),
-    7: dict(label="moving masses, no wind", wind="none", track=False, vehicle="moving-mass", iz=1.0),
-    8: dict(label="I_z x 0.5, natural wind", wind="natural", track=True, vehicle="train", iz=0.5),
-    9: dict(label="I_z x 1, natural wind", wind="natural", track=True, vehicle="train", iz=1.0),
-    10: dict(label="I_z x 2, natural wind", wind="natural", track=True, vehicle="train", iz=2.0),
-    11: dict(label="I_z x 4, natural wind", wind="natural", track=True, vehicle="train", iz=4.0),
+    1: {"label": "no wind", "wind": "none", "track": True, "vehicle": "train", "iz": 1.0},
+    2: {"label": "mean wind", "wind": "mean", "track": True, "vehicle": "train", "iz": 1.0},
+    3: {"label": "natural wind", "wind": "natural", "track": True, "vehicle": "train", "iz": 1.0},
+    4: {"label": "bridge buffeting, no wind on the train", "wind": "deck", "track": True, "vehicle": "train", "iz": 1.0},
+    5: {"label": "no irregularity, no wind", "wind": "none", "track": False, "vehicle": "train", "iz": 1.0},
+    6: {"label": "no irregularity, natural wind", "wind": "natural", "track": False, "vehicle": "train", "iz": 1.0},
+    7: {"label": "moving masses, no wind", "wind": "none", "track": False, "vehicle": "moving-mass", "iz": 1.0},
+    8: {"label": "I_z x 0.5, natural wind", "wind": "natural", "track": True, "vehicle": "train", "iz": 0.5},
+    9: {"label": "I_z x 1, natural wind", "wind": "natural", "track": True, "vehicle": "train", "iz": 1.0},
+    10: {"label": "I_z x 2, natural wind", "wind": "natural", "track": True, "vehicle": "train", "iz": 2.0},
+    11: {"label": "I_z x 4, natural wind", "wind": "natural", "track": True, "vehicle": "train", "iz": 4.0},
 }
 # The windless companions of cases 8-11 (the stiffness alone, no wind): run with the windless binary.
 for k, f in zip((108, 109, 110, 111), IZ_FACTORS):
-    CASES[k] = dict(label=f"I_z x {f:g}, no wind", wind="none", track=True, vehicle="train", iz=f)
+    CASES[k] = {"label": f"I_z x {f:g}, no wind", "wind": "none", "track": True, "vehicle": "train", "iz": f}
 # The deck wind with the train as moving masses (runs without wind in rail runs): the bridge's
 # response to the train's masses and the wind in one time-domain run.
-CASES[702] = dict(label="moving masses, mean wind", wind="mean", track=False, vehicle="moving-mass", iz=1.0)
-CASES[703] = dict(label="moving masses, natural wind", wind="natural", track=False, vehicle="moving-mass", iz=1.0)
+CASES[702] = {"label": "moving masses, mean wind", "wind": "mean", "track": False, "vehicle": "moving-mass", "iz": 1.0}
+CASES[703] = {"label": "moving masses, natural wind", "wind": "natural", "track": False, "vehicle": "moving-mass", "iz": 1.0}
 # Track sensitivity (not the seed's): case 1 on rougher FRA classes, for the magnitude of the car
 # accelerations against the seed's 1.503 m/s^2.
 for k, cls in ((205, 5), (204, 4), (203, 3)):
-    CASES[k] = dict(label=f"FRA class {cls}, no wind", wind="none", track=True, vehicle="train", iz=1.0, track_class=cls)
+    CASES[k] = {"label": f"FRA class {cls}, no wind", "wind": "none", "track": True, "vehicle": "train", "iz": 1.0, "track_class": cls}
 # Cases that are the same scenario as another (same seeds, so the same bits): not run twice.
 ALIAS = {9: 3, 109: 1}
 
@@ -98,7 +98,7 @@ def base_text(iz_factor):
     """The bridge scenario with I_z scaled (cases 8-11)."""
     text = BASE.read_text()
     if iz_factor != 1.0:
-        text, n = re.subn(r"^iz = 600\.0 ", f"iz = {IZ_BASE * iz_factor:.1f} ", text, flags=re.M)
+        text, n = re.subn(r"^iz = 600\.0 ", f"iz = {IZ_BASE * iz_factor:.1f} ", text, flags=re.MULTILINE)
         assert n == 1, "scenarios/seed002_bridge.toml: the `iz = 600.0` line moved"
     return text
 
@@ -300,7 +300,7 @@ def run_simulate(args, case, seed):
     path.write_text(scenario(case))
     out = work / "runs" / f"case{case}_s{seed}"
     out.mkdir(parents=True, exist_ok=True)
-    row = dict(case=case, label=c["label"], seed=seed, binary=pathlib.Path(wvb).name)
+    row = {"case": case, "label": c["label"], "seed": seed, "binary": pathlib.Path(wvb).name}
     rc, wall, cpu = timed([wvb, "simulate", str(path), "--out", str(out), "--seed", str(seed)], out / "simulate.log")
     row.update(rc=rc, wall_s=round(wall, 2), cpu_s=round(cpu, 2), load1=round(os.getloadavg()[0], 2))
     if rc == 0:
@@ -327,16 +327,16 @@ def run_modal(args, f):
         d = str(m["direction"])
         if d in ("vertical", "lateral", "torsion") and d not in first:
             first[d] = (m["mode"], m["frequency_hz"])
-    return dict(
-        iz_factor=f,
-        iz_m4=IZ_BASE * f,
-        f_vertical_hz=first["vertical"][1],
-        f_lateral_hz=first["lateral"][1],
-        lateral_mode=first["lateral"][0],
-        f_torsion_hz=first["torsion"][1],
-        modal_wall_s=round(wall, 2),
-        modal_cpu_s=round(cpu, 2),
-    )
+    return {
+        "iz_factor": f,
+        "iz_m4": IZ_BASE * f,
+        "f_vertical_hz": first["vertical"][1],
+        "f_lateral_hz": first["lateral"][1],
+        "lateral_mode": first["lateral"][0],
+        "f_torsion_hz": first["torsion"][1],
+        "modal_wall_s": round(wall, 2),
+        "modal_cpu_s": round(cpu, 2),
+    }
 
 
 def run_buffeting(args, f):
@@ -355,7 +355,7 @@ def run_buffeting(args, f):
     assert rc == 0, (out / "buffeting.log").read_text()
     stats = {(r["point"], r["quantity"]): r for r in json.loads((out / "buffeting.json").read_text())}
     psd = pq.read_table(out / "buffeting_psd.parquet").to_pylist()
-    row = dict(iz_factor=f, buffeting_wall_s=round(wall, 2), buffeting_cpu_s=round(cpu, 2))
+    row = {"iz_factor": f, "buffeting_wall_s": round(wall, 2), "buffeting_cpu_s": round(cpu, 2)}
     for q, tag in (("displacement", "z"), ("lateral", "y")):
         row[f"wind_mid_disp_{tag}_mean_m"] = stats[("mid", q)]["mean"]
         row[f"wind_mid_disp_{tag}_rms_m"] = stats[("mid", q)]["rms"]
@@ -397,7 +397,7 @@ def aggregate(runs, modal, buff):
     rows = []
     for case, c in CASES.items():
         rs = [r for r in runs if r["case"] == ALIAS.get(case, case) and r.get("rc") == 0]
-        row = dict(case=case, label=c["label"] + (f" (= case {ALIAS[case]})" if case in ALIAS else ""), wind=c["wind"], irregularity=c["track"], vehicle=c["vehicle"], iz_factor=c["iz"])
+        row = {"case": case, "label": c["label"] + (f" (= case {ALIAS[case]})" if case in ALIAS else ""), "wind": c["wind"], "irregularity": c["track"], "vehicle": c["vehicle"], "iz_factor": c["iz"]}
         m = modal.get(c["iz"])
         if m:
             row["f_lateral_hz"] = round(m["f_lateral_hz"], 5)
@@ -599,7 +599,7 @@ def main():
         for r in runs:  # rows read back from the CSV: numbers as numbers
             for k, v in r.items():
                 try:
-                    r[k] = int(v) if k in ("case", "seed", "rc") else float(v)
+                    r[k] = int(v) if k in ("case", "seed", "rc", "cars_flagged") else float(v)
                 except ValueError:
                     pass
         have_wind = pathlib.Path(args.wvb_wind).exists()
