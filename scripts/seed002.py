@@ -30,6 +30,7 @@ import sys
 import numpy as np
 import pyarrow.parquet as pq
 
+sys.dont_write_bytecode = True  # no scripts/__pycache__ in the worktree
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from seed001 import timed
 
