@@ -9,12 +9,14 @@ results/seed002/runs.csv (one row per run, with wall and CPU seconds) and result
 (one row per case: mean, min and max over the seeds), and plots the seed's Figs. 4-7 as far as wvb
 produces them (PNG + SVG).
 
-    python3 scripts/seed002.py [--wvb /work/bin/wvb-main7] [--wvb-wind /work/bin/wvb-railwind]
+    python3 scripts/seed002.py [--wvb /work/bin/wvb-main7] [--wvb-rail /work/bin/wvb-railwind]
                                [--work /tmp/seed002] [--seeds 1,2,3,4,5] [--cases 1,5,7,...]
                                [--plot-only]
 
-Cases whose wind acts on the rail run (2, 3, 4, 6 and the windy stiffness runs) need wind in rail
-runs; they run with --wvb-wind when that binary exists and are listed as pending otherwise.
+Every train run uses --wvb-rail (wind in rail runs and the suspension springs' geometric stiffness)
+when that binary exists, so all train cases share one car model; without it the windless train
+cases run on --wvb and the windy ones (2, 3, 4, 6, 8-11) are listed as pending. The moving masses
+(road vehicles), `wvb modal` and `wvb wind buffeting` run on --wvb.
 Histories (≈ 57 MB per run) stay in the work directory; only decimated series of the figure cases
 (seed 1) and the tables go to results/seed002/.
 """
@@ -215,6 +217,13 @@ def needs_wind_binary(case):
     return CASES[case]["wind"] != "none" and CASES[case]["vehicle"] == "train"
 
 
+def binary(args, case):
+    """The binary of a case's runs, None when it needs the rail binary and that is missing."""
+    if CASES[case]["vehicle"] == "train" and pathlib.Path(args.wvb_rail).exists():
+        return args.wvb_rail
+    return None if needs_wind_binary(case) else args.wvb
+
+
 def seeds_for(case, seeds):
     """Randomness: the track (FRA class 6) and the turbulence; a smooth run without turbulence is
     deterministic."""
@@ -294,7 +303,7 @@ FIG_CASES = {1, 2, 3, 4, 5, 6, 7, 702, 703}
 
 def run_simulate(args, case, seed):
     c = CASES[case]
-    wvb = args.wvb_wind if needs_wind_binary(case) else args.wvb
+    wvb = binary(args, case)
     work = pathlib.Path(args.work)
     (work / "scen").mkdir(parents=True, exist_ok=True)
     path = work / "scen" / f"case{case}.toml"
@@ -582,7 +591,7 @@ def plots():
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--wvb", default="/work/bin/wvb-main7")
-    p.add_argument("--wvb-wind", default="/work/bin/wvb-railwind")
+    p.add_argument("--wvb-rail", default="/work/bin/wvb-railwind")
     p.add_argument("--work", default="/tmp/seed002")
     p.add_argument("--seeds", default="1,2,3,4,5")
     p.add_argument("--cases", default=",".join(str(k) for k in CASES))
@@ -603,12 +612,11 @@ def main():
                     r[k] = int(v) if k in ("case", "seed", "rc", "cars_flagged") else float(v)
                 except ValueError:
                     pass
-        have_wind = pathlib.Path(args.wvb_wind).exists()
         for case in wanted:
             if case in ALIAS:
                 continue
-            if needs_wind_binary(case) and not have_wind:
-                print(f"case {case}: pending ({args.wvb_wind} not found)")
+            if binary(args, case) is None:
+                print(f"case {case}: pending ({args.wvb_rail} not found)")
                 continue
             for seed in seeds_for(case, seeds):
                 runs.append(run_simulate(args, case, seed))
