@@ -24,6 +24,7 @@ Histories (≈ 57 MB per run) stay in the work directory; only decimated series 
 import argparse
 import csv
 import json
+import math
 import os
 import pathlib
 import re
@@ -246,7 +247,10 @@ def collect_run(out, case, seed, fig):
     cars = summ.get("cars", [])
     if cars:
         for key, col in CAR_METRICS:
-            row[col] = max(c[key] for c in cars)
+            # Q/P is infinite (JSON null) when a wheel's load reaches zero: the contact holds
+            # the wheel on the rail (no jump, seed 002's assumption), so P can go negative
+            row[col] = max(math.inf if c[key] is None else c[key] for c in cars)
+        row["cars_wheel_unloaded"] = sum(1 for c in cars if c["load_reduction"] >= 1.0)
         row["h_kn"] = row.pop("h_n") / 1e3
         # the limits exceeded (the index names, e.g. "Q/P;ΔP/P̄") and by how many cars
         row["flags"] = ";".join(sorted({f.split(" = ")[0] for c in cars for f in c["flags"]}))
@@ -395,6 +399,7 @@ def aggregate(runs, modal, buff):
         "overturning",
         "sperling_z",
         "sperling_y",
+        "cars_wheel_unloaded",
         "mid_disp_z_peak_m",
         "mid_disp_z_rms_m",
         "mid_acc_z_max_mps2",
@@ -609,7 +614,7 @@ def main():
         for r in runs:  # rows read back from the CSV: numbers as numbers
             for k, v in r.items():
                 try:
-                    r[k] = int(v) if k in ("case", "seed", "rc", "cars_flagged") else float(v)
+                    r[k] = int(v) if k in ("case", "seed", "rc", "cars_flagged", "cars_wheel_unloaded") else float(v)
                 except ValueError:
                     pass
         for case in wanted:
