@@ -20,7 +20,7 @@ use faer::linalg::solvers::Solve;
 use faer::{c64, Accum, Mat, MatRef, Par};
 use rustfft::num_complex::Complex64;
 
-use crate::bridge::ModalBasis;
+use crate::bridge::{ModalBasis, Quantity};
 use crate::field::synth::Grid;
 use crate::field::WindConfig;
 
@@ -38,7 +38,7 @@ pub struct ResponseRow {
 }
 
 /// The basis' response shapes, then per response point the lateral displacement and the torsion
-/// of the deck there.
+/// of the deck there (unless the basis already records them).
 pub fn response_rows(basis: &ModalBasis) -> Vec<ResponseRow> {
     let mut rows: Vec<ResponseRow> = basis
         .responses
@@ -64,16 +64,21 @@ pub fn response_rows(basis: &ModalBasis) -> Vec<ResponseRow> {
         basis.deck.lateral(loc, &mut v);
         basis.deck.vertical(loc, 0.0, &mut a, &mut d);
         basis.deck.vertical(loc, 1.0, &mut b, &mut d);
-        rows.push(ResponseRow {
-            point: r.point.clone(),
-            quantity: "lateral".into(),
-            values: v,
-        });
-        rows.push(ResponseRow {
-            point: r.point.clone(),
-            quantity: "torsion".into(),
-            values: b.iter().zip(&a).map(|(b, a)| b - a).collect(),
-        });
+        let has = |q: Quantity| basis.response(&r.point, q).is_some();
+        if !has(Quantity::Lateral) {
+            rows.push(ResponseRow {
+                point: r.point.clone(),
+                quantity: "lateral".into(),
+                values: v,
+            });
+        }
+        if !has(Quantity::Torsion) {
+            rows.push(ResponseRow {
+                point: r.point.clone(),
+                quantity: "torsion".into(),
+                values: b.iter().zip(&a).map(|(b, a)| b - a).collect(),
+            });
+        }
     }
     rows
 }

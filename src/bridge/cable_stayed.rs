@@ -447,6 +447,7 @@ impl CableStayedConfig {
                     span: label(k),
                     x: mid(k),
                     span_length: Some(self.spans[k]),
+                    quantity: Vec::new(),
                 });
             }
         };

@@ -399,6 +399,7 @@ pub fn midspan_points(spans: &[f64]) -> Vec<ResponsePoint> {
                 span: format!("{}", i + 1),
                 x: x0 + l / 2.0,
                 span_length: Some(l),
+                quantity: Vec::new(),
             };
             x0 += l;
             p

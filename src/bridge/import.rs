@@ -11,7 +11,8 @@
 //! ```
 //! CSV (a directory): `modes.csv` with `mode,frequency_hz[,damping_ratio][,modal_mass]`;
 //! `deck.csv` with `mode,x,vertical[,lateral][,torsion]`; `responses.csv` with
-//! `point,span,x,quantity,mode,value`. Modes are numbered from 1.
+//! `point,span,x,quantity,mode,value`. Modes are numbered from 1. A response point may also give
+//! `lateral` (+Y, m) and `torsion` (about +X, rad) values per mode.
 //!
 //! Shapes are per unit modal coordinate of mass-normalised modes (φᵀMφ = 1 kg·m²), in m (and rad
 //! for torsion); `displacement` response values use wvb's sign (deflection positive downward) and
@@ -61,6 +62,10 @@ struct PointRow {
     x: f64,
     displacement: Option<Vec<f64>>,
     moment: Option<Vec<f64>>,
+    #[serde(default)]
+    lateral: Option<Vec<f64>>,
+    #[serde(default)]
+    torsion: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -215,6 +220,8 @@ fn build(f: BasisFile, damping: &Damping) -> Result<ModalBasis> {
         for (q, vals) in [
             (Quantity::Displacement, Some(disp)),
             (Quantity::Moment, p.moment.clone()),
+            (Quantity::Lateral, p.lateral.clone()),
+            (Quantity::Torsion, p.torsion.clone()),
         ] {
             let Some(vals) = vals else { continue };
             if vals.len() != nm || vals.iter().any(|v| !v.is_finite()) {
@@ -393,6 +400,8 @@ fn read_csv_dir(dir: &Path) -> Result<BasisFile> {
                     x,
                     displacement: None,
                     moment: None,
+                    lateral: None,
+                    torsion: None,
                 });
                 points.len() - 1
             }
@@ -400,8 +409,10 @@ fn read_csv_dir(dir: &Path) -> Result<BasisFile> {
         let slot = match q {
             "displacement" => &mut points[idx].displacement,
             "moment" => &mut points[idx].moment,
+            "lateral" => &mut points[idx].lateral,
+            "torsion" => &mut points[idx].torsion,
             other => {
-                bail!("responses.csv:{line}: quantity `{other}` must be `displacement` or `moment`")
+                bail!("responses.csv:{line}: quantity `{other}` must be `displacement`, `moment`, `lateral` or `torsion`")
             }
         };
         slot.get_or_insert_with(|| vec![f64::NAN; nm])[n] = v;

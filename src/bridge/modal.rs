@@ -4,6 +4,10 @@
 //! slope w' = dw/dX, lateral displacement v and slope v', and torsion θ (about X) per mode, and are
 //! evaluated anywhere on the deck with the beam element's own shape functions: cubic Hermite for w
 //! and v, linear for θ. The vertical displacement of the deck surface at (X, Y) is w(X) + Y·θ(X).
+//!
+//! Axes: X along the deck, Y lateral, Z up, right-handed; θ is the rotation about +X, so a positive
+//! θ lifts the +Y edge. The response quantities: `displacement` −w (down positive), `moment`
+//! EI·w″ (sagging positive), `lateral` v (+Y positive) and `torsion` θ (about +X, +Y edge up).
 
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
@@ -19,6 +23,10 @@ pub enum Quantity {
     Displacement,
     /// Vertical bending moment of the deck, sagging positive (N·m).
     Moment,
+    /// Lateral displacement of the deck axis, positive along +Y (m).
+    Lateral,
+    /// Rotation of the deck about +X, positive when the +Y edge rises (rad).
+    Torsion,
 }
 
 impl Quantity {
@@ -26,16 +34,58 @@ impl Quantity {
         match self {
             Quantity::Displacement => "displacement",
             Quantity::Moment => "moment",
+            Quantity::Lateral => "lateral",
+            Quantity::Torsion => "torsion",
         }
     }
 
-    /// SI unit of the quantity as written in the tables' `unit` column: `m` or `N·m`.
+    /// SI unit of the quantity as written in the tables' `unit` column: `m`, `N·m` or `rad`.
     pub fn unit(self) -> &'static str {
         match self {
-            Quantity::Displacement => "m",
+            Quantity::Displacement | Quantity::Lateral => "m",
             Quantity::Moment => "N·m",
+            Quantity::Torsion => "rad",
         }
     }
+
+    /// Every quantity, in the order a response point lists them by default and otherwise.
+    pub const ALL: [Quantity; 4] = [
+        Quantity::Displacement,
+        Quantity::Moment,
+        Quantity::Lateral,
+        Quantity::Torsion,
+    ];
+}
+
+/// `quantity = "lateral"` or `quantity = ["displacement", "torsion"]`: one name or a list.
+fn one_or_many<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<Quantity>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum OneOrMany {
+        One(String),
+        Many(Vec<String>),
+    }
+    let names = match OneOrMany::deserialize(d).map_err(|_| {
+        serde::de::Error::custom(
+            "`quantity` must be a name or a list of names among \"displacement\", \"moment\", \"lateral\", \"torsion\"",
+        )
+    })? {
+        OneOrMany::One(s) => vec![s],
+        OneOrMany::Many(v) => v,
+    };
+    names
+        .iter()
+        .map(|n| {
+            Quantity::ALL
+                .into_iter()
+                .find(|q| q.as_str() == n)
+                .ok_or_else(|| {
+                    serde::de::Error::custom(format!(
+                        "unknown response quantity `{n}`: use \"displacement\", \"moment\", \"lateral\" or \"torsion\""
+                    ))
+                })
+        })
+        .collect()
 }
 
 /// A named point on the deck where responses are recorded.
@@ -52,6 +102,25 @@ pub struct ResponsePoint {
     /// Length of the span (m), for the design-code comparison (default: the girder span).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub span_length: Option<f64>,
+    /// The quantities recorded here (`quantity = "lateral"` or a list; empty: displacement and
+    /// moment).
+    #[serde(
+        default,
+        deserialize_with = "one_or_many",
+        skip_serializing_if = "Vec::is_empty"
+    )]
+    pub quantity: Vec<Quantity>,
+}
+
+impl ResponsePoint {
+    /// The quantities this point records, in the order given (default: displacement, moment).
+    pub fn quantities(&self) -> &[Quantity] {
+        if self.quantity.is_empty() {
+            &Quantity::ALL[..2]
+        } else {
+            &self.quantity
+        }
+    }
 }
 
 /// A response quantity as a linear combination of the modal coordinates: r = Σ values[n]·q_n.
@@ -354,6 +423,35 @@ impl DeckShapes {
         }
     }
 
+    /// Torsion shapes θ_n(X) (rad per unit modal coordinate), linear between stations as in
+    /// [`DeckShapes::vertical`].
+    pub fn torsion(&self, loc: DeckLocation, phi: &mut [f64]) {
+        let DeckLocation { k, xi, .. } = loc;
+        let nm = self.n_modes;
+        let (t0, t1) = (&self.comp(k, TH)[..nm], &self.comp(k + 1, TH)[..nm]);
+        for (n, p) in phi[..nm].iter_mut().enumerate() {
+            *p = t0[n] + xi * (t1[n] - t0[n]);
+        }
+    }
+
+    /// The shape of a kinematic response quantity at a location: −w (`displacement`), v
+    /// (`lateral`) or θ (`torsion`); None for `moment`, which needs the section's stiffness.
+    pub fn response_values(&self, loc: DeckLocation, q: Quantity) -> Option<Vec<f64>> {
+        let nm = self.n_modes;
+        let mut phi = vec![0.0; nm];
+        match q {
+            Quantity::Displacement => {
+                let mut dphi = vec![0.0; nm];
+                self.vertical(loc, 0.0, &mut phi, &mut dphi);
+                phi.iter_mut().for_each(|v| *v = -*v);
+            }
+            Quantity::Lateral => self.lateral(loc, &mut phi),
+            Quantity::Torsion => self.torsion(loc, &mut phi),
+            Quantity::Moment => return None,
+        }
+        Some(phi)
+    }
+
     /// Curvature w'' of mode n at a location (1/m per unit modal coordinate).
     pub fn curvature(&self, loc: DeckLocation, n: usize) -> f64 {
         let DeckLocation { k, xi, h } = loc;
@@ -473,55 +571,31 @@ impl ModalBasis {
                     deck.x[deck.x.len() - 1]
                 );
             };
-            let mut phi = vec![0.0; nm];
-            let mut dphi = vec![0.0; nm];
-            deck.vertical(loc, 0.0, &mut phi, &mut dphi);
-            responses.push(ResponseShape {
-                point: p.name.clone(),
-                span: p.span.clone(),
-                x: p.x,
-                quantity: Quantity::Displacement,
-                values: phi.iter().map(|v| -v).collect(),
-            });
-            // Sagging moment EI·w'' from the element's Hermite field, which equals the linear
-            // interpolation of the element end moments k_e·u_e; at a station, the mean of both sides.
-            let sides: Vec<DeckLocation> = if loc.xi < 1e-9 && loc.k > 0 {
-                vec![
-                    DeckLocation {
-                        k: loc.k - 1,
-                        xi: 1.0,
-                        h: deck.x[loc.k] - deck.x[loc.k - 1],
-                    },
-                    loc,
-                ]
-            } else if loc.xi > 1.0 - 1e-9 && loc.k + 2 < deck.x.len() {
-                vec![
-                    loc,
-                    DeckLocation {
-                        k: loc.k + 1,
-                        xi: 0.0,
-                        h: deck.x[loc.k + 2] - deck.x[loc.k + 1],
-                    },
-                ]
-            } else {
-                vec![loc]
-            };
-            let mut values = vec![0.0; nm];
-            for s in &sides {
-                let Some(eik) = ei[s.k] else {
-                    bail!("response point `{}`: deck segment {} has no beam element to take a moment from", p.name, s.k);
-                };
-                for (n, v) in values.iter_mut().enumerate() {
-                    *v += eik * deck.curvature(*s, n) / sides.len() as f64;
-                }
+            let qs = p.quantities();
+            if let Some(q) = qs
+                .iter()
+                .enumerate()
+                .find_map(|(i, q)| qs[..i].contains(q).then_some(q))
+            {
+                bail!(
+                    "response point `{}` lists the quantity `{}` twice",
+                    p.name,
+                    q.as_str()
+                );
             }
-            responses.push(ResponseShape {
-                point: p.name.clone(),
-                span: p.span.clone(),
-                x: p.x,
-                quantity: Quantity::Moment,
-                values,
-            });
+            for &q in qs {
+                let values = match deck.response_values(loc, q) {
+                    Some(v) => v,
+                    None => moment_values(&deck, &ei, loc, p)?,
+                };
+                responses.push(ResponseShape {
+                    point: p.name.clone(),
+                    span: p.span.clone(),
+                    x: p.x,
+                    quantity: q,
+                    values,
+                });
+            }
         }
         let modes = describe(model, &full, &omega, &deck);
         Ok(Self {
@@ -539,6 +613,52 @@ impl ModalBasis {
             .iter()
             .find(|r| r.point == point && r.quantity == q)
     }
+}
+
+/// Sagging moment shapes EI·w″ at a response point, from the element's Hermite field, which equals
+/// the linear interpolation of the element end moments k_e·u_e; at a station, the mean of both
+/// sides. `ei`: the bending stiffness EI_y of each deck segment (None: no beam element).
+fn moment_values(
+    deck: &DeckShapes,
+    ei: &[Option<f64>],
+    loc: DeckLocation,
+    p: &ResponsePoint,
+) -> Result<Vec<f64>> {
+    let sides: Vec<DeckLocation> = if loc.xi < 1e-9 && loc.k > 0 {
+        vec![
+            DeckLocation {
+                k: loc.k - 1,
+                xi: 1.0,
+                h: deck.x[loc.k] - deck.x[loc.k - 1],
+            },
+            loc,
+        ]
+    } else if loc.xi > 1.0 - 1e-9 && loc.k + 2 < deck.x.len() {
+        vec![
+            loc,
+            DeckLocation {
+                k: loc.k + 1,
+                xi: 0.0,
+                h: deck.x[loc.k + 2] - deck.x[loc.k + 1],
+            },
+        ]
+    } else {
+        vec![loc]
+    };
+    let mut values = vec![0.0; deck.n_modes];
+    for s in &sides {
+        let Some(eik) = ei[s.k] else {
+            bail!(
+                "response point `{}`: deck segment {} has no beam element to take a moment from",
+                p.name,
+                s.k
+            );
+        };
+        for (n, v) in values.iter_mut().enumerate() {
+            *v += eik * deck.curvature(*s, n) / sides.len() as f64;
+        }
+    }
+    Ok(values)
 }
 
 /// Dominant direction from nodal kinetic-energy fractions (diagonal mass estimate) and deck symmetry.

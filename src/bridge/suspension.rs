@@ -541,6 +541,7 @@ impl SuspensionConfig {
                 span: format!("{l}m"),
                 x: x0 + l / 2.0,
                 span_length: Some(l),
+                quantity: Vec::new(),
             });
             x0 += l;
         }

@@ -2,7 +2,7 @@
 //!
 //! `histories.parquet`: `t_s` (s); per response point and quantity
 //! `<point>_<quantity>_static_<unit>` and `<point>_<quantity>_dynamic_<unit>` (unit `m` for
-//! displacement, `nm` for moment, N·m); per wheel `<vehicle>_axle<k>_<left|right|centre>_force_n`
+//! displacement and lateral, `nm` for moment, N·m, `rad` for torsion); per wheel `<vehicle>_axle<k>_<left|right|centre>_force_n`
 //! (force on the deck, N, downward, 0 while the wheel is off the simulated road); per vehicle
 //! `<vehicle>_body_acc_mps2` (body vertical acceleration, m/s²); per axle with two wheels
 //! `<vehicle>_axle<k>_ltr` (load-transfer ratio |P_l − P_r|/(P_l + P_r)); per vehicle
@@ -28,11 +28,12 @@ use crate::response::Histories;
 use crate::solver::SimResult;
 use crate::vehicle::VehicleModel;
 
-/// Unit of a response quantity in column names (`m`, `nm`).
+/// Unit of a response quantity in column names (`m`, `nm`, `rad`).
 pub(crate) fn name_unit(q: Quantity) -> &'static str {
     match q {
-        Quantity::Displacement => "m",
+        Quantity::Displacement | Quantity::Lateral => "m",
         Quantity::Moment => "nm",
+        Quantity::Torsion => "rad",
     }
 }
 

@@ -422,9 +422,9 @@ impl Scenario {
     }
 
     /// Refuses responses that are zero for every load (a deflection point on a support, a moment
-    /// at a pinned end): their (1 + I) would be 0/0.
+    /// at a pinned end, a lateral or torsion point of a planar model): their (1 + I) would be 0/0.
     pub fn check_responses(&self, basis: &ModalBasis) -> Result<()> {
-        for q in [Quantity::Displacement, Quantity::Moment] {
+        for q in Quantity::ALL {
             let largest = basis
                 .responses
                 .iter()
@@ -435,8 +435,15 @@ impl Scenario {
                 let own = r.values.iter().map(|v| v.abs()).fold(0.0, f64::max);
                 // relative to the largest response of its kind: round-off of an exact zero
                 if !(own > 1e-9 * largest) {
+                    let fix = match q {
+                        Quantity::Lateral | Quantity::Torsion => format!(
+                            "is zero in every mode (a planar model, or a point on a support), so it reads 0 under any load; drop `{}` from the point's `quantity`",
+                            q.as_str()
+                        ),
+                        _ => "is zero under any load (the point is on a support), so its (1 + I) is undefined; move the point into the span (a point just beside a support gives its hogging moment)".into(),
+                    };
                     bail!(
-                        "{}: response point `{}` at x = {} m: its {} is zero under any load (the point is on a support), so its (1 + I) is undefined; move the point into the span (a point just beside a support gives its hogging moment)",
+                        "{}: response point `{}` at x = {} m: its {} {fix}",
                         self.origin,
                         r.point,
                         r.x,
