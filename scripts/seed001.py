@@ -349,9 +349,17 @@ def wilson(k, n, z=1.959963984540054):
     return (max(0.0, c - h), min(1.0, c + h))
 
 
-def collect(work, jobs):
+def collect(work, jobs, buf):
     """study.csv: one row per (case, V, U) from the campaigns' samples.parquet."""
     import pyarrow.parquet as pq
+
+    fd_mean = {
+        (r["model"], float(r["wind_mps"]), q): float(r[f"fd_{q}_mean"])
+        for r in buf
+        for q in ("displacement", "lateral", "torsion")
+        if r.get(f"fd_{q}_mean") not in (None, "")
+    }
+    fd_mean.update({("smooth", u, q): v for (m, u, q), v in fd_mean.items() if m == "lu"})
 
     rows = []
     for j in jobs:
@@ -393,7 +401,10 @@ def collect(work, jobs):
                 row["cpu_s_per_sample"] = mean([r["cpu_s"] for r in one])
                 for q in ("displacement", "lateral", "torsion"):
                     if "wind_rms" in ss[0][q]:
-                        v2 = [s[q]["wind_rms"] ** 2 for s in ss]
+                        # sigma^2 about the frequency domain's mean static response (the same
+                        # R q-bar): a record's own mean would drop the slowest gusts' variance
+                        fdm = fd_mean.get((j["case"], u, q))
+                        v2 = [s[q]["wind_rms"] ** 2 + ((s[q]["wind_mean"] - fdm) ** 2 if fdm is not None else 0.0) for s in ss]
                         m2 = mean(v2)
                         row[f"td_{q}_rms"] = math.sqrt(m2)
                         row[f"td_{q}_mean"] = mean([s[q]["wind_mean"] for s in ss])
@@ -474,7 +485,7 @@ def main():
         write_csv(OUT / "campaigns.csv", sorted(camp, key=lambda r: (CASES.index(r["case"]), r["speed_kmh"])))
         write_csv(OUT / "buffeting.csv", sorted(buf, key=lambda r: (MODELS.index(r["model"]), r["wind_mps"])))
         write_csv(OUT / "probes.csv", probes)
-        write_csv(OUT / "study.csv", collect(work, camp))
+        write_csv(OUT / "study.csv", collect(work, camp, buf))
         (OUT / "logs" / "cost.json").write_text(json.dumps(dict(
             wall_s=round(total, 1), campaigns_cpu_s=round(sum(r["cpu_s"] for r in camp), 1),
             buffeting_cpu_s=round(sum(r["cpu_s"] for r in buf), 1), probes_cpu_s=round(sum(r["cpu_s"] for r in probes), 1),
@@ -491,16 +502,235 @@ def main():
             w.writeheader()
             for r in t:
                 w.writerow({k: r[k] for k in w.fieldnames})
+    else:  # redo the collection from the campaigns' tables when they are still there
+        camp = [dict(r, speed_kmh=float(r["speed_kmh"]), rc=int(r["rc"]), cpu_s=float(r["cpu_s"]), wall_s=float(r["wall_s"])) for r in csv.DictReader(open(OUT / "campaigns.csv"))]
+        buf = list(csv.DictReader(open(OUT / "buffeting.csv")))
+        if all((work / "runs" / r["name"] / "samples.parquet").exists() for r in camp if r["rc"] == 0):
+            write_csv(OUT / "study.csv", collect(work, camp, buf))
     plots()
     tables()
 
 
+def load_rows():
+    rows = list(csv.DictReader(open(OUT / "study.csv")))
+    for r in rows:
+        for k, v in list(r.items()):
+            if k not in ("case", "status"):
+                try:
+                    r[k] = float(v)
+                except ValueError:
+                    r[k] = float("nan")
+    return rows
+
+
+def pick(rows, case, v, u):
+    r = [x for x in rows if x["case"] == case and x["speed_kmh"] == v and x["wind_mps"] == u]
+    return r[0] if r else None
+
+
+def road_speed(u, col):
+    """The rigid road's accident driving speed at wind speed u (km/h; inf above 180 km/h)."""
+    road = [r for r in csv.DictReader(open(OUT / "accident_road.csv")) if r["vehicle"] == "light_truck"]
+    pts = [(float(r["speed_kmh"]), float(r[col])) for r in road]
+    for (v0, w0), (v1, w1) in zip(pts, pts[1:]):
+        if w0 >= u >= w1:
+            return v0 + (v1 - v0) * (w0 - u) / (w0 - w1)
+    return float("inf") if u < pts[-1][1] else 0.0
+
+
 def tables():
-    pass
+    """results/seed001/tables.md: the README's tables, from the csv files."""
+    rows = load_rows()
+    buf = {(r["model"], float(r["wind_mps"])): r for r in csv.DictReader(open(OUT / "buffeting.csv"))}
+    g = lambda r, k: float(r[k]) if r and r.get(k) not in (None, "") else float("nan")
+    out = []
+    sc = {"displacement": 1e3, "lateral": 1e3, "torsion": 1e3}
+    out.append("## Main mid-span RMS: frequency domain (`wvb wind buffeting`) and time domain (30 km/h campaigns)\n")
+    out.append("vertical and lateral in mm, torsion in mrad; td: sqrt of the mean over the campaign's samples of")
+    out.append("sigma^2 about the mean static response, +- its standard error; n samples\n")
+    out.append("U (m/s) | model | n | vertical fd | vertical td | lateral fd | lateral td | torsion fd | torsion td")
+    out.append("---|---|---|---|---|---|---|---|---")
+    spread = {}
+    for u in WINDS:
+        for m in MODELS:
+            fd, td = buf.get((m, u)), pick(rows, m, 30.0, u)
+            if not fd and not td:
+                continue
+            if fd and fd["rc"] != "0":
+                out.append(f"{u:g} | {m} | | refused: unstable | | | | |")
+                continue
+            cells = []
+            for q in ("displacement", "lateral", "torsion"):
+                f, t, e = g(fd, f"fd_{q}_rms") * sc[q], g(td, f"td_{q}_rms") * sc[q], g(td, f"td_{q}_rms_se") * sc[q]
+                cells += [f"{f:.4g}", f"{t:.4g} ± {e:.2g}" if t == t else "–"]
+                for dom, x in (("fd", f), ("td", t)):
+                    if x == x:
+                        spread.setdefault((u, q, dom), []).append((x, m))
+            out.append(f"{u:g} | {m} | {g(td, 'n_ok'):.0f} | " + " | ".join(cells))
+    out.append("\n## Spread between the five models: (max - min)/min of the mid-span RMS\n")
+    out.append("U (m/s) | quantity | domain | models | spread | min (model) | max (model)")
+    out.append("---|---|---|---|---|---|---")
+    for (u, q, dom), xs in sorted(spread.items()):
+        lo, hi = min(xs), max(xs)
+        out.append(f"{u:g} | {q} | {dom} | {len(xs)} | {100 * (hi[0] / lo[0] - 1):.1f} % | {lo[0]:.4g} ({lo[1]}) | {hi[0]:.4g} ({hi[1]})")
+
+    out.append("\n## Accident rates per sample (a sample = the convoy of 20 trucks), 95 % Wilson intervals\n")
+    out.append("k/n [lower, upper] of samples in which any truck of the convoy set the flag")
+    for kind in ("overturning", "side_slip", "yaw", "lift_off"):
+        out.append(f"\n### {kind}\n")
+        cases = [c for c in MODELS + ["none", "smooth"] if any(r["case"] == c for r in rows)]
+        out.append("U (m/s) | V (km/h) | " + " | ".join(cases))
+        out.append("---|---|" + "---|" * len(cases))
+        for u in WINDS:
+            for v in SPEEDS:
+                cells = []
+                for c in cases:
+                    r = pick(rows, c, v, u)
+                    cells.append(f"{g(r, 'n_' + kind):.0f}/{g(r, 'n_ok'):.0f} [{g(r, kind + '_lo'):.2f}, {g(r, kind + '_hi'):.2f}]" if r else "–")
+                out.append(f"{u:g} | {v:g} | " + " | ".join(cells))
+
+    out.append("\n## Vehicle criteria (means over the samples of the convoy's extremes)\n")
+    cases = [c for c in MODELS + ["none", "smooth"] if any(r["case"] == c for r in rows)]
+    for title, key, fmt in (
+        ("min wheel force / static rear wheel load, mean of the samples' minima", "min_wheel_force_ratio_mean", "{:.3f}"),
+        ("largest seat a_v of the convoy (m/s²), mean over the samples", "max_av_mean", "{:.3f}"),
+        ("comfort level (ISO 2631-1 Annex C) of that a_v, median", "comfort_level_median", "{:.0f}"),
+        ("largest lane offset of the convoy (m), median", "max_lane_offset_median_m", "{:.3f}"),
+        ("largest yaw of the convoy (rad), median", "max_yaw_median_rad", "{:.3f}"),
+    ):
+        out.append(f"\n### {title}\n")
+        out.append("U (m/s) | V (km/h) | " + " | ".join(cases))
+        out.append("---|---|" + "---|" * len(cases))
+        for u in WINDS:
+            for v in SPEEDS:
+                out.append(f"{u:g} | {v:g} | " + " | ".join(fmt.format(g(pick(rows, c, v, u), key)) if pick(rows, c, v, u) else "–" for c in cases))
+        if key == "max_av_mean":
+            out.append("no wind (calm, rough deck) | | " + ", ".join(f"{v:g} km/h: {g(pick(rows, 'calm', v, 0.0), key):.3f}" for v in SPEEDS))
+
+    out.append("\n## Accident driving speed against wind speed\n")
+    out.append("road: `wvb vehicle accident` (steady mean wind, quasi-static); bridge: the lowest convoy speed of the grid")
+    out.append("whose overturning rate's Wilson interval excludes 0 (a rate > 0 seen), per case\n")
+    out.append("U (m/s) | road, overturning (km/h) | road, side-slip μ = 0.5 (km/h) | bridge and still deck: lowest V with overturning")
+    out.append("---|---|---|---")
+    fmtv = lambda x: "> 180" if x == float("inf") else f"{x:.0f}"
+    for u in WINDS:
+        cells = []
+        for c in MODELS + ["none"]:
+            vs = [v for v in SPEEDS if (r := pick(rows, c, v, u)) and g(r, "n_overturning") > 0]
+            if any(pick(rows, c, v, u) for v in SPEEDS):
+                cells.append(f"{c} {min(vs):g}" if vs else f"{c} none")
+        out.append(f"{u:g} | {fmtv(road_speed(u, 'overturn_wind_mps'))} | {fmtv(road_speed(u, 'sideslip_wind_mps'))} | " + ", ".join(cells))
+
+    probes = list(csv.DictReader(open(OUT / "probes.csv")))
+    out.append("\n## When the lane offsets and lift-offs happen (lu, `wvb simulate --sample`, first sample of each speed)\n")
+    out.append("U (m/s) | V (km/h) | max offset, first 10 s of each truck (m) | after (m) | trucks > 0.5 m: first 10 s / after | lift-offs: first 10 s / all")
+    out.append("---|---|---|---|---|---")
+    for p in sorted(probes, key=lambda p: (float(p["wind_mps"]), float(p["speed_kmh"]))):
+        if p["rc"] != "0":
+            continue
+        out.append(
+            f"{float(p['wind_mps']):g} | {float(p['speed_kmh']):g} | {float(p['max_offset_first_10s_m']):.3f} | {float(p['max_offset_after_10s_m']):.3f} | "
+            f"{p['trucks_over_0p5m_first_10s']} / {p['trucks_over_0p5m_after_10s']} | {p['lift_offs_first_10s']} / {p['lift_offs']}"
+        )
+
+    camp = list(csv.DictReader(open(OUT / "campaigns.csv")))
+    out.append("\n## Cost per campaign (`wvb run --threads 1`, two campaigns side by side)\n")
+    out.append("campaign | samples | rc | wall (s) | CPU (s) | CPU per sample (s)")
+    out.append("---|---|---|---|---|---")
+    for r in camp:
+        nw = len(WINDS_QS if r["case"] in ("qs", "lqs") else WINDS) if r["case"] != "calm" else 1
+        ns = int(r["samples"]) * nw
+        out.append(f"{r['name']} | {ns} | {r['rc']} | {float(r['wall_s']):.1f} | {float(r['cpu_s']):.1f} | {float(r['cpu_s']) / ns:.2f}")
+    (OUT / "tables.md").write_text("# Tables of the seed 001 study, second pass (written by scripts/seed001.py)\n\n" + "\n".join(out) + "\n")
 
 
 def plots():
-    pass
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    plt.rcParams["svg.hashsalt"] = "seed001"
+    rows = load_rows()
+    buf = list(csv.DictReader(open(OUT / "buffeting.csv")))
+    g = lambda r, k: float(r[k]) if r and r.get(k) not in (None, "") else float("nan")
+
+    def save(fig, name):
+        fig.tight_layout()
+        for ext in ("png", "svg"):  # no date in the files, fixed SVG ids: redrawing gives the same bytes
+            fig.savefig(OUT / f"{name}.{ext}", dpi=100, metadata={"Date": None} if ext == "svg" else {"Software": None})
+        plt.close(fig)
+
+    # finding 4: mid-span RMS per model against U, frequency and time domain
+    fig, axs = plt.subplots(1, 3, figsize=(13, 4))
+    for ax, (q, unit) in zip(axs, [("displacement", "mm"), ("lateral", "mm"), ("torsion", "mrad")]):
+        for i, m in enumerate(MODELS):
+            pts = sorted((float(r["wind_mps"]), g(r, f"fd_{q}_rms")) for r in buf if r["model"] == m and r["rc"] == "0")
+            ax.plot([p[0] for p in pts], [p[1] * 1e3 for p in pts], "-", color=f"C{i}", label=f"{m}, frequency domain")
+            td = sorted((r["wind_mps"], g(r, f"td_{q}_rms"), g(r, f"td_{q}_rms_se")) for r in rows if r["case"] == m and r["speed_kmh"] == 30.0)
+            ax.errorbar([p[0] + 0.3 * (i - 2) for p in td], [p[1] * 1e3 for p in td], yerr=[p[2] * 1e3 for p in td], fmt="o", ms=3, color=f"C{i}", capsize=2, label=f"{m}, time domain (campaign, ± s.e.)")
+        ax.set_xlabel("mean wind speed U (m/s)")
+        ax.set_ylabel(f"main mid-span RMS {'vertical' if q == 'displacement' else q} ({unit})")
+        ax.set_yscale("log")
+        ax.grid(alpha=0.3)
+    axs[0].legend(fontsize=6)
+    fig.suptitle("Finding 4: mid-span RMS by deck model (placeholder coefficients)")
+    save(fig, "rms_by_model")
+
+    # finding 3: accident rates per model
+    fig, axs = plt.subplots(1, 3, figsize=(13, 4), sharey=True)
+    for ax, v in zip(axs, SPEEDS):
+        for i, c in enumerate(MODELS + ["none"]):
+            pts = sorted((r["wind_mps"], r["rate_overturning"], r["overturning_lo"], r["overturning_hi"]) for r in rows if r["case"] == c and r["speed_kmh"] == v)
+            if not pts:
+                continue
+            x = [p[0] + 0.25 * (i - 2.5) for p in pts]
+            ax.errorbar(x, [p[1] for p in pts], yerr=[[p[1] - p[2] for p in pts], [p[3] - p[1] for p in pts]], fmt="o-" if c != "none" else "s--", ms=3, capsize=2, color=f"C{i}" if c != "none" else "k", label=c if c != "none" else "none (still deck)")
+        ax.set_title(f"convoy at {v:g} km/h")
+        ax.set_xlabel("mean wind speed U (m/s)")
+        ax.grid(alpha=0.3)
+    axs[0].set_ylabel("overturning rate per convoy crossing (95 % Wilson)")
+    axs[0].legend(fontsize=7)
+    fig.suptitle("Finding 3: deck model and the overturning rate of the convoy")
+    save(fig, "vehicle_by_model")
+
+    # finding 1: comfort, rough vs smooth vs calm
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    for i, v in enumerate(SPEEDS):
+        for c, mk, lab in (("lu", "o-", "rough deck, wind"), ("smooth", "s--", "smooth deck, wind")):
+            pts = sorted((r["wind_mps"], r["max_av_mean"]) for r in rows if r["case"] == c and r["speed_kmh"] == v)
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], mk, color=f"C{i}", ms=4, label=f"{lab}, {v:g} km/h")
+        calm = pick(rows, "calm", v, 0.0)
+        if calm:
+            ax.axhline(calm["max_av_mean"], color=f"C{i}", ls=":", lw=1, label=f"rough deck, no wind, {v:g} km/h")
+    ax.set_xlabel("mean wind speed U (m/s)")
+    ax.set_ylabel("largest seat a_v of the convoy (m/s²), mean")
+    ax.set_yscale("log")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=6)
+    ax.set_title("Finding 1: roughness and wind in the ride comfort (deck model lu)")
+    save(fig, "comfort_roughness")
+
+    # finding 2: accident driving speed, road and bridge
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    road = [r for r in csv.DictReader(open(OUT / "accident_road.csv")) if r["vehicle"] == "light_truck"]
+    ax.plot([float(r["overturn_wind_mps"]) for r in road], [float(r["speed_kmh"]) for r in road], "k-", label="rigid road, overturning (wvb vehicle accident)")
+    ax.plot([float(r["sideslip_wind_mps"]) for r in road], [float(r["speed_kmh"]) for r in road], "k--", label="rigid road, side-slip μ = 0.5")
+    for c, dx, col in (("lu", -0.5, "C3"), ("none", 0.5, "C7")):
+        for r in rows:
+            if r["case"] == c and r["wind_mps"] > 0:
+                k, n = r["n_overturning"], r["n_ok"]
+                ax.plot(r["wind_mps"] + dx, r["speed_kmh"], "x" if k else "o", mfc="none", ms=6 + 6 * (k / n if n else 0), color=col)
+                ax.annotate(f"{k:.0f}/{n:.0f}", (r["wind_mps"] + dx, r["speed_kmh"]), textcoords="offset points", xytext=(3, 3), fontsize=5, color=col)
+    ax.plot([], [], "x", color="C3", label="bridge (lu): overturning in k of n crossings")
+    ax.plot([], [], "x", color="C7", label="still deck (none): the same gusts, deck without wind load")
+    ax.set_xlabel("mean wind speed U (m/s)")
+    ax.set_ylabel("driving speed (km/h)")
+    ax.set_xlim(0, 50)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=6)
+    ax.set_title("Finding 2: accident driving speed against wind speed")
+    save(fig, "accident_speed")
 
 
 if __name__ == "__main__":
