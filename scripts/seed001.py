@@ -304,6 +304,7 @@ def probe_job(args, v, u):
     k = WINDS.index(u)
     n = args.samples["lu"]
     out = work / "probe" / f"{v:g}_{u:g}"
+    out.mkdir(parents=True, exist_ok=True)
     rc, wall, cpu = timed(
         [args.wvb, "simulate", str(work / f"{name}.toml"), "--sample", str(k * n), "--samples", str(n), "--seed", "1", "--out", str(out)],
         work / "probe" / f"{v:g}_{u:g}.log",
@@ -408,7 +409,7 @@ def collect(work, jobs, buf):
                         m2 = mean(v2)
                         row[f"td_{q}_rms"] = math.sqrt(m2)
                         row[f"td_{q}_mean"] = mean([s[q]["wind_mean"] for s in ss])
-                        if n > 1:  # standard error of sigma = 1/2 standard error of sigma^2 / sigma^2
+                        if n > 1 and m2 > 0:  # standard error of sigma = 1/2 standard error of sigma^2 / sigma^2
                             sd = math.sqrt(sum((x - m2) ** 2 for x in v2) / (n - 1))
                             row[f"td_{q}_rms_se"] = 0.5 * sd / math.sqrt(n) / m2 * math.sqrt(m2)
             rows.append(row)
@@ -434,6 +435,7 @@ def main():
     ap.add_argument("--cases", default=",".join(CASES))
     ap.add_argument("--only-scenarios", action="store_true")
     ap.add_argument("--plot-only", action="store_true", help="only the plots and tables from the csv files")
+    ap.add_argument("--finish-from-log", help="the driver's output of a pass that stopped after its campaigns")
     args = ap.parse_args()
     args.samples = {k: int(v) for k, v in (x.split("=") for x in args.samples.split(","))}
     work = pathlib.Path(args.work)
@@ -448,6 +450,16 @@ def main():
         return
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / "logs").mkdir(exist_ok=True)
+    if args.finish_from_log:
+        import ast
+
+        lines = [x.split(" s ", 1) for x in open(args.finish_from_log) if x.strip().endswith("}") and " s {" in x]
+        done = [ast.literal_eval(d.strip()) for _, d in lines]
+        wall = max(float(t) for t, _ in lines)
+        finish(args, work, args.cases.split(","), done, time.monotonic() - wall)
+        plots()
+        tables()
+        return
     if not args.plot_only:
         work.mkdir(parents=True, exist_ok=True)
         for v in SPEEDS:
@@ -468,40 +480,7 @@ def main():
                 print(f"{time.monotonic() - t0:7.1f} s {r}", flush=True)
                 load.write(f"{time.monotonic() - t0:.0f} s: load {' '.join(up)} after {r.get('name', r.get('model'))}\n")
                 load.flush()
-        camp = [r for r in done if "case" in r]
-        buf = [r for r in done if "model" in r]
-        probes = []
-        if "lu" in cases:
-            with cf.ThreadPoolExecutor(args.jobs) as ex:
-                futs = [ex.submit(probe_job, args, v, u) for v in SPEEDS for u in (15.0, 25.0, 35.0)]
-                probes = [f.result() for f in futs]
-        rc, wall, cpu = timed(
-            [args.wvb, "vehicle", "accident", str(ROOT / "scenarios" / "seed001_trucks.toml"),
-             "--speeds-kmh", ",".join(str(v) for v in range(0, 181, 10)), "--out", str(work / "accident")],
-            work / "accident.log",
-        )
-        total = time.monotonic() - t0
-        print(f"study wall {total:.1f} s; vehicle accident rc {rc} wall {wall:.2f} s cpu {cpu:.2f} s", flush=True)
-        write_csv(OUT / "campaigns.csv", sorted(camp, key=lambda r: (CASES.index(r["case"]), r["speed_kmh"])))
-        write_csv(OUT / "buffeting.csv", sorted(buf, key=lambda r: (MODELS.index(r["model"]), r["wind_mps"])))
-        write_csv(OUT / "probes.csv", probes)
-        write_csv(OUT / "study.csv", collect(work, camp, buf))
-        (OUT / "logs" / "cost.json").write_text(json.dumps(dict(
-            wall_s=round(total, 1), campaigns_cpu_s=round(sum(r["cpu_s"] for r in camp), 1),
-            buffeting_cpu_s=round(sum(r["cpu_s"] for r in buf), 1), probes_cpu_s=round(sum(r["cpu_s"] for r in probes), 1),
-            accident_cpu_s=round(cpu, 2), jobs=args.jobs, wvb=args.wvb), indent=1))
-        for r in camp:
-            sfile = work / f"{r['name']}.summary.txt"
-            if sfile.exists():
-                (OUT / "logs" / f"{r['name']}.summary.txt").write_text(sfile.read_text())
-        import pyarrow.parquet as pq
-
-        t = pq.read_table(work / "accident" / "accident.parquet").to_pylist()
-        with open(OUT / "accident_road.csv", "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=["vehicle", "speed_kmh", "overturn_wind_mps", "sideslip_wind_mps"])
-            w.writeheader()
-            for r in t:
-                w.writerow({k: r[k] for k in w.fieldnames})
+        finish(args, work, cases, done, t0)
     else:  # redo the collection from the campaigns' tables when they are still there
         camp = [dict(r, speed_kmh=float(r["speed_kmh"]), rc=int(r["rc"]), cpu_s=float(r["cpu_s"]), wall_s=float(r["wall_s"])) for r in csv.DictReader(open(OUT / "campaigns.csv"))]
         buf = list(csv.DictReader(open(OUT / "buffeting.csv")))
@@ -509,6 +488,46 @@ def main():
             write_csv(OUT / "study.csv", collect(work, camp, buf))
     plots()
     tables()
+
+
+def finish(args, work, cases, done, t0):
+    """After the campaigns and buffeting runs (`done`, their rows): the probes, the rigid-road
+    accident tool, and every csv file. `--finish-from-log LOG` re-enters here with the rows the
+    driver printed, when a pass stopped after its campaigns."""
+    camp = [r for r in done if "case" in r]
+    buf = [r for r in done if "model" in r]
+    probes = []
+    if "lu" in cases:
+        with cf.ThreadPoolExecutor(args.jobs) as ex:
+            futs = [ex.submit(probe_job, args, v, u) for v in SPEEDS for u in (15.0, 25.0, 35.0)]
+            probes = [f.result() for f in futs]
+    rc, wall, cpu = timed(
+        [args.wvb, "vehicle", "accident", str(ROOT / "scenarios" / "seed001_trucks.toml"),
+         "--speeds-kmh", ",".join(str(v) for v in range(0, 181, 10)), "--out", str(work / "accident")],
+        work / "accident.log",
+    )
+    total = time.monotonic() - t0
+    print(f"study wall {total:.1f} s; vehicle accident rc {rc} wall {wall:.2f} s cpu {cpu:.2f} s", flush=True)
+    write_csv(OUT / "campaigns.csv", sorted(camp, key=lambda r: (CASES.index(r["case"]), r["speed_kmh"])))
+    write_csv(OUT / "buffeting.csv", sorted(buf, key=lambda r: (MODELS.index(r["model"]), r["wind_mps"])))
+    write_csv(OUT / "probes.csv", probes)
+    write_csv(OUT / "study.csv", collect(work, camp, buf))
+    (OUT / "logs" / "cost.json").write_text(json.dumps(dict(
+        wall_s=round(total, 1), campaigns_cpu_s=round(sum(r["cpu_s"] for r in camp), 1),
+        buffeting_cpu_s=round(sum(r["cpu_s"] for r in buf), 1), probes_cpu_s=round(sum(r["cpu_s"] for r in probes), 1),
+        accident_cpu_s=round(cpu, 2), jobs=args.jobs, wvb=args.wvb), indent=1))
+    for r in camp:
+        sfile = work / f"{r['name']}.summary.txt"
+        if sfile.exists():
+            (OUT / "logs" / f"{r['name']}.summary.txt").write_text(sfile.read_text())
+    import pyarrow.parquet as pq
+
+    t = pq.read_table(work / "accident" / "accident.parquet").to_pylist()
+    with open(OUT / "accident_road.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=["vehicle", "speed_kmh", "overturn_wind_mps", "sideslip_wind_mps"])
+        w.writeheader()
+        for r in t:
+            w.writerow({k: r[k] for k in w.fieldnames})
 
 
 def load_rows():
@@ -698,7 +717,13 @@ def plots():
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     for i, v in enumerate(SPEEDS):
         for c, mk, lab in (("lu", "o-", "rough deck, wind"), ("smooth", "s--", "smooth deck, wind")):
-            pts = sorted((r["wind_mps"], r["max_av_mean"]) for r in rows if r["case"] == c and r["speed_kmh"] == v)
+            # cells where a truck lost control (yaw or overturning) are left out: their a_v is
+            # that of a spinning truck
+            pts = sorted(
+                (r["wind_mps"], r["max_av_mean"])
+                for r in rows
+                if r["case"] == c and r["speed_kmh"] == v and r["n_yaw"] == 0 and r["n_overturning"] == 0
+            )
             ax.plot([p[0] for p in pts], [p[1] for p in pts], mk, color=f"C{i}", ms=4, label=f"{lab}, {v:g} km/h")
         calm = pick(rows, "calm", v, 0.0)
         if calm:
@@ -708,6 +733,7 @@ def plots():
     ax.set_yscale("log")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=6)
+    ax.text(0.02, 0.02, "cells with a loss of control (yaw > 0.2 rad or overturning) left out", transform=ax.transAxes, fontsize=6)
     ax.set_title("Finding 1: roughness and wind in the ride comfort (deck model lu)")
     save(fig, "comfort_roughness")
 
