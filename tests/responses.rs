@@ -330,3 +330,33 @@ fn wind_only_rms_of_lateral_and_torsion_match_the_frequency_domain() {
         assert!(err.abs() < 3.5 * se, "{q}: {err} against {se}");
     }
 }
+
+/// An exported basis (`bridge::import::to_json`) keeps the lateral and torsion response shapes:
+/// imported again, every point and quantity has the same values, to the last bit or two
+/// (serde_json's default float parser may round the shortest decimal one ulp off).
+#[test]
+fn lateral_and_torsion_survive_export_and_import() {
+    let (_, b) = girder(&GIRDER.replace("n_modes = 200", "n_modes = 12"));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("basis.json");
+    std::fs::write(&path, wvb::bridge::import::to_json(&b).to_string()).unwrap();
+    let back = wvb::bridge::import::load(&path, &wvb::bridge::Damping::default()).unwrap();
+    for r in &b.responses {
+        let got = back
+            .response(&r.point, r.quantity)
+            .unwrap_or_else(|| panic!("{} {} lost", r.point, r.quantity.as_str()));
+        assert!(
+            got.values
+                .iter()
+                .zip(&r.values)
+                .all(|(a, b)| (a - b).abs() <= 4.0 * f64::EPSILON * b.abs()),
+            "{} {}",
+            r.point,
+            r.quantity.as_str()
+        );
+    }
+    // import gives every point a displacement (from the deck shapes when the file has none):
+    // `off`, exported with torsion only, gains one
+    assert_eq!(back.responses.len(), b.responses.len() + 1);
+    assert!(back.response("off", Quantity::Displacement).is_some());
+}
