@@ -467,3 +467,101 @@ fn wvb_modal_prints_the_great_belt_table() {
     assert!(out.path().join("modes.parquet").exists());
     eprintln!("wvb modal scenarios/great_belt_modal.toml: {wall:.2} s wall\n{text}");
 }
+
+/// `[bridge.modes] min_deck_fraction = 0.4`: the lowest 22 modes with at least 40 % of their
+/// kinetic energy in the deck, against a plain solve of 88 modes filtered here by their deck
+/// share. Of the plain first 22, the ten cable and pylon lateral modes named in
+/// scenarios/great_belt/README.md §3 (8–11, 13, 14, 16, 17, 19, 20) have deck shares ≤ 0.34 and
+/// drop out; the deck's vertical and lateral modes have 0.60–0.85 and its torsion 0.47 (the
+/// cables follow the deck edges), so 0.4 separates them, and the antisymmetric torsion
+/// (0.279 Hz, plain mode 24) comes in. Without the key the basis is the plain one; bad values
+/// are refused by name.
+#[test]
+fn min_deck_fraction_keeps_the_deck_modes_and_brings_in_the_antisymmetric_torsion() {
+    use wvb::bridge::eigen::{self, EigenRequest};
+    let sc = scenario();
+    let mut bridge = sc.bridge.clone();
+    bridge.modes.n_modes = 22;
+    let plain = bridge.modal_basis(&PathBuf::new()).unwrap();
+    let model = bridge.fe_model().unwrap().unwrap();
+    let asm = model.assemble().unwrap();
+    let req = EigenRequest {
+        n_modes: 88,
+        f_max_hz: None,
+        method: bridge.modes.method,
+    };
+    let eig = eigen::solve(&asm, &req).unwrap();
+    let share = wvb::bridge::modal::deck_energy_fractions(&model, &asm, &eig);
+    let cables = [8, 9, 10, 11, 13, 14, 16, 17, 19, 20];
+    for (k, m) in plain.modes.iter().enumerate() {
+        assert_eq!(
+            share[k] < 0.4,
+            cables.contains(&(k + 1)),
+            "plain mode {}",
+            k + 1
+        );
+        eprintln!(
+            "plain mode {:>2}: {:.4} Hz {:<9} {:<13} deck share {:.3}",
+            k + 1,
+            m.frequency_hz,
+            m.direction.as_str(),
+            m.symmetry.as_str(),
+            share[k]
+        );
+    }
+    bridge.modes.min_deck_fraction = Some(0.4);
+    let sel = bridge.modal_basis(&PathBuf::new()).unwrap();
+    let want: Vec<f64> = (0..share.len())
+        .filter(|&k| share[k] >= 0.4)
+        .take(22)
+        .map(|k| eig.omega2[k].sqrt())
+        .collect();
+    assert_eq!(sel.omega, want);
+    let torsion = |b: &ModalBasis, sym: &str| {
+        b.modes
+            .iter()
+            .filter(|m| m.direction.as_str() == "torsion" && m.symmetry.as_str() == sym)
+            .map(|m| m.frequency_hz)
+            .collect::<Vec<_>>()
+    };
+    assert!(torsion(&plain, "antisymmetric").is_empty());
+    let anti = torsion(&sel, "antisymmetric");
+    assert!(
+        anti.iter().any(|f| (f - 0.2791).abs() < 5e-4),
+        "antisymmetric torsion: {anti:?}"
+    );
+    let lateral = |b: &ModalBasis| {
+        b.modes
+            .iter()
+            .filter(|m| m.direction.as_str() == "lateral")
+            .count()
+    };
+    for m in &sel.modes {
+        eprintln!(
+            "selected: {:.4} Hz {:<9} {}",
+            m.frequency_hz,
+            m.direction.as_str(),
+            m.symmetry.as_str()
+        );
+    }
+    eprintln!(
+        "lateral modes: {} plain, {} selected",
+        lateral(&plain),
+        lateral(&sel)
+    );
+    assert!(lateral(&sel) < lateral(&plain));
+    // the key absent: the plain basis, bit for bit
+    bridge.modes.min_deck_fraction = None;
+    assert_eq!(
+        bridge.modal_basis(&PathBuf::new()).unwrap().omega,
+        plain.omega
+    );
+    for bad in [0.0, 1.0, -0.2, f64::NAN] {
+        bridge.modes.min_deck_fraction = Some(bad);
+        let e = format!("{:#}", bridge.modal_basis(&PathBuf::new()).unwrap_err());
+        assert!(e.contains("bridge.modes.min_deck_fraction"), "{e}");
+    }
+    bridge.modes.min_deck_fraction = Some(0.999);
+    let e = format!("{:#}", bridge.modal_basis(&PathBuf::new()).unwrap_err());
+    assert!(e.contains("lower min_deck_fraction or n_modes"), "{e}");
+}

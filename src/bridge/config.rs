@@ -214,6 +214,11 @@ pub struct ModesConfig {
     /// Consistent element mass (default) or lumped.
     #[serde(default = "yes")]
     pub consistent_mass: bool,
+    /// Keep only modes with at least this share (0–1) of their kinetic energy in the deck
+    /// (`modal::deck_energy_fractions`): the lowest `n_modes` such modes among the lowest
+    /// 4·`n_modes`. Absent: the lowest `n_modes` modes (every earlier result).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_deck_fraction: Option<f64>,
 }
 
 fn default_modes() -> usize {
@@ -230,6 +235,7 @@ impl Default for ModesConfig {
             f_max_hz: None,
             method: EigenMethod::Auto,
             consistent_mass: true,
+            min_deck_fraction: None,
         }
     }
 }
@@ -369,12 +375,39 @@ impl BridgeConfig {
         match self.fe_model()? {
             Some(model) => {
                 let asm = model.assemble()?;
+                let n = self.modes.n_modes;
+                let min = self.modes.min_deck_fraction;
+                if let Some(m) = min {
+                    if !(m > 0.0 && m < 1.0) {
+                        bail!("bridge.modes.min_deck_fraction = {m} must be a share between 0 and 1 (exclusive), e.g. 0.5");
+                    }
+                }
                 let req = EigenRequest {
-                    n_modes: self.modes.n_modes,
+                    n_modes: if min.is_some() {
+                        (4 * n).min(asm.n_free)
+                    } else {
+                        n
+                    },
                     f_max_hz: self.modes.f_max_hz,
                     method: self.modes.method,
                 };
-                let eig = eigen::solve(&asm, &req)?;
+                let mut eig = eigen::solve(&asm, &req)?;
+                if let Some(m) = min {
+                    let share = super::modal::deck_energy_fractions(&model, &asm, &eig);
+                    let keep: Vec<usize> = (0..share.len())
+                        .filter(|&k| share[k] >= m)
+                        .take(n)
+                        .collect();
+                    if keep.len() < n {
+                        bail!(
+                            "bridge.modes.min_deck_fraction = {m}: only {} of the lowest {} modes have that share of their kinetic energy in the deck, {n} are asked for (n_modes): lower min_deck_fraction or n_modes",
+                            keep.len(),
+                            share.len()
+                        );
+                    }
+                    eig.omega2 = keep.iter().map(|&k| eig.omega2[k]).collect();
+                    eig.vectors = keep.iter().map(|&k| eig.vectors[k].clone()).collect();
+                }
                 ModalBasis::from_fe(&model, &asm, &eig, &self.damping, &points)
             }
             None => {

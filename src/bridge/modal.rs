@@ -661,9 +661,9 @@ fn moment_values(
     Ok(values)
 }
 
-/// Dominant direction from nodal kinetic-energy fractions (diagonal mass estimate) and deck symmetry.
-fn describe(model: &FeModel, full: &[Vec<f64>], omega: &[f64], deck: &DeckShapes) -> Vec<ModeInfo> {
-    // nodal translational mass and torsional inertia, lumped from elements and point masses
+/// Nodal translational mass and torsional inertia about X (kg, kg·m²), lumped half to each node
+/// from the elements' mass per length, plus the point masses.
+fn lumped_masses(model: &FeModel) -> (Vec<f64>, Vec<f64>) {
     let nn = model.nodes.len();
     let mut mt = vec![0.0; nn];
     let mut it = vec![0.0; nn];
@@ -691,6 +691,33 @@ fn describe(model: &FeModel, full: &[Vec<f64>], omega: &[f64], deck: &DeckShapes
         mt[pm.node] += pm.mass;
         it[pm.node] += pm.inertia[0];
     }
+    (mt, it)
+}
+
+/// The deck's share of each mode's kinetic energy: Σ over the deck-axis nodes of
+/// m(u_x² + u_y² + u_z²) + I_x θ_x² over the same sum over every node, with the lumped masses of
+/// [`lumped_masses`] (the cable and pylon modes of a suspension bridge have small shares).
+pub fn deck_energy_fractions(model: &FeModel, asm: &Assembled, eig: &Eigen) -> Vec<f64> {
+    let (mt, it) = lumped_masses(model);
+    let energy = |u: &[f64], i: usize| {
+        mt[i] * (u[6 * i].powi(2) + u[6 * i + 1].powi(2) + u[6 * i + 2].powi(2))
+            + it[i] * u[6 * i + 3].powi(2)
+    };
+    eig.vectors
+        .iter()
+        .map(|v| {
+            let u = asm.expand(v);
+            let all: f64 = (0..model.nodes.len()).map(|i| energy(&u, i)).sum();
+            let deck: f64 = model.deck.iter().map(|&i| energy(&u, i)).sum();
+            deck / all.max(f64::MIN_POSITIVE)
+        })
+        .collect()
+}
+
+/// Dominant direction from nodal kinetic-energy fractions (diagonal mass estimate) and deck symmetry.
+fn describe(model: &FeModel, full: &[Vec<f64>], omega: &[f64], deck: &DeckShapes) -> Vec<ModeInfo> {
+    let nn = model.nodes.len();
+    let (mt, it) = lumped_masses(model);
     let mirror = mirror_pairs(model, &mt);
     let mid = 0.5 * (deck.x[0] + deck.x[deck.x.len() - 1]);
     full.iter()
