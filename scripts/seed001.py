@@ -11,7 +11,7 @@ lift-offs happen), collects results/seed001/study.csv and plots one figure per f
 
     python3 scripts/seed001.py [--wvb /work/bin/wvb-seed001c] [--work /tmp/seed001c] [--jobs 2]
                                [--samples lu=16,none=16,lqs=8,mqs=8,mbm=8,qs=2,smooth=4,calm=4]
-                               [--only-scenarios] [--plot-only]
+                               [--only-scenarios] [--plot-only] [--deck-modes]
 
 The convoy is the campaign's traffic: a records file per convoy speed holding just the 20 trucks
 (`WORK/convoy_<V>kmh.csv`, front axles 75 m apart, lane 1), read with `source = "consecutive"`
@@ -339,6 +339,31 @@ def probe_job(args, v, u):
     return row
 
 
+def deck_modes(args):
+    """buffeting_deck_modes.csv: `wvb wind buffeting` of `lu` (30 km/h scenario) with the 22 deck
+    modes of `[bridge.modes] min_deck_fraction = 0.4` beside the plain lowest 22 (buffeting.csv)."""
+    work = pathlib.Path(args.work) / "deck_modes"
+    work.mkdir(parents=True, exist_ok=True)
+    base = {float(r["wind_mps"]): r for r in csv.DictReader(open(OUT / "buffeting.csv")) if r["model"] == "lu"}
+    rows = []
+    for u in WINDS:
+        _, t = scenario("lu", 30.0, 1, [u], "convoy_30kmh.csv", name="seed001_lu_deck_modes")
+        t = t.replace('method = "lanczos"\n', 'method = "lanczos"\nmin_deck_fraction = 0.4          # deck modes only\n')
+        t = t.replace("spacing_f_hz = 0.3              # covers the 22 modes (<= 0.275 Hz)", "spacing_f_hz = 0.45             # covers the 22 deck modes (<= 0.430 Hz)")
+        path = work / f"lu_{u:g}.toml"
+        path.write_text(t)
+        out = work / f"lu_{u:g}"
+        subprocess.run([args.wvb, "wind", "buffeting", str(path), "--out", str(out)], check=True, capture_output=True)
+        row = {"wind_mps": u}
+        for x in json.loads((out / "buffeting.json").read_text()):
+            if x["point"] == "main_mid":
+                q = x["quantity"]
+                plain = float(base[u][f"fd_{q}_rms"])
+                row.update({f"fd_{q}_rms": x["rms"], f"plain_{q}_rms": plain, f"change_{q}_pct": 100 * (x["rms"] / plain - 1)})
+        rows.append(row)
+    write_csv(OUT / "buffeting_deck_modes.csv", rows)
+
+
 def wilson(k, n, z=1.959963984540054):
     """95 % Wilson score interval of k events in n trials (stats::summary::wilson_interval)."""
     if n == 0:
@@ -436,6 +461,7 @@ def main():
     ap.add_argument("--only-scenarios", action="store_true")
     ap.add_argument("--plot-only", action="store_true", help="only the plots and tables from the csv files")
     ap.add_argument("--finish-from-log", help="the driver's output of a pass that stopped after its campaigns")
+    ap.add_argument("--deck-modes", action="store_true", help="only buffeting_deck_modes.csv (min_deck_fraction)")
     args = ap.parse_args()
     args.samples = {k: int(v) for k, v in (x.split("=") for x in args.samples.split(","))}
     work = pathlib.Path(args.work)
@@ -450,6 +476,9 @@ def main():
         return
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / "logs").mkdir(exist_ok=True)
+    if args.deck_modes:
+        deck_modes(args)
+        return
     if args.finish_from_log:
         import ast
 
