@@ -276,6 +276,42 @@ fn campaign_vehicle_columns_and_accident_rates() {
         "{text}"
     );
     eprintln!("{text}");
+    // `[campaign] seat_offset_m` moves only the comfort outputs: the seat 3 m ahead of the
+    // centre of gravity sees the pitch (a_z + 3 m·θ̈), so a_v changes; wheel forces and peaks
+    // stay bit for bit
+    let base = std::fs::read_to_string(&sc).unwrap();
+    let seated = |line: &str| base.replace("[campaign]\n", &format!("[campaign]\n{line}\n"));
+    std::fs::write(&sc, seated("seat_offset_m = [3.0, 0.5, 1.0]")).unwrap();
+    let tc = common::samples(&run("seat", "2"));
+    for c in ["min_wheel_force_n", "max_ltr", "impact_factor"] {
+        assert_eq!(
+            tc.f64s(c)
+                .unwrap()
+                .iter()
+                .map(|v| v.to_bits())
+                .collect::<Vec<_>>(),
+            ta.f64s(c)
+                .unwrap()
+                .iter()
+                .map(|v| v.to_bits())
+                .collect::<Vec<_>>(),
+            "{c} does not depend on the seat"
+        );
+    }
+    let av_seat = tc.f64s("max_av_mps2").unwrap();
+    assert!(
+        (0..ta.n_rows()).any(|k| status[k] == "ok" && av_seat[k] != av[k]),
+        "the seat offset changes a_v"
+    );
+    std::fs::write(&sc, seated("seat_offset_m = [nan, 0.0, 1.0]")).unwrap();
+    let (_, err) = common::fails(
+        wvb()
+            .arg("run")
+            .arg(&sc)
+            .args(["--out"])
+            .arg(dir.join("bad")),
+    );
+    assert!(err.contains("campaign.seat_offset_m"), "{err}");
 }
 
 /// The recorder's seat comfort (online digital weighting over the vehicle's steps) against the

@@ -207,6 +207,11 @@ impl Campaign {
         if !(config.characteristic_fractile > 0.0 && config.characteristic_fractile < 1.0) {
             bail!("{origin}: campaign.characteristic_fractile must be in (0, 1)");
         }
+        if let Some(seat) = config.seat_offset_m {
+            if !seat.iter().all(|v| v.is_finite()) {
+                bail!("{origin}: campaign.seat_offset_m = {seat:?} must be three finite lengths (m), e.g. [3.0, 0.5, 1.0]");
+            }
+        }
         if !(0.0..=1.0).contains(&config.max_failed_share) {
             bail!(
                 "{origin}: campaign.max_failed_share = {} must be a share in [0, 1] (0.01 = 1 %)",

@@ -23,6 +23,7 @@ pub struct VehiclePlan {
     primary: ModelKind,
     fallback: Option<ModelKind>,
     suspension: crate::vehicle::library::TruckSuspension,
+    seat: Option<[f64; 3]>,
 }
 
 fn kind_of(m: RecordModel) -> ModelKind {
@@ -41,17 +42,21 @@ impl VehiclePlan {
                 && primary != ModelKind::MovingForce)
                 .then_some(ModelKind::MovingForce),
             suspension: cfg.suspension,
+            seat: cfg.seat_offset_m,
         }
     }
 
     fn spec(&self, kind: ModelKind, r: &VehicleRecord) -> VehicleSpec {
-        VehicleSpec::from_axles(
-            kind,
-            &r.axle_weights_n,
-            &r.axle_spacings_m,
-            r.track_width_m,
-            self.suspension,
-        )
+        VehicleSpec {
+            seat_offset_m: self.seat,
+            ..VehicleSpec::from_axles(
+                kind,
+                &r.axle_weights_n,
+                &r.axle_spacings_m,
+                r.track_width_m,
+                self.suspension,
+            )
+        }
     }
 
     /// The model of a record, and whether the mapping rule replaced the chosen model.

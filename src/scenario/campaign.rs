@@ -58,6 +58,11 @@ pub struct CampaignConfig {
     /// Truck suspension (defaults: seed 004 Table 3).
     #[serde(default)]
     pub suspension: TruckSuspension,
+    /// The driver's seat from each truck's centre of gravity (x forward, y left, z up; m), for
+    /// the seat accelerations and ISO 2631-1 comfort of vehicle outputs (default: at the centre of
+    /// gravity), as `seat_offset_m` of a `[[vehicles]]` model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seat_offset_m: Option<[f64; 3]>,
     /// Finished samples written per part file.
     #[serde(default = "default_batch")]
     pub batch: usize,
