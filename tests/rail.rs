@@ -32,9 +32,10 @@ struct FreeWheelset {
     c: [[f64; 2]; 2],
 }
 
-fn free_wheelset(v: f64) -> (FreeWheelset, WheelsetContact) {
+fn free_wheelset(v: f64, spin: bool) -> (FreeWheelset, WheelsetContact) {
     let p = RailCarParams::metro();
     let law = WheelsetContact::new(&p.wheel_rail, p.axle_load()).unwrap();
+    let law = if spin { law } else { law.without_spin() };
     let (k, c) = law.matrices(v);
     let m = [p.wheelset.mass, p.wheelset.yaw_inertia];
     (FreeWheelset { m, k, c }, law)
@@ -60,8 +61,8 @@ fn state_eigenvalues(
 }
 
 /// Wavelength (m) of the oscillatory eigenvalue pair of the free wheelset at speed v.
-fn wheelset_eigen_wavelength(v: f64) -> f64 {
-    let (w, _) = free_wheelset(v);
+fn wheelset_eigen_wavelength(v: f64, spin: bool) -> f64 {
+    let (w, _) = free_wheelset(v, spin);
     let ev = state_eigenvalues(&w.m, &|i, j| w.k[i][j], &|i, j| w.c[i][j]);
     let osc: Vec<_> = ev.iter().filter(|z| z.im > 1e-9).collect();
     assert_eq!(osc.len(), 1, "one oscillatory pair: {ev:?}");
@@ -71,78 +72,143 @@ fn wheelset_eigen_wavelength(v: f64) -> f64 {
 /// Klingel: a free wheelset of cone λ, radius r₀, contact half distance b snakes with
 /// wavelength 2π√(r₀ b/λ) in the kinematic limit (inertia negligible, V → 0).
 ///
-/// From the eigenvalues: without inertia, the gravitational stiffness k_g = Wλ/b turns the
-/// kinematic equations into s² + (k_g V/(2f₂₂)) s + V²λ/(b r₀) = 0, whose wavelength
-/// 2π/√(λ/(b r₀) − (k_g/(4f₂₂))²) differs from Klingel's by ½(k_g/(4f₂₂))² b r₀/λ ≈ 1.6e-7;
-/// inertia enters through ε = m V ω/(2f₂₂) ≈ 5e-4 at 4 m/s and shifts the frequency at second
-/// order, ε² ≈ 2.5e-7: the eigenvalue wavelength is within 5e-7 of that massless value up to 4 m/s
-/// and within 1e-6 of Klingel's. From a time simulation (RK4, Δt = 20 µs, well inside the
-/// stability of the creep-damped modes, rate 2f₂₂/(mV) ≈ 6000/s at 2 m/s): the distance between
-/// alternate zero crossings of y over three wavelengths matches the eigenvalue wavelength to 1e-4
-/// (the crossing interpolation error at 2 m/s·20 µs steps is < 1e-6 m).
+/// Without spin creep, from the eigenvalues: without inertia, the gravitational stiffness
+/// k_g = Wλ/b turns the kinematic equations into s² + (k_g V/(2f₂₂)) s + V²λ/(b r₀) = 0, whose
+/// wavelength 2π/√(λ/(b r₀) − (k_g/(4f₂₂))²) differs from Klingel's by ½(k_g/(4f₂₂))² b r₀/λ
+/// ≈ 1.6e-7; inertia enters through ε = m V ω/(2f₂₂) ≈ 5e-4 at 4 m/s and shifts the frequency at
+/// second order, ε² ≈ 2.5e-7: the eigenvalue wavelength is within 5e-7 of that massless value up
+/// to 4 m/s and within 1e-6 of Klingel's. From a time simulation (RK4, Δt = 20 µs, well inside
+/// the stability of the creep-damped modes, rate 2f₂₂/(mV) ≈ 6000/s at 2 m/s): the distance
+/// between alternate zero crossings of y over three wavelengths matches the eigenvalue wavelength
+/// to 1e-4 (the crossing interpolation error at 2 m/s·20 µs steps is < 1e-6 m).
+///
+/// With spin creep the massless law is not Klingel's: per unit length (s = d/dx) the lateral
+/// balance 2f₂₂(sy − ψ) + k_g y + 2f₂₃ sψ = 0 and the yaw balance
+/// 2f₁₁bλy/r₀ + 2(f₁₁b² + f₃₃) sψ − 2f₂₃(sy − ψ) = 0 give (the f₂₂f₂₃ s terms cancel)
+/// c₂s² + c₁s + c₀ = 0 with c₂ = (f₁₁b² + f₃₃)f₂₂ + f₂₃², c₁ = (f₁₁b² + f₃₃)k_g/2 − f₁₁bλf₂₃/r₀,
+/// c₀ = f₁₁bλf₂₂/r₀ + f₂₃k_g/2. Spin moves c₀/c₂ from λ/(br₀) by the relative amounts
+/// f₂₃Wr₀/(2f₁₁f₂₂b²) − f₃₃/(f₁₁b²) − f₂₃²/(f₁₁b²f₂₂), each of order (contact size / gauge)²
+/// ≈ 1e-5, and its f₂₃ term in c₁ changes the creep damping (c₁/(2c₂))² (3e-7 of λ/(br₀)): the
+/// kinematic wavelength of a coned wheelset with spin is Klingel's to order 1e-5, not to 1e-6,
+/// whatever the creep coefficients' scale (4.4e-6 for the metro wheel). Inertia now enters at
+/// first order, through the term m V² f₂₃ s² of the characteristic equation (relative shift
+/// m V² f₂₃/(4c₂), 2.4e-6 at 4 m/s, falling as V²): the eigenvalues approach this massless law
+/// with spin as V → 0, within 5e-7 at 1 m/s.
+/// Twice the first-order inertia shift m V² f₂₃/(4c₂) of the wavelength with spin (above).
+fn law_inertia(v: f64, f23: f64, c2: f64) -> f64 {
+    let m = RailCarParams::metro().wheelset.mass;
+    m * v * v * f23 / (2.0 * c2)
+}
+
 #[test]
 fn wheelset_hunting_wavelength_is_klingels() {
-    let (_, law) = free_wheelset(1.0);
+    let (_, law) = free_wheelset(1.0, true);
     let klingel = TAU * (law.r0 * law.b / law.conicity).sqrt();
     let p = RailCarParams::metro();
     assert!((p.wheel_rail.klingel_wavelength() / klingel - 1.0).abs() < 1e-15);
     let kg = law.axle_load * law.conicity / law.b;
     let massless = TAU / (law.conicity / (law.b * law.r0) - (kg / (4.0 * law.f22)).powi(2)).sqrt();
-    let speeds = [4.0, 2.0, 1.0];
-    let klingel_errs: Vec<f64> = speeds
-        .iter()
-        .map(|&v| (wheelset_eigen_wavelength(v) / klingel - 1.0).abs())
-        .collect();
-    let errs: Vec<f64> = speeds
-        .iter()
-        .map(|&v| (wheelset_eigen_wavelength(v) / massless - 1.0).abs())
-        .collect();
+    // the massless law with spin (documentation above)
+    let (f11, f22, f23, f33) = (law.f11, law.f22, law.f23, law.f33);
+    let yaw = f11 * law.b * law.b + f33;
+    let c2 = yaw * f22 + f23 * f23;
+    let c1 = yaw * kg / 2.0 - f11 * law.b * law.conicity * f23 / law.r0;
+    let c0 = f11 * law.b * law.conicity * f22 / law.r0 + f23 * kg / 2.0;
+    let massless_spin = TAU / (c0 / c2 - (c1 / (2.0 * c2)).powi(2)).sqrt();
+    let shift = massless_spin / massless - 1.0;
+    // first order: the spin terms of c₀/c₂ and the change of the squared creep damping
+    // (c₁/(2c₂))² from (k_g/(4f₂₂))², both relative to λ/(br₀)
+    let omega2 = law.conicity / (law.b * law.r0);
+    let damping2 = (c1 / (2.0 * c2)).powi(2) - (kg / (4.0 * f22)).powi(2);
+    let predicted = -0.5
+        * (f23 * law.axle_load * law.r0 / (2.0 * f11 * f22 * law.b * law.b)
+            - f33 / (f11 * law.b * law.b)
+            - f23 * f23 / (f11 * law.b * law.b * f22)
+            - damping2 / omega2);
     eprintln!(
-        "rail: Klingel wavelength {klingel:.4} m; eigenvalue wavelength vs Klingel at 4 / 2 / 1 m/s: \
-         {:.2e} / {:.2e} / {:.2e}; vs the massless law {:.2e} / {:.2e} / {:.2e}",
-        klingel_errs[0], klingel_errs[1], klingel_errs[2], errs[0], errs[1], errs[2]
+        "rail: spin creep f23 = {f23:.1} N·m, f33 = {f33:.2} N·m²: massless wavelength \
+         {massless_spin:.6} m with spin, {massless:.6} m without (shift {shift:.2e}, first order \
+         {predicted:.2e})"
     );
-    assert!(klingel_errs.iter().all(|&e| e < 1e-6), "{klingel_errs:?}");
-    assert!(errs.iter().all(|&e| e < 5e-7), "{errs:?}");
+    // the closed form's first-order shift (its second order is ~(1e-5)²)
+    assert!((shift - predicted).abs() < 1e-9, "{shift} vs {predicted}");
+    let speeds = [4.0, 2.0, 1.0];
+    for spin in [false, true] {
+        let reference = if spin { massless_spin } else { massless };
+        let klingel_errs: Vec<f64> = speeds
+            .iter()
+            .map(|&v| (wheelset_eigen_wavelength(v, spin) / klingel - 1.0).abs())
+            .collect();
+        let errs: Vec<f64> = speeds
+            .iter()
+            .map(|&v| (wheelset_eigen_wavelength(v, spin) / reference - 1.0).abs())
+            .collect();
+        eprintln!(
+            "rail: spin {spin}: Klingel wavelength {klingel:.4} m; eigenvalue wavelength vs \
+             Klingel at 4 / 2 / 1 m/s: {:.2e} / {:.2e} / {:.2e}; vs the massless law {:.2e} / \
+             {:.2e} / {:.2e}",
+            klingel_errs[0], klingel_errs[1], klingel_errs[2], errs[0], errs[1], errs[2]
+        );
+        if spin {
+            // inertia enters at first order through the spin coupling: the m V² f₂₃ s² term of
+            // the characteristic equation shifts the wavelength by m V² f₂₃/(4c₂) (2.4e-6 at
+            // 4 m/s); bound: twice that, and the massless limit at 1 m/s within 5e-7
+            for (&v, &e) in speeds.iter().zip(&errs) {
+                let bound = law_inertia(v, f23, c2);
+                assert!(e < bound, "{v} m/s: {e} vs {bound}");
+            }
+            assert!(errs[2] < 5e-7, "{errs:?}");
+        } else {
+            assert!(errs.iter().all(|&e| e < 5e-7), "{errs:?}");
+            assert!(klingel_errs.iter().all(|&e| e < 1e-6), "{klingel_errs:?}");
+        }
+    }
+    // with spin, Klingel's to the order of the spin terms above
+    assert!(shift.abs() < 2e-5, "{shift}");
 
     // Time simulation at 2 m/s from a lateral offset of 1 mm.
     let v = 2.0;
-    let (w, _) = free_wheelset(v);
-    let accel = |s: &[f64; 4]| -> [f64; 4] {
-        let mut d = [s[2], s[3], 0.0, 0.0];
-        for i in 0..2 {
-            let f = -(w.k[i][0] * s[0] + w.k[i][1] * s[1] + w.c[i][0] * s[2] + w.c[i][1] * s[3]);
-            d[2 + i] = f / w.m[i];
+    for spin in [false, true] {
+        let (w, _) = free_wheelset(v, spin);
+        let accel = |s: &[f64; 4]| -> [f64; 4] {
+            let mut d = [s[2], s[3], 0.0, 0.0];
+            for i in 0..2 {
+                let f =
+                    -(w.k[i][0] * s[0] + w.k[i][1] * s[1] + w.c[i][0] * s[2] + w.c[i][1] * s[3]);
+                d[2 + i] = f / w.m[i];
+            }
+            d
+        };
+        let dt = 2e-5;
+        let mut s = [1e-3, 0.0, 0.0, 0.0];
+        let mut t = 0.0;
+        let mut crossings = Vec::new();
+        let lambda_eig = wheelset_eigen_wavelength(v, spin);
+        while crossings.len() < 7 && t < 10.0 * lambda_eig / v {
+            let k1 = accel(&s);
+            let add = |a: &[f64; 4], b: &[f64; 4], h: f64| std::array::from_fn(|i| a[i] + h * b[i]);
+            let k2 = accel(&add(&s, &k1, 0.5 * dt));
+            let k3 = accel(&add(&s, &k2, 0.5 * dt));
+            let k4 = accel(&add(&s, &k3, dt));
+            let next: [f64; 4] = std::array::from_fn(|i| {
+                s[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
+            if s[0] != 0.0 && s[0].signum() != next[0].signum() {
+                let frac = s[0] / (s[0] - next[0]);
+                crossings.push(v * (t + frac * dt));
+            }
+            s = next;
+            t += dt;
         }
-        d
-    };
-    let dt = 2e-5;
-    let mut s = [1e-3, 0.0, 0.0, 0.0];
-    let mut t = 0.0;
-    let mut crossings = Vec::new();
-    let lambda_eig = wheelset_eigen_wavelength(v);
-    while crossings.len() < 7 && t < 10.0 * lambda_eig / v {
-        let k1 = accel(&s);
-        let add = |a: &[f64; 4], b: &[f64; 4], h: f64| std::array::from_fn(|i| a[i] + h * b[i]);
-        let k2 = accel(&add(&s, &k1, 0.5 * dt));
-        let k3 = accel(&add(&s, &k2, 0.5 * dt));
-        let k4 = accel(&add(&s, &k3, dt));
-        let next: [f64; 4] =
-            std::array::from_fn(|i| s[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
-        if s[0] != 0.0 && s[0].signum() != next[0].signum() {
-            let frac = s[0] / (s[0] - next[0]);
-            crossings.push(v * (t + frac * dt));
-        }
-        s = next;
-        t += dt;
+        assert_eq!(crossings.len(), 7, "three wavelengths simulated");
+        let lambda_sim = (crossings[6] - crossings[0]) / 3.0;
+        eprintln!(
+            "rail: spin {spin}: simulated wavelength at 2 m/s {lambda_sim:.5} m, eigenvalues \
+             {lambda_eig:.5} m"
+        );
+        assert!((lambda_sim / lambda_eig - 1.0).abs() < 1e-4);
+        assert!((lambda_sim / klingel - 1.0).abs() < 1e-4);
     }
-    assert_eq!(crossings.len(), 7, "three wavelengths simulated");
-    let lambda_sim = (crossings[6] - crossings[0]) / 3.0;
-    eprintln!(
-        "rail: simulated wavelength at 2 m/s {lambda_sim:.5} m, eigenvalues {lambda_eig:.5} m"
-    );
-    assert!((lambda_sim / lambda_eig - 1.0).abs() < 1e-4);
-    assert!((lambda_sim / klingel - 1.0).abs() < 1e-4);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -206,6 +272,14 @@ fn lateral_model(p: &RailCarParams, law: &WheelsetContact, v: f64) -> (Vec<f64>,
         k[(wy, wy)] += w * law.conicity / law.b;
         k[(wpsi, wy)] += 2.0 * law.f11 * law.b * law.conicity / law.r0;
         c[(wpsi, wpsi)] += 2.0 * law.f11 * law.b * law.b / v;
+        // Spin, per wheel: ξ_sp = ψ̇/V ∓ sin δ/r0 (its constant part is a static force pair that
+        // cancels), F_y = −f23 ξ_sp, M_z = f23 ξ_y − f33 ξ_sp with ξ_y = ẏ/V − ψ.
+        for _wheel in 0..2 {
+            c[(wy, wpsi)] += law.f23 / v;
+            c[(wpsi, wy)] -= law.f23 / v;
+            k[(wpsi, wpsi)] += law.f23;
+            c[(wpsi, wpsi)] += law.f33 / v;
+        }
     }
     let mut m = vec![p.body.mass, p.body.roll_inertia, p.body.yaw_inertia];
     for _ in 0..2 {
@@ -226,7 +300,8 @@ fn lateral_growth(p: &RailCarParams, law: &WheelsetContact, v: f64) -> f64 {
 }
 
 /// The library's critical speed (23-DOF assembly from 3-D point kinematics and constraint
-/// projection) against the hand-written lateral model above, for three conicities.
+/// projection) against the hand-written lateral model above, for three conicities, with and
+/// without spin creep.
 ///
 /// Both are the same linear physics, so their hunting eigenvalues agree to round-off (checked at
 /// 1.2 V_cr to 1e-9 relative) and the two critical speeds, each found by bisection to 1e-4 m/s,
@@ -235,56 +310,73 @@ fn lateral_growth(p: &RailCarParams, law: &WheelsetContact, v: f64) -> f64 {
 #[test]
 fn critical_speed_matches_an_independent_lateral_eigenanalysis() {
     for lambda in [0.05, 0.1, 0.2] {
-        let mut p = RailCarParams::metro();
-        p.wheel_rail.conicity = lambda;
-        // the geometric terms' own number (the hand model has none)
-        let v_geo = RailCar::new(&p)
-            .unwrap()
-            .critical_speed(1.0, 200.0, 80, 1e-4)
-            .expect("hunting below 200 m/s");
-        eprintln!("rail: λ = {lambda}: critical speed with the geometric stiffness {v_geo:.4} m/s");
-        p.geometric_stiffness = false;
-        let car = RailCar::new(&p).unwrap();
-        let v_lib = car
-            .critical_speed(1.0, 200.0, 80, 1e-4)
-            .expect("hunting below 200 m/s");
-        // independent bisection on the hand-written model
-        let (mut lo, mut hi) = (1.0, 200.0);
-        assert!(lateral_growth(&p, &car.contact, lo) < 0.0);
-        assert!(lateral_growth(&p, &car.contact, hi) > 0.0);
-        // the hand model is stable up to the crossing on this coarse grid (single crossing)
-        let grid: Vec<f64> = (1..80).map(|i| 200.0 * i as f64 / 80.0).collect();
-        let first_unstable = grid
-            .iter()
-            .copied()
-            .find(|&v| lateral_growth(&p, &car.contact, v) > 0.0)
-            .unwrap();
-        hi = hi.min(first_unstable);
-        lo = lo.max(first_unstable - 2.5);
-        while hi - lo > 1e-4 {
-            let mid = 0.5 * (lo + hi);
-            if lateral_growth(&p, &car.contact, mid) > 0.0 {
-                hi = mid;
-            } else {
-                lo = mid;
+        for spin in [false, true] {
+            let mut p = RailCarParams::metro();
+            p.wheel_rail.conicity = lambda;
+            p.spin_creep = spin;
+            // the geometric terms' own number (the hand model has none)
+            let v_geo = RailCar::new(&p)
+                .unwrap()
+                .critical_speed(1.0, 200.0, 80, 1e-4)
+                .expect("hunting below 200 m/s");
+            eprintln!(
+                "rail: λ = {lambda}, spin {spin}: critical speed with the geometric stiffness \
+                 {v_geo:.4} m/s"
+            );
+            p.geometric_stiffness = false;
+            let car = RailCar::new(&p).unwrap();
+            assert_eq!(car.contact.f23 > 0.0, spin);
+            let v_lib = car
+                .critical_speed(1.0, 200.0, 80, 1e-4)
+                .expect("hunting below 200 m/s");
+            // independent bisection on the hand-written model
+            let (mut lo, mut hi) = (1.0, 200.0);
+            assert!(lateral_growth(&p, &car.contact, lo) < 0.0);
+            assert!(lateral_growth(&p, &car.contact, hi) > 0.0);
+            // the hand model is stable up to the crossing on this coarse grid (single crossing)
+            let grid: Vec<f64> = (1..80).map(|i| 200.0 * i as f64 / 80.0).collect();
+            let first_unstable = grid
+                .iter()
+                .copied()
+                .find(|&v| lateral_growth(&p, &car.contact, v) > 0.0)
+                .unwrap();
+            hi = hi.min(first_unstable);
+            lo = lo.max(first_unstable - 2.5);
+            while hi - lo > 1e-4 {
+                let mid = 0.5 * (lo + hi);
+                if lateral_growth(&p, &car.contact, mid) > 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
             }
+            let v_test = 0.5 * (lo + hi);
+            let g_lib = car.max_growth_rate(1.2 * v_test);
+            let g_test = lateral_growth(&p, &car.contact, 1.2 * v_test);
+            eprintln!(
+                "rail: λ = {lambda}, spin {spin}: critical speed library {v_lib:.4} m/s \
+                 ({:.1} km/h), independent {v_test:.4} m/s; growth at 1.2 V_cr {g_lib:.6} vs \
+                 {g_test:.6} 1/s",
+                v_lib * 3.6
+            );
+            assert!((v_lib - v_test).abs() < 2e-4, "{v_lib} vs {v_test}");
+            assert!((g_lib / g_test - 1.0).abs() < 1e-9, "{g_lib} vs {g_test}");
         }
-        let v_test = 0.5 * (lo + hi);
-        let g_lib = car.max_growth_rate(1.2 * v_test);
-        let g_test = lateral_growth(&p, &car.contact, 1.2 * v_test);
-        eprintln!(
-            "rail: λ = {lambda}: critical speed library {v_lib:.4} m/s ({:.1} km/h), independent \
-             {v_test:.4} m/s; growth at 1.2 V_cr {g_lib:.6} vs {g_test:.6} 1/s",
-            v_lib * 3.6
-        );
-        assert!((v_lib - v_test).abs() < 2e-4, "{v_lib} vs {v_test}");
-        assert!((g_lib / g_test - 1.0).abs() < 1e-9, "{g_lib} vs {g_test}");
     }
 }
 
 // ---------------------------------------------------------------------------------------------
 // Stiff suspensions: the car becomes a rigid mass
 // ---------------------------------------------------------------------------------------------
+
+/// The static spin creep force of the rail on each wheel of a centred wheelset [left, right]
+/// (N): −f₂₃ξ_sp with ξ_sp = ∓sin δ/r₀, δ = arctan λ, i.e. outwards on both wheels.
+fn static_spin_forces(car: &RailCar) -> [f64; 2] {
+    let wr = &car.params.wheel_rail;
+    let f = car.contact.f23 * wr.conicity.atan().sin() / wr.wheel_radius;
+    assert!(f > 2e3, "{f} N: spin creep on");
+    [f, -f]
+}
 
 /// The metro car with every suspension stiffness multiplied by `s` and no damping (without the
 /// geometric stiffness, which does not scale with the springs).
@@ -320,10 +412,11 @@ fn stiff_car_is_a_rigid_mass() {
     let zero = [0.0; N_DOF];
     let f = car.wheel_forces(20.0, &zero, &zero, &rails_uniform(0.0, 0.0));
     let share = GRAVITY * p.total_mass() / 8.0;
+    let spin = static_spin_forces(&car);
     for w in &f {
         for s in 0..2 {
             assert!((w.vertical[s] / share - 1.0).abs() < 1e-14, "{w:?}");
-            assert_eq!(w.lateral[s], 0.0);
+            assert!((w.lateral[s] - spin[s]).abs() < 1e-12 * spin[0], "{w:?}");
         }
     }
     let (a, omega) = (1e-3, TAU * 2.0);
@@ -414,10 +507,11 @@ fn uniform_rail_shift_moves_the_car_rigidly() {
         );
     }
     let share = 0.5 * p.axle_load();
+    let spin = static_spin_forces(&car);
     for w in car.wheel_forces(v, &q, &[0.0; N_DOF], &rails) {
         for s in 0..2 {
             assert!((w.vertical[s] / share - 1.0).abs() < 1e-9, "{w:?}");
-            assert!(w.lateral[s].abs() < 1e-9 * share, "{w:?}");
+            assert!((w.lateral[s] - spin[s]).abs() < 1e-9 * share, "{w:?}");
         }
     }
 }
@@ -882,8 +976,22 @@ fn bad_car_parameters_name_their_key() {
     check(&|p| p.primary.k[1] = f64::NAN, "k");
     check(&|p| p.wheel_rail.conicity = 0.0, "conicity");
     check(&|p| p.wheel_rail.poisson_ratio = 0.6, "poisson_ratio");
+    check(
+        &|p| p.wheel_rail.spin_creep_coefficients = Some([0.0, 50.0]),
+        "spin_creep_coefficients",
+    );
     assert_eq!(RailCar::dof_names().len(), N_DOF);
     let json = serde_json::to_string(&RailCarParams::metro()).unwrap();
     let back: RailCarParams = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, RailCarParams::metro());
+    // parameters written before spin creep (no `spin_creep`, no `spin_creep_coefficients`) read
+    // as the default, spin creep on
+    let mut old: serde_json::Value = serde_json::from_str(&json).unwrap();
+    old.as_object_mut().unwrap().remove("spin_creep");
+    old["wheel_rail"]
+        .as_object_mut()
+        .unwrap()
+        .remove("spin_creep_coefficients");
+    let back: RailCarParams = serde_json::from_value(old).unwrap();
     assert_eq!(back, RailCarParams::metro());
 }

@@ -359,10 +359,11 @@ fn the_deck_before_the_train_is_the_road_wind_only_run() {
     }
 }
 
-/// The windless rail run without the geometric stiffness is the run before the wind was wired
-/// in, bit for bit: FNV-1a of every history value of `scenarios/rail_girder.toml` (track seed
-/// 3), the number main f9ad01d gives (its CLI outputs and this branch's, before the geometric
-/// stiffness, were compared byte for byte).
+/// The windless rail run without the geometric stiffness and without spin creep is the run
+/// before the wind was wired in, bit for bit: FNV-1a of every history value of
+/// `scenarios/rail_girder.toml` (track seed 3), the number main f9ad01d gives (its CLI outputs
+/// and this branch's, before the geometric stiffness, were compared byte for byte). So
+/// `spin_creep = false` restores the model before spin creep exactly.
 #[test]
 fn windless_rail_runs_are_unchanged() {
     let sc = Scenario::load(&common::repo("scenarios/rail_girder.toml")).unwrap();
@@ -371,6 +372,7 @@ fn windless_rail_runs_are_unchanged() {
     for car in ev.cars.iter_mut() {
         let mut p = car.params.clone();
         p.geometric_stiffness = false;
+        p.spin_creep = false;
         *car = RailCar::new(&p).unwrap();
     }
     let opts = sc.rail_options(&basis, &ev).unwrap();

@@ -106,6 +106,11 @@ pub struct RailCarParams {
     /// suspension model of the first validation (part 1).
     #[serde(default = "yes")]
     pub geometric_stiffness: bool,
+    /// Kalker's spin creep in the wheel–rail law (f₂₃, f₃₃; docs/rail.md §Wheel–rail contact);
+    /// default true. false: the lateral and longitudinal creep alone, the model before spin
+    /// creep bit for bit.
+    #[serde(default = "yes")]
+    pub spin_creep: bool,
 }
 
 fn yes() -> bool {
@@ -153,6 +158,7 @@ impl RailCarParams {
             },
             wheel_rail: WheelRail::default(),
             geometric_stiffness: true,
+            spin_creep: true,
         }
     }
 
@@ -471,6 +477,11 @@ impl RailCar {
             std::array::from_fn(|w| [reaction(a, 15 + 5 * w + Z), reaction(a, 15 + 5 * w + ROLL)])
         };
         let contact = WheelsetContact::new(&p.wheel_rail, p.axle_load())?;
+        let contact = if p.spin_creep {
+            contact
+        } else {
+            contact.without_spin()
+        };
         Ok(Self {
             params: p.clone(),
             m,
@@ -566,13 +577,13 @@ impl RailCar {
         std::array::from_fn(|w| {
             let rail = &rails[w];
             let i = WHEELSET[w];
-            let per_wheel = self
-                .contact
-                .lateral_force_per_wheel(v, q[i], qd[i], q[i + 1], rail);
+            let creep =
+                self.contact
+                    .lateral_forces_per_wheel(v, q[i], qd[i], q[i + 1], qd[i + 1], rail);
             let fl = p
                 .wheel_rail
                 .flange_forces([q[i] - rail.y[0], q[i] - rail.y[1]]);
-            let lateral = [per_wheel + fl[0], per_wheel + fl[1]];
+            let lateral = [creep[0] + fl[0], creep[1] + fl[1]];
             let h = lateral[0] + lateral[1];
             // Constrained rows: contact force = inertia + suspension force on the wheelset.
             let zdd = 0.5 * (rail.z_acc[0] + rail.z_acc[1]);
@@ -662,7 +673,8 @@ pub struct WheelForces {
     /// Vertical wheel loads P (N, compression positive): static share plus the force that holds
     /// the wheelset on the rails.
     pub vertical: [f64; 2],
-    /// Lateral force of the rail on the wheel Q (N, +y): creep and gravitational halves plus the
-    /// flange force of that wheel. Their sum is the wheelset (track-shifting) force.
+    /// Lateral force of the rail on the wheel Q (N, +y): lateral creep and gravitational halves,
+    /// that wheel's spin creep force (with its static part f₂₃ sin δ/r₀ outwards) and its flange
+    /// force. Their sum is the wheelset (track-shifting) force.
     pub lateral: [f64; 2],
 }

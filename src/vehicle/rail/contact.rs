@@ -9,23 +9,26 @@
 //! `−W (λΔy + c/2)/b` (W the axle load): the gravitational stiffness `Wλ/b`. The wheelset centre
 //! height does not change to first order.
 //!
-//! Creep (Kalker's linear theory; spin neglected, see `docs/rail.md`): per wheel `F_x = −f₁₁ ξ_x`,
-//! `F_y = −f₂₂ ξ_y`, `f₁₁ = G a b C₁₁`, `f₂₂ = G a b C₂₂`, with a (rolling direction) and b
-//! (lateral) the semi-axes of the Hertz ellipse under the static wheel load and C₁₁, C₂₂ from
-//! Kalker's table (ν = 0.25). The creepages at speed V are `ξ_x = ∓(λΔy/r₀ + b ψ̇/V)` (left/right)
-//! and `ξ_y = (ẏ_w − v_s)/V − ψ` (v_s the lateral velocity of the rail material, i.e. of the
-//! deck), so on one wheelset
+//! Creep (Kalker's linear theory, forces of the rail on the wheel): per wheel `F_x = −f₁₁ ξ_x`,
+//! `F_y = −f₂₂ ξ_y − f₂₃ ξ_sp`, `M_z = f₂₃ ξ_y − f₃₃ ξ_sp`, `f₁₁ = G a b C₁₁`, `f₂₂ = G a b C₂₂`,
+//! `f₂₃ = G (ab)^{3/2} C₂₃`, `f₃₃ = G (ab)² C₃₃`, with a (rolling direction) and b (lateral) the
+//! semi-axes of the Hertz ellipse under the static wheel load and C_ij from Kalker's table
+//! (ν = 0.25). The creepages at speed V are `ξ_x = ∓(λΔy/r₀ + b ψ̇/V)` (left/right),
+//! `ξ_y = (ẏ_w − v_s)/V − ψ` (v_s the lateral velocity of the rail material, i.e. of the deck)
+//! and the spin `ξ_sp = ψ̇/V ∓ sin δ/r₀` (the normal component of the wheel's angular velocity
+//! over V; δ = arctan λ the contact angle of the straight cone, constant), so on one wheelset the
+//! static spin parts ±f₂₃ sin δ/r₀, ±f₃₃ sin δ/r₀ cancel and
 //!
-//! `F_y = −2f₂₂ (ẏ_w − v_s)/V + 2f₂₂ ψ − W (λΔy + c/2)/b + flange`,
-//! `M_z = −2f₁₁ b (λΔy/r₀ + b ψ̇/V)`.
+//! `F_y = −2f₂₂ (ẏ_w − v_s)/V + 2f₂₂ ψ − 2f₂₃ ψ̇/V − W (λΔy + c/2)/b + flange`,
+//! `M_z = −2f₁₁ b (λΔy/r₀ + b ψ̇/V) + 2f₂₃ ((ẏ_w − v_s)/V − ψ) − 2f₃₃ ψ̇/V`.
 
 use serde::{Deserialize, Serialize};
 
 use crate::shared::error::{positive, KeyError, Names};
 
-/// Kalker's creep coefficients C₁₁ and C₂₂ for Poisson's ratio 0.25 (Kalker 1967, as reproduced
-/// in Garg & Dukkipati 1984, Table 5.1), at x = a/b for a/b ≤ 1 (x = 0.1 … 1.0) and x = 2 − b/a
-/// for a/b > 1 (x = 1.1 … 1.9, i.e. b/a = 0.9 … 0.1); a along the rolling direction.
+/// Kalker's creep coefficients C₁₁, C₂₂, C₂₃ and C₃₃ for Poisson's ratio 0.25 (Kalker 1967, as
+/// reproduced in Garg & Dukkipati 1984, Table 5.1), at x = a/b for a/b ≤ 1 (x = 0.1 … 1.0) and
+/// x = 2 − b/a for a/b > 1 (x = 1.1 … 1.9, i.e. b/a = 0.9 … 0.1); a along the rolling direction.
 const KALKER_X0: f64 = 0.1;
 const KALKER_C11: [f64; 19] = [
     3.31, 3.37, 3.44, 3.53, 3.62, 3.72, 3.81, 3.91, 4.01, 4.12, 4.22, 4.36, 4.54, 4.78, 5.10, 5.57,
@@ -37,10 +40,18 @@ const KALKER_C22: [f64; 19] = [
     2.52, 2.63, 2.75, 2.88, 3.01, 3.14, 3.28, 3.41, 3.54, 3.67, 3.81, 3.99, 4.21, 4.50, 4.90, 5.48,
     6.40, 8.14, 12.8,
 ];
+const KALKER_C23: [f64; 19] = [
+    0.473, 0.603, 0.715, 0.823, 0.929, 1.03, 1.14, 1.25, 1.36, 1.47, 1.59, 1.75, 1.95, 2.23, 2.62,
+    3.24, 4.32, 6.63, 14.6,
+];
+const KALKER_C33: [f64; 19] = [
+    8.28, 4.27, 2.96, 2.32, 1.93, 1.68, 1.50, 1.37, 1.27, 1.19, 1.11, 1.04, 0.965, 0.892, 0.819,
+    0.747, 0.674, 0.601, 0.526,
+];
 
-/// Kalker's C₁₁, C₂₂ (ν = 0.25) at the semi-axis ratio a/b (a rolling direction), linearly
-/// interpolated in the table's coordinate; `None` outside 0.1 ≤ a/b ≤ 10.
-pub fn kalker_c11_c22(a_over_b: f64) -> Option<(f64, f64)> {
+/// Kalker's [C₁₁, C₂₂, C₂₃, C₃₃] (ν = 0.25) at the semi-axis ratio a/b (a rolling direction),
+/// linearly interpolated in the table's coordinate; `None` outside 0.1 ≤ a/b ≤ 10.
+pub fn kalker_coefficients(a_over_b: f64) -> Option<[f64; 4]> {
     if !(a_over_b.is_finite() && a_over_b > 0.0) {
         return None;
     }
@@ -57,7 +68,12 @@ pub fn kalker_c11_c22(a_over_b: f64) -> Option<(f64, f64)> {
     let i = (s.floor() as usize).min(17);
     let t = s - i as f64;
     let lerp = |c: &[f64; 19]| c[i] + t * (c[i + 1] - c[i]);
-    Some((lerp(&KALKER_C11), lerp(&KALKER_C22)))
+    Some([
+        lerp(&KALKER_C11),
+        lerp(&KALKER_C22),
+        lerp(&KALKER_C23),
+        lerp(&KALKER_C33),
+    ])
 }
 
 /// Complete elliptic integrals K(m) and E(m) of the parameter m = e² ∈ [0, 1), by the
@@ -139,6 +155,9 @@ pub struct WheelRail {
     pub poisson_ratio: f64,
     /// Creep coefficients [f₁₁, f₂₂] (N) per wheel, overriding Hertz + Kalker.
     pub creep_coefficients: Option<[f64; 2]>,
+    /// Spin creep coefficients [f₂₃ (N·m), f₃₃ (N·m²)] per wheel, overriding Hertz + Kalker
+    /// (each pair independently of the other).
+    pub spin_creep_coefficients: Option<[f64; 2]>,
 }
 
 impl Default for WheelRail {
@@ -154,6 +173,7 @@ impl Default for WheelRail {
             young_modulus: 210e9,
             poisson_ratio: 0.28,
             creep_coefficients: None,
+            spin_creep_coefficients: None,
         }
     }
 }
@@ -164,7 +184,11 @@ pub struct Creep {
     /// Longitudinal and lateral creep coefficients (N).
     pub f11: f64,
     pub f22: f64,
-    /// Contact ellipse semi-axes (m), a along the rolling direction; 0 when given explicitly.
+    /// Lateral–spin coefficient (N·m) and spin coefficient (N·m²).
+    pub f23: f64,
+    pub f33: f64,
+    /// Contact ellipse semi-axes (m), a along the rolling direction; 0 when every coefficient
+    /// is given explicitly.
     pub a: f64,
     pub b: f64,
 }
@@ -222,6 +246,20 @@ impl WheelRail {
             positive(name, "creep_coefficients", f[0], "f11 (first entry), N")?;
             positive(name, "creep_coefficients", f[1], "f22 (second entry), N")?;
         }
+        if let Some(f) = self.spin_creep_coefficients {
+            positive(
+                name,
+                "spin_creep_coefficients",
+                f[0],
+                "f23 (first entry), N·m",
+            )?;
+            positive(
+                name,
+                "spin_creep_coefficients",
+                f[1],
+                "f33 (second entry), N·m²",
+            )?;
+        }
         Ok(())
     }
 
@@ -232,12 +270,17 @@ impl WheelRail {
 
     /// Creep coefficients under the wheel load `load` (N, > 0): Hertz ellipse of the wheel
     /// (radius r₀ along the rolling direction, straight across) on the rail (straight along,
-    /// crown radius across), Kalker's C₁₁, C₂₂ at its a/b; or the explicit `creep_coefficients`.
+    /// crown radius across), Kalker's C_ij at its a/b; or the explicit `creep_coefficients`
+    /// (f₁₁, f₂₂) and `spin_creep_coefficients` (f₂₃, f₃₃).
     pub fn creep(&self, load: f64) -> Result<Creep, KeyError> {
-        if let Some([f11, f22]) = self.creep_coefficients {
+        if let (Some([f11, f22]), Some([f23, f33])) =
+            (self.creep_coefficients, self.spin_creep_coefficients)
+        {
             return Ok(Creep {
                 f11,
                 f22,
+                f23,
+                f33,
                 a: 0.0,
                 b: 0.0,
             });
@@ -256,23 +299,37 @@ impl WheelRail {
             load,
             e_star,
         );
-        let (c11, c22) = kalker_c11_c22(a / b).ok_or_else(|| {
+        let [c11, c22, c23, c33] = kalker_coefficients(a / b).ok_or_else(|| {
             KeyError::new(
                 "rail_head_radius",
                 format!(
                     "contact ellipse a/b = {:.3} is outside Kalker's table (0.1–10); check \
-                     `wheel_radius` and `rail_head_radius` or give `creep_coefficients`",
+                     `wheel_radius` and `rail_head_radius` or give `creep_coefficients` and \
+                     `spin_creep_coefficients`",
                     a / b
                 ),
             )
         })?;
-        let gab = self.shear_modulus() * a * b;
+        let g = self.shear_modulus();
+        let ab = a * b;
+        let gab = g * ab;
+        let [f11, f22] = self.creep_coefficients.unwrap_or([gab * c11, gab * c22]);
+        let [f23, f33] = self
+            .spin_creep_coefficients
+            .unwrap_or([gab * ab.sqrt() * c23, gab * ab * c33]);
         Ok(Creep {
-            f11: gab * c11,
-            f22: gab * c22,
+            f11,
+            f22,
+            f23,
+            f33,
             a,
             b,
         })
+    }
+
+    /// sin δ of the contact angle δ = arctan λ of the straight cone (–).
+    pub fn sin_contact_angle(&self) -> f64 {
+        self.conicity / (1.0 + self.conicity * self.conicity).sqrt()
     }
 
     /// Kinematic (Klingel) wavelength of a free wheelset 2π√(r₀ b/λ) (m).
@@ -332,73 +389,102 @@ impl RailInput {
 /// ([`input_forces`](Self::input_forces)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WheelsetContact {
-    /// Creep coefficients per wheel (N).
+    /// Creep coefficients per wheel: f₁₁, f₂₂ (N), f₂₃ (N·m), f₃₃ (N·m²); f₂₃ = f₃₃ = 0 without
+    /// spin creep ([`without_spin`](Self::without_spin)).
     pub f11: f64,
     pub f22: f64,
+    pub f23: f64,
+    pub f33: f64,
     /// Static axle load W (N).
     pub axle_load: f64,
     pub r0: f64,
     pub conicity: f64,
     /// Contact-point half distance b (m).
     pub b: f64,
+    /// Static spin creepage magnitude sin δ / r₀ (1/m) of each wheel (left −, right +).
+    pub spin0: f64,
 }
 
 impl WheelsetContact {
-    /// The law of `wheel_rail` under the static axle load `axle_load` (N).
+    /// The law of `wheel_rail` under the static axle load `axle_load` (N), spin creep included.
     pub fn new(wheel_rail: &WheelRail, axle_load: f64) -> Result<Self, KeyError> {
         let c = wheel_rail.creep(0.5 * axle_load)?;
         Ok(Self {
             f11: c.f11,
             f22: c.f22,
+            f23: c.f23,
+            f33: c.f33,
             axle_load,
             r0: wheel_rail.wheel_radius,
             conicity: wheel_rail.conicity,
             b: wheel_rail.contact_half_distance,
+            spin0: wheel_rail.sin_contact_angle() / wheel_rail.wheel_radius,
         })
+    }
+
+    /// The same law without spin creep (f₂₃ = f₃₃ = 0): every force is then that of the
+    /// lateral and longitudinal creep alone, bit for bit.
+    pub fn without_spin(self) -> Self {
+        Self {
+            f23: 0.0,
+            f33: 0.0,
+            ..self
+        }
     }
 
     /// Stiffness and damping (rows: force on y, moment on ψ; columns: y, ψ) of the contact at
     /// speed `v` (m/s, > 0): the forces are `−K [y, ψ] − C [ẏ, ψ̇]`. K is not symmetric (creep
     /// forces are not conservative): that is what makes hunting possible.
     pub fn matrices(&self, v: f64) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {
-        let (f11, f22, b) = (self.f11, self.f22, self.b);
+        let (f11, f22, f23, b) = (self.f11, self.f22, self.f23, self.b);
         let k = [
             [self.axle_load * self.conicity / b, -2.0 * f22],
-            [2.0 * f11 * b * self.conicity / self.r0, 0.0],
+            [2.0 * f11 * b * self.conicity / self.r0, 2.0 * f23],
         ];
-        let c = [[2.0 * f22 / v, 0.0], [0.0, 2.0 * f11 * b * b / v]];
+        let c = [
+            [2.0 * f22 / v, 2.0 * f23 / v],
+            [-2.0 * f23 / v, 2.0 * f11 * b * b / v + 2.0 * self.f33 / v],
+        ];
         (k, c)
     }
 
     /// The forces the rails impose on (y, ψ) at speed `v`: alignment through the gravitational
     /// stiffness and the rolling-radius difference, cant through gravity, and the support's
-    /// lateral velocity through the lateral creepage.
+    /// lateral velocity through the lateral creepage (with its spin coupling f₂₃ on ψ).
     #[inline]
     pub fn input_forces(&self, v: f64, rail: &RailInput) -> [f64; 2] {
         let ya = rail.alignment();
         let w = self.axle_load;
+        let vs = rail.support_lateral_velocity;
         [
-            w * (self.conicity * ya - 0.5 * rail.cross_level()) / self.b
-                + 2.0 * self.f22 * rail.support_lateral_velocity / v,
-            2.0 * self.f11 * self.b * self.conicity * ya / self.r0,
+            w * (self.conicity * ya - 0.5 * rail.cross_level()) / self.b + 2.0 * self.f22 * vs / v,
+            2.0 * self.f11 * self.b * self.conicity * ya / self.r0 - 2.0 * self.f23 * vs / v,
         ]
     }
 
-    /// Lateral force of each rail on its wheel (N, +y) without the flange: half of
-    /// the creep and gravitational force each (the two wheels' creepages are equal).
+    /// Lateral force of each rail on its wheel ([left, right], N, +y) without the flange: half
+    /// of the lateral creep and gravitational force each (the two wheels' lateral creepages
+    /// are equal) plus that wheel's spin creep force −f₂₃ ξ_sp, whose static parts
+    /// ±f₂₃ sin δ/r₀ (outwards on both wheels) cancel in the sum.
     #[inline]
-    pub fn lateral_force_per_wheel(
+    pub fn lateral_forces_per_wheel(
         &self,
         v: f64,
         y: f64,
         yd: f64,
         psi: f64,
+        psid: f64,
         rail: &RailInput,
-    ) -> f64 {
+    ) -> [f64; 2] {
         let dy = y - rail.alignment();
         let creep = -2.0 * self.f22 * ((yd - rail.support_lateral_velocity) / v - psi);
         let gravity = -self.axle_load * (self.conicity * dy + 0.5 * rail.cross_level()) / self.b;
-        0.5 * (creep + gravity)
+        let half = 0.5 * (creep + gravity);
+        let spin = psid / v;
+        [
+            half - self.f23 * (spin - self.spin0),
+            half - self.f23 * (spin + self.spin0),
+        ]
     }
 }
 
@@ -444,33 +530,141 @@ mod tests {
     fn kalker_table_limits_and_interpolation() {
         // Narrow contact (a/b → 0): C₁₁ → π²/(4(1 − ν)), C₂₂ → π²/4 (Kalker); the table at a/b =
         // 0.1 lies just above these limits.
-        let (c11, c22) = kalker_c11_c22(0.1).unwrap();
+        let [c11, c22, ..] = kalker_coefficients(0.1).unwrap();
         let pi2 = std::f64::consts::PI.powi(2);
         let (l11, l22) = (pi2 / (4.0 * 0.75), pi2 / 4.0);
         assert!(c11 > l11 && c11 < 1.02 * l11, "{c11} vs {l11}");
         assert!(c22 > l22 && c22 < 1.03 * l22, "{c22} vs {l22}");
-        assert_eq!(kalker_c11_c22(1.0), Some((4.12, 3.67)));
+        // the circular contact's row of the table
+        assert_eq!(kalker_coefficients(1.0), Some([4.12, 3.67, 1.47, 1.19]));
         // at a node the interpolation returns the table entry (to the round-off of 2 − 1/(a/b))
-        let (c11, c22) = kalker_c11_c22(2.0).unwrap();
-        assert!((c11 - 5.10).abs() < 1e-12 && (c22 - 4.90).abs() < 1e-12);
-        let (m11, _) = kalker_c11_c22(0.55).unwrap();
+        let c = kalker_coefficients(2.0).unwrap();
+        for (x, t) in c.iter().zip([5.10, 4.90, 2.62, 0.819]) {
+            assert!((x - t).abs() < 1e-12, "{c:?}");
+        }
+        let [m11, _, m23, m33] = kalker_coefficients(0.55).unwrap();
         assert!((m11 - 0.5 * (3.62 + 3.72)).abs() < 1e-12);
-        assert!(kalker_c11_c22(0.05).is_none() && kalker_c11_c22(11.0).is_none());
-        for w in KALKER_C11.windows(2).chain(KALKER_C22.windows(2)) {
+        assert!((m23 - 0.5 * (0.929 + 1.03)).abs() < 1e-12);
+        assert!((m33 - 0.5 * (1.93 + 1.68)).abs() < 1e-12);
+        assert!(kalker_coefficients(0.05).is_none() && kalker_coefficients(11.0).is_none());
+        // C₁₁, C₂₂, C₂₃ grow and C₃₃ falls as the ellipse lengthens along the rolling direction
+        for w in KALKER_C11
+            .windows(2)
+            .chain(KALKER_C22.windows(2))
+            .chain(KALKER_C23.windows(2))
+        {
             assert!(w[1] > w[0]);
         }
+        assert!(KALKER_C33.windows(2).all(|w| w[1] < w[0]));
     }
 
     #[test]
     fn default_contact_gives_usual_creep_coefficients() {
         // ≈ 10 MN per wheel for a 60–70 kN wheel load (the usual order for such wheels).
-        let c = WheelRail::default().creep(65e3).unwrap();
+        let w = WheelRail::default();
+        let c = w.creep(65e3).unwrap();
         assert!(c.a > c.b && c.a < 0.01 && c.b > 0.003, "{c:?}");
         assert!(
             c.f11 > 5e6 && c.f11 < 2e7 && c.f22 > 5e6 && c.f22 < 2e7,
             "{c:?}"
         );
+        // the spin coefficients by hand from the same ellipse and the interpolated table
+        let [c11, c22, c23, c33] = kalker_coefficients(c.a / c.b).unwrap();
+        let (g, ab) = (w.shear_modulus(), c.a * c.b);
+        assert!((c.f11 / (g * ab * c11) - 1.0).abs() < 1e-15);
+        assert!((c.f22 / (g * ab * c22) - 1.0).abs() < 1e-15);
+        assert!((c.f23 / (g * ab.powf(1.5) * c23) - 1.0).abs() < 1e-14);
+        assert!((c.f33 / (g * ab * ab * c33) - 1.0).abs() < 1e-14);
         assert!(WheelRail::default().creep(-1.0).is_err());
+    }
+
+    #[test]
+    fn creep_overrides_replace_their_own_pair_only() {
+        let base = WheelRail::default();
+        let c0 = base.creep(57e3).unwrap();
+        let w = WheelRail {
+            creep_coefficients: Some([1e7, 9e6]),
+            ..base.clone()
+        };
+        let c = w.creep(57e3).unwrap();
+        assert_eq!((c.f11, c.f22, c.f23, c.f33), (1e7, 9e6, c0.f23, c0.f33));
+        let w = WheelRail {
+            spin_creep_coefficients: Some([2e4, 60.0]),
+            ..base.clone()
+        };
+        let c = w.creep(57e3).unwrap();
+        assert_eq!((c.f11, c.f22, c.f23, c.f33), (c0.f11, c0.f22, 2e4, 60.0));
+        let w = WheelRail {
+            creep_coefficients: Some([1e7, 9e6]),
+            spin_creep_coefficients: Some([2e4, 60.0]),
+            ..base.clone()
+        };
+        // every coefficient given: no ellipse, any load
+        let c = w.creep(-1.0).unwrap();
+        assert_eq!(
+            (c.f11, c.f22, c.f23, c.f33, c.a),
+            (1e7, 9e6, 2e4, 60.0, 0.0)
+        );
+        let bad = WheelRail {
+            spin_creep_coefficients: Some([2e4, -1.0]),
+            ..base
+        };
+        let e = bad.validate_named(&|k| format!("`{k}`")).unwrap_err();
+        assert!(e.to_string().contains("spin_creep_coefficients"), "{e}");
+    }
+
+    /// Per wheel: F_y = −f₂₂ξ_y − f₂₃ξ_sp and M_z = f₂₃ξ_y − f₃₃ξ_sp with ξ_sp = ψ̇/V ∓ sin δ/r₀,
+    /// written out for the two wheels and summed, against the wheelset law.
+    #[test]
+    fn wheelset_law_is_the_sum_of_the_two_wheels_kalker_forces() {
+        let w = WheelRail::default();
+        let law = WheelsetContact::new(&w, 114e3).unwrap();
+        assert!(law.f23 > 0.0 && law.f33 > 0.0);
+        let (v, y, yd, psi, psid) = (20.0, 2e-3, 0.01, 1e-3, 4e-3);
+        let rail = RailInput {
+            support_lateral_velocity: 3e-3,
+            ..RailInput::default()
+        };
+        let xi_y = (yd - 3e-3) / v - psi;
+        let delta = w.conicity.atan();
+        let (mut fy, mut mz) = (0.0, 0.0);
+        let mut q = [0.0; 2];
+        for (side, sign) in [(0, -1.0), (1, 1.0)] {
+            let xi_sp = psid / v + sign * delta.sin() / w.wheel_radius;
+            let fy_wheel = -law.f22 * xi_y - law.f23 * xi_sp;
+            fy += fy_wheel;
+            mz += law.f23 * xi_y - law.f33 * xi_sp;
+            // the gravitational stiffness shares its force equally
+            q[side] = fy_wheel - 0.5 * law.axle_load * law.conicity * y / law.b;
+            // longitudinal creep F_x = −f₁₁ξ_x at y = ±b, ξ_x = ∓(λy/r₀ + bψ̇/V): M_z = −y F_x
+            let xi_x = sign * (w.conicity * y / w.wheel_radius + law.b * psid / v);
+            mz -= -sign * law.b * (-law.f11 * xi_x);
+        }
+        fy -= law.axle_load * law.conicity * y / law.b;
+        let (k, c) = law.matrices(v);
+        let inp = law.input_forces(v, &rail);
+        let lib = [
+            -(k[0][0] * y + k[0][1] * psi + c[0][0] * yd + c[0][1] * psid) + inp[0],
+            -(k[1][0] * y + k[1][1] * psi + c[1][0] * yd + c[1][1] * psid) + inp[1],
+        ];
+        assert!((lib[0] - fy).abs() < 1e-9 * fy.abs(), "{lib:?} vs {fy}");
+        assert!((lib[1] - mz).abs() < 1e-9 * mz.abs(), "{lib:?} vs {mz}");
+        let per_wheel = law.lateral_forces_per_wheel(v, y, yd, psi, psid, &rail);
+        for s in 0..2 {
+            assert!(
+                (per_wheel[s] - q[s]).abs() < 1e-9 * q[s].abs(),
+                "{per_wheel:?} vs {q:?}"
+            );
+        }
+        // the static spin forces point outwards and cancel in the sum
+        let still = law.lateral_forces_per_wheel(v, 0.0, 0.0, 0.0, 0.0, &RailInput::default());
+        assert!(still[0] > 0.0 && still[1] < 0.0 && (still[0] + still[1]).abs() < 1e-9);
+        assert!((still[0] - law.f23 * delta.sin() / w.wheel_radius).abs() < 1e-9);
+        // without spin the forces are the lateral creep alone
+        let off = law.without_spin();
+        let (k0, c0) = off.matrices(v);
+        assert_eq!((k0[1][1], c0[0][1], c0[1][0]), (0.0, 0.0, 0.0));
+        assert_eq!(c0[1][1], 2.0 * law.f11 * law.b * law.b / v);
     }
 
     #[test]
