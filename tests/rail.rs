@@ -509,9 +509,9 @@ fn uniform_rail_shift_moves_the_car_rigidly() {
     let share = 0.5 * p.axle_load();
     let spin = static_spin_forces(&car);
     for w in car.wheel_forces(v, &q, &[0.0; N_DOF], &rails) {
-        for s in 0..2 {
-            assert!((w.vertical[s] / share - 1.0).abs() < 1e-9, "{w:?}");
-            assert!((w.lateral[s] - spin[s]).abs() < 1e-9 * share, "{w:?}");
+        for ((load, lateral), spin) in w.vertical.iter().zip(&w.lateral).zip(spin) {
+            assert!((load / share - 1.0).abs() < 1e-9, "{w:?}");
+            assert!((lateral - spin).abs() < 1e-9 * share, "{w:?}");
         }
     }
 }
