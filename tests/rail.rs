@@ -369,12 +369,15 @@ fn critical_speed_matches_an_independent_lateral_eigenanalysis() {
 // Stiff suspensions: the car becomes a rigid mass
 // ---------------------------------------------------------------------------------------------
 
-/// The static spin creep force of the rail on each wheel of a centred wheelset [left, right]
-/// (N): −f₂₃ξ_sp with ξ_sp = ∓sin δ/r₀, δ = arctan λ, i.e. outwards on both wheels.
+/// The static contact-angle forces of the rail on each wheel of a centred wheelset [left,
+/// right] (N): the spin creep force −f₂₃ξ_sp with ξ_sp = ∓sin δ/r₀, δ = arctan λ (outwards on
+/// both wheels), plus the lateral part ∓(W/2) sin δ of the static normal force (inwards).
 fn static_spin_forces(car: &RailCar) -> [f64; 2] {
     let wr = &car.params.wheel_rail;
-    let f = car.contact.f23 * wr.conicity.atan().sin() / wr.wheel_radius;
-    assert!(f > 2e3, "{f} N: spin creep on");
+    let sin_d = wr.conicity.atan().sin();
+    let spin = car.contact.f23 * sin_d / wr.wheel_radius;
+    assert!(spin > 2e3, "{spin} N: spin creep on");
+    let f = spin - 0.5 * car.params.axle_load() * sin_d;
     [f, -f]
 }
 
@@ -416,7 +419,10 @@ fn stiff_car_is_a_rigid_mass() {
     for w in &f {
         for s in 0..2 {
             assert!((w.vertical[s] / share - 1.0).abs() < 1e-14, "{w:?}");
-            assert!((w.lateral[s] - spin[s]).abs() < 1e-12 * spin[0], "{w:?}");
+            assert!(
+                (w.lateral[s] - spin[s]).abs() < 1e-12 * spin[0].abs(),
+                "{w:?}"
+            );
         }
     }
     let (a, omega) = (1e-3, TAU * 2.0);

@@ -403,6 +403,9 @@ pub struct WheelsetContact {
     pub b: f64,
     /// Static spin creepage magnitude sin δ / r₀ (1/m) of each wheel (left −, right +).
     pub spin0: f64,
+    /// Lateral component (W/2) sin δ (N) of each wheel's static normal force on the cone's
+    /// tilted contact, inwards on both wheels (left −y, right +y); 0 without spin creep.
+    pub normal0: f64,
 }
 
 impl WheelsetContact {
@@ -419,15 +422,18 @@ impl WheelsetContact {
             conicity: wheel_rail.conicity,
             b: wheel_rail.contact_half_distance,
             spin0: wheel_rail.sin_contact_angle() / wheel_rail.wheel_radius,
+            normal0: 0.5 * axle_load * wheel_rail.sin_contact_angle(),
         })
     }
 
-    /// The same law without spin creep (f₂₃ = f₃₃ = 0): every force is then that of the
-    /// lateral and longitudinal creep alone, bit for bit.
+    /// The same law without spin creep (f₂₃ = f₃₃ = 0) and without the static contact-angle
+    /// parts of each wheel's Q: every force is then that of the lateral and longitudinal creep
+    /// alone, bit for bit the model before spin creep.
     pub fn without_spin(self) -> Self {
         Self {
             f23: 0.0,
             f33: 0.0,
+            normal0: 0.0,
             ..self
         }
     }
@@ -464,8 +470,10 @@ impl WheelsetContact {
 
     /// Lateral force of each rail on its wheel ([left, right], N, +y) without the flange: half
     /// of the lateral creep and gravitational force each (the two wheels' lateral creepages
-    /// are equal) plus that wheel's spin creep force −f₂₃ ξ_sp, whose static parts
-    /// ±f₂₃ sin δ/r₀ (outwards on both wheels) cancel in the sum.
+    /// are equal), that wheel's spin creep force −f₂₃ ξ_sp, whose static parts ±f₂₃ sin δ/r₀
+    /// push both wheels outwards, and the lateral part ∓(W/2) sin δ of its static normal force
+    /// on the tilted contact, which pulls both inwards. Both static pairs cancel in the sum; per
+    /// wheel they leave sin δ (f₂₃/r₀ − W/2) outwards (−0.58 kN for the metro preset: inwards).
     #[inline]
     pub fn lateral_forces_per_wheel(
         &self,
@@ -482,8 +490,8 @@ impl WheelsetContact {
         let half = 0.5 * (creep + gravity);
         let spin = psid / v;
         [
-            half - self.f23 * (spin - self.spin0),
-            half - self.f23 * (spin + self.spin0),
+            half - self.f23 * (spin - self.spin0) - self.normal0,
+            half - self.f23 * (spin + self.spin0) + self.normal0,
         ]
     }
 }
@@ -634,8 +642,10 @@ mod tests {
             let fy_wheel = -law.f22 * xi_y - law.f23 * xi_sp;
             fy += fy_wheel;
             mz += law.f23 * xi_y - law.f33 * xi_sp;
-            // the gravitational stiffness shares its force equally
-            q[side] = fy_wheel - 0.5 * law.axle_load * law.conicity * y / law.b;
+            // the gravitational stiffness shares its force equally; the static normal force
+            // on the tilted contact pulls each wheel inwards by (W/2) sin δ
+            q[side] = fy_wheel - 0.5 * law.axle_load * law.conicity * y / law.b
+                + sign * 0.5 * law.axle_load * delta.sin();
             // longitudinal creep F_x = −f₁₁ξ_x at y = ±b, ξ_x = ∓(λy/r₀ + bψ̇/V): M_z = −y F_x
             let xi_x = sign * (w.conicity * y / w.wheel_radius + law.b * psid / v);
             mz -= -sign * law.b * (-law.f11 * xi_x);
@@ -656,10 +666,12 @@ mod tests {
                 "{per_wheel:?} vs {q:?}"
             );
         }
-        // the static spin forces point outwards and cancel in the sum
+        // the static spin forces point outwards, the normal forces' lateral parts inwards; both
+        // pairs cancel in the sum (the metro preset: net inwards)
         let still = law.lateral_forces_per_wheel(v, 0.0, 0.0, 0.0, 0.0, &RailInput::default());
-        assert!(still[0] > 0.0 && still[1] < 0.0 && (still[0] + still[1]).abs() < 1e-9);
-        assert!((still[0] - law.f23 * delta.sin() / w.wheel_radius).abs() < 1e-9);
+        let net = delta.sin() * (law.f23 / w.wheel_radius - 0.5 * law.axle_load);
+        assert!(net < 0.0 && (still[0] + still[1]).abs() < 1e-9);
+        assert!((still[0] - net).abs() < 1e-9 && (still[1] + net).abs() < 1e-9);
         // without spin the forces are the lateral creep alone
         let off = law.without_spin();
         let (k0, c0) = off.matrices(v);
