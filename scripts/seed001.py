@@ -43,7 +43,8 @@ GAP_M = 75.0  # 75 m apart (front axle to front axle)
 ROUGHNESS_A = 16e-6  # Dodds-Robson A (m^3/cycle), 8 correlated profiles (2 per lane, 4 lanes)
 I_U, I_W = 0.08, 0.06  # the seed's turbulence intensities
 SPIN_UP_S = 120.0
-APPROACH_M = 100.0
+APPROACH_M = 100.0  # the vehicles' run-in before the deck (solver.approach, roughness.approach_m)
+ENTRY_RAMP_S = 0.0  # [vehicle_wind] entry_ramp_s; 0: no ramp, the second pass (--entry-ramp, --approach)
 FREE_VIBRATION_S = 5.0
 WHEELBASE_M = 8.0
 # light truck: seed 001's A = 10.5 m^2, h_v = 1.5 m, axles 3 m before / 5 m behind the CG,
@@ -141,7 +142,7 @@ ratio = 0.005                      # seed 001: 0.5 %
 
 [solver]
 dt = 0.01
-approach = {APPROACH_M:g}
+approach = {APPROACH_M:g}{"" if APPROACH_M == 100.0 else "                   # covers the entry ramp at 130 km/h"}
 free_vibration = {FREE_VIBRATION_S:g}
 contact = "unilateral"
 tyre_lateral = "slip"              # slip-angle tyres: C_alpha/W = 5.44 /rad, mu = 0.5 (placeholders)
@@ -174,7 +175,7 @@ spectrum = "dodds-robson"
 a = {ROUGHNESS_A:g}                       # seed 001: A = 16e-6 m^3/cycle
 w1 = 2.0
 w2 = 2.0                           # 8 correlated profiles: two wheel paths per lane, rho_r = 4
-"""
+""" + ("" if APPROACH_M == 100.0 else f"approach_m = {APPROACH_M:g}                  # the vehicles start here: covers the entry ramp\n")
     if model:
         s += f"""
 [wind]
@@ -194,7 +195,7 @@ spin_up_s = {SPIN_UP_S:g}
 """ + deck_block(model) + f"""
 [vehicle_wind]
 air_density = 1.225
-
+""" + (f"entry_ramp_s = {ENTRY_RAMP_S:g}                # wind loads rise over each truck's first {ENTRY_RAMP_S:g} s (docs/vehicles.md)\n" if ENTRY_RAMP_S else "") + f"""
 [vehicle_wind.classes.light_truck]
 coefficients = "T1"                # placeholder coefficients (docs/vehicles.md), NOT measured
 area_m2 = 10.5                     # seed 001
@@ -452,6 +453,7 @@ def write_csv(path, rows):
 
 
 def main():
+    global OUT, APPROACH_M, ENTRY_RAMP_S
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--wvb", default="/work/bin/wvb-seed001c")
     ap.add_argument("--work", default="/tmp/seed001c")
@@ -462,14 +464,24 @@ def main():
     ap.add_argument("--plot-only", action="store_true", help="only the plots and tables from the csv files")
     ap.add_argument("--finish-from-log", help="the driver's output of a pass that stopped after its campaigns")
     ap.add_argument("--deck-modes", action="store_true", help="only buffeting_deck_modes.csv (min_deck_fraction)")
+    ap.add_argument("--entry-ramp", type=float, default=0.0, help="[vehicle_wind] entry_ramp_s (s); 0: none")
+    ap.add_argument("--approach", type=float, default=APPROACH_M, help="solver.approach and roughness.approach_m (m)")
+    ap.add_argument("--speeds", default=",".join(f"{v:g}" for v in SPEEDS), help="convoy speeds (km/h) of the campaigns")
+    ap.add_argument("--cases-at", default="", help="case=V,... : run these cases at this speed only (the --speeds for the rest)")
+    ap.add_argument("--out", default=str(OUT), help="where the csv files, tables and plots go")
+    ap.add_argument("--buffeting-from", help="a buffeting.csv to reuse instead of running `wvb wind buffeting`")
     args = ap.parse_args()
+    OUT, APPROACH_M, ENTRY_RAMP_S = pathlib.Path(args.out), args.approach, args.entry_ramp
     args.samples = {k: int(v) for k, v in (x.split("=") for x in args.samples.split(","))}
     work = pathlib.Path(args.work)
 
-    # committed scenarios: the reference case and the rigid-road accident scenario
+    # committed scenarios: the reference case and the rigid-road accident scenario; with the
+    # entry ramp or another approach the reference case goes beside that pass's tables
     (ROOT / "scenarios" / "seed001_convoy_80kmh.csv").write_text(convoy_csv(80.0))
-    (ROOT / "scenarios" / "seed001_case.toml").write_text(
-        scenario("lu", 80.0, 16, WINDS, "seed001_convoy_80kmh.csv", name="seed001_case")[1]
+    second_pass = ENTRY_RAMP_S == 0.0 and APPROACH_M == 100.0
+    OUT.mkdir(parents=True, exist_ok=True)
+    (ROOT / "scenarios" / "seed001_case.toml" if second_pass else OUT / "seed001_case.toml").write_text(
+        scenario("lu", 80.0, 16, WINDS, "seed001_convoy_80kmh.csv" if second_pass else "../../../scenarios/seed001_convoy_80kmh.csv", name="seed001_case")[1]
     )
     (ROOT / "scenarios" / "seed001_trucks.toml").write_text(trucks_scenario())
     if args.only_scenarios:
@@ -494,14 +506,19 @@ def main():
         for v in SPEEDS:
             (work / f"convoy_{v:g}kmh.csv").write_text(convoy_csv(v))
         cases = args.cases.split(",")
-        jobs = [(c, v, args.samples[c]) for c in cases for v in SPEEDS]
+        speeds = [float(v) for v in args.speeds.split(",")]
+        at = {c: [float(v)] for c, v in (x.split("=") for x in args.cases_at.split(",") if x)}
+        jobs = [(c, v, args.samples[c]) for c in cases for v in at.get(c, speeds)]
         jobs.sort(key=lambda j: (j[0] != "qs", j[1]))  # the slow qs campaigns first
         t0 = time.monotonic()
         load = open(OUT / "logs" / "load.txt", "w")
         done = []
         with cf.ThreadPoolExecutor(args.jobs) as ex:
             futs = [ex.submit(campaign_job, args, *j) for j in jobs]
-            futs += [ex.submit(buffeting_job, args, m, u) for m in MODELS for u in (WINDS_QS if m in ("qs", "lqs") else WINDS) if "lu" in cases]
+            if args.buffeting_from:  # the frequency domain does not see the vehicles: reuse a pass's
+                done += [dict(r, wind_mps=float(r["wind_mps"]), rc=int(r["rc"]), cpu_s=float(r["cpu_s"])) for r in csv.DictReader(open(args.buffeting_from))]
+            else:
+                futs += [ex.submit(buffeting_job, args, m, u) for m in MODELS for u in (WINDS_QS if m in ("qs", "lqs") else WINDS) if "lu" in cases]
             for f in cf.as_completed(futs):
                 r = f.result()
                 done.append(r)
@@ -528,7 +545,7 @@ def finish(args, work, cases, done, t0):
     probes = []
     if "lu" in cases:
         with cf.ThreadPoolExecutor(args.jobs) as ex:
-            futs = [ex.submit(probe_job, args, v, u) for v in SPEEDS for u in (15.0, 25.0, 35.0)]
+            futs = [ex.submit(probe_job, args, v, u) for v in sorted({r["speed_kmh"] for r in camp if r["case"] == "lu"}) for u in (15.0, 25.0, 35.0)]
             probes = [f.result() for f in futs]
     rc, wall, cpu = timed(
         [args.wvb, "vehicle", "accident", str(ROOT / "scenarios" / "seed001_trucks.toml"),
@@ -543,7 +560,7 @@ def finish(args, work, cases, done, t0):
     write_csv(OUT / "study.csv", collect(work, camp, buf))
     (OUT / "logs" / "cost.json").write_text(json.dumps(dict(
         wall_s=round(total, 1), campaigns_cpu_s=round(sum(r["cpu_s"] for r in camp), 1),
-        buffeting_cpu_s=round(sum(r["cpu_s"] for r in buf), 1), probes_cpu_s=round(sum(r["cpu_s"] for r in probes), 1),
+        buffeting_cpu_s=0.0 if args.buffeting_from else round(sum(r["cpu_s"] for r in buf), 1), buffeting_from=args.buffeting_from, probes_cpu_s=round(sum(r["cpu_s"] for r in probes), 1),
         accident_cpu_s=round(cpu, 2), jobs=args.jobs, wvb=args.wvb), indent=1))
     for r in camp:
         sfile = work / f"{r['name']}.summary.txt"
