@@ -706,7 +706,23 @@ def tables():
         nw = len(WINDS_QS if r["case"] in ("qs", "lqs") else WINDS) if r["case"] != "calm" else 1
         ns = int(r["samples"]) * nw
         out.append(f"{r['name']} | {ns} | {r['rc']} | {float(r['wall_s']):.1f} | {float(r['cpu_s']):.1f} | {float(r['cpu_s']) / ns:.2f}")
-    (OUT / "tables.md").write_text("# Tables of the seed 001 study, second pass (written by scripts/seed001.py)\n\n" + "\n".join(out) + "\n")
+    base_file = ROOT / "results" / "seed001" / "study.csv"
+    if ENTRY_RAMP_S and base_file.exists():
+        # the same cells of the second pass (no ramp, 100 m approach): what the start transient did
+        base = list(csv.DictReader(open(base_file)))
+        out.append(f"\n## Against the second pass (no ramp, 100 m approach): k/n of samples per flag, second pass -> entry ramp {ENTRY_RAMP_S:g} s\n")
+        out.append("case | V (km/h) | U (m/s) | side-slip | yaw | overturning | lift-off | min wheel force / static (mean) | max seat a_v (mean, m/s²) | lane offset (median, m)")
+        out.append("---|---|---|---|---|---|---|---|---|---")
+        for r in rows:
+            b = [x for x in base if x["case"] == r["case"] and float(x["speed_kmh"]) == r["speed_kmh"] and x["wind_mps"] not in ("", None) and float(x["wind_mps"]) == r["wind_mps"]]
+            if not b or r["case"] == "calm":
+                continue
+            b = b[0]
+            fl = lambda k: f"{float(b['n_' + k]):.0f}/{float(b['n_ok']):.0f} -> {r['n_' + k]:.0f}/{r['n_ok']:.0f}"
+            nums = " | ".join(f"{float(b[k]):{f}} -> {r[k]:{f}}" for k, f in (("min_wheel_force_ratio_mean", ".3f"), ("max_av_mean", ".3f"), ("max_lane_offset_median_m", ".3g")))
+            out.append(f"{r['case']} | {r['speed_kmh']:g} | {r['wind_mps']:g} | {fl('side_slip')} | {fl('yaw')} | {fl('overturning')} | {fl('lift_off')} | {nums}")
+    title = f"third pass, with the entry ramp ({ENTRY_RAMP_S:g} s, approach {APPROACH_M:g} m)" if ENTRY_RAMP_S else "second pass"
+    (OUT / "tables.md").write_text(f"# Tables of the seed 001 study, {title} (written by scripts/seed001.py)\n\n" + "\n".join(out) + "\n")
 
 
 def plots():
