@@ -683,7 +683,8 @@ def tables():
         for c in MODELS + ["none"]:
             vs = [v for v in SPEEDS if (r := pick(rows, c, v, u)) and g(r, "n_overturning") > 0]
             if any(pick(rows, c, v, u) for v in SPEEDS):
-                cells.append(f"{c} {min(vs):g}" if vs else f"{c} none")
+                ran = "/".join(f"{v:g}" for v in SPEEDS if pick(rows, c, v, u))
+                cells.append(f"{c} {min(vs):g}" if vs else f"{c} none of {ran}")
         out.append(f"{u:g} | {fmtv(road_speed(u, 'overturn_wind_mps'))} | {fmtv(road_speed(u, 'sideslip_wind_mps'))} | " + ", ".join(cells))
 
     probes = list(csv.DictReader(open(OUT / "probes.csv")))
