@@ -120,6 +120,20 @@ def lost(r):
     return r["n_yaw"] > 0 or r["n_overturning"] > 0
 
 
+def crossover(pick, v, p):
+    """U* (m/s) where the smooth deck's mean a_v crosses the windless rough deck's, as text."""
+    calm = pick.get(("calm", v, 0.0))
+    pts = [(u, pick[("smooth", v, u)]) for u in WINDS if ("smooth", v, u) in pick]
+    for (ua, ra), (ub, rb) in zip(pts, pts[1:]):
+        if lost(ra) or lost(rb) or not calm:
+            break
+        a, b, c = ra[p + "_av_mean"], rb[p + "_av_mean"], calm[p + "_av_mean"]
+        if a <= c <= b:
+            return f"{ua * (c / a) ** (math.log(ub / ua) / math.log(b / a)):.1f}"
+    last = max((u for u, r in pts if not lost(r)), default=None)
+    return f"not bracketed: below {last:g} m/s the smooth deck stays under it, above a truck loses control" if last else "–"
+
+
 def load_rows():
     rows = list(csv.DictReader(open(OUT / "comfort_seat.csv")))
     for r in rows:
@@ -153,24 +167,33 @@ def tables(jobs):
                     f"{lab[case]} | {v:g} | {'–' if case == 'calm' else f'{u:g}'} | {r['n']:.0f} | {av('seat')} | {lvl(r, 'seat')} | {av('cg')} | {lvl(r, 'cg')} | "
                     f"{r['ratio_seat_cg_mean']:.3f} [{r['ratio_seat_cg_min']:.3f}, {r['ratio_seat_cg_max']:.3f}] | {nl:.0f}/{r['n']:.0f}"
                 )
-    out.append("\n### Roughness against wind at the seat (and at the CG): smooth deck / rough deck, and no wind / wind\n")
-    out.append("ratios of the mean a_v; below 1/√2 the roughness carries more than half of a_v² (if the two add in quadrature);")
+    out.append("\n### Roughness against wind: smooth / rough deck, roughness share of a_v², quadrature check\n")
+    out.append("ratios of the mean a_v over the samples. share: (rough deck, no wind)² / (rough deck, wind)², the part of a_v²")
+    out.append("the roughness alone gives; quad: √(no wind² + smooth²) / rough, 1 if roughness and wind add in quadrature;")
     out.append("– where a truck lost control on the rough or the smooth deck\n")
-    out.append("V (km/h) | U (m/s) | seat: smooth / rough | seat: rough no wind / rough wind | CG: smooth / rough | CG: rough no wind / rough wind")
-    out.append("---|---|---|---|---|---")
+    out.append("V (km/h) | U (m/s) | seat: smooth / rough | seat: share | seat: quad | CG: smooth / rough | CG: share | CG: quad")
+    out.append("---|---|---|---|---|---|---|---")
     for v in SPEEDS:
         calm = pick.get(("calm", v, 0.0))
         for u in WINDS:
             r, s = pick.get(("lu", v, u)), pick.get(("smooth", v, u))
-            if not r or not s:
+            if not r or not s or not calm:
                 continue
             if lost(r) or lost(s):
-                out.append(f"{v:g} | {u:g} | – | – | – | –")
+                out.append(f"{v:g} | {u:g} | – | – | – | – | – | –")
                 continue
             cells = []
             for p in PLACES:
-                cells += [f"{s[p + '_av_mean'] / r[p + '_av_mean']:.2f}", f"{calm[p + '_av_mean'] / r[p + '_av_mean']:.2f}" if calm else "–"]
-            out.append(f"{v:g} | {u:g} | {cells[0]} | {cells[1]} | {cells[2]} | {cells[3]}")
+                a, w, c = r[p + "_av_mean"], s[p + "_av_mean"], calm[p + "_av_mean"]
+                cells += [f"{w / a:.2f}", f"{(c / a) ** 2:.2f}", f"{math.hypot(c, w) / a:.3f}"]
+            out.append(f"{v:g} | {u:g} | " + " | ".join(cells))
+    out.append("\n### Wind speed at which the smooth deck's a_v reaches the windless rough deck's\n")
+    out.append("U* where a_v(smooth, U) = a_v(rough, no wind): above it the wind gives more of a_v² than the roughness;")
+    out.append("power-law interpolation of the mean a_v between the two winds that bracket it, both without a loss of control\n")
+    out.append("V (km/h) | seat: U* (m/s) | CG: U* (m/s)")
+    out.append("---|---|---")
+    for v in SPEEDS:
+        out.append(f"{v:g} | " + " | ".join(crossover(pick, v, p) for p in PLACES))
     out.append("\n### Cost per campaign (`wvb run --threads 1`, campaigns side by side)\n")
     out.append("campaign | samples | rc | wall (s) | CPU (s) | CPU per sample (s) | 1-min load at its end")
     out.append("---|---|---|---|---|---|---")
