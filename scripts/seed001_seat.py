@@ -64,6 +64,30 @@ def campaign_job(args, case, v, place):
     return dict(case=case, speed_kmh=v, place=place, name=name, samples=args.samples, rc=rc, wall_s=round(wall, 2), cpu_s=round(cpu, 2), load_1min=load)
 
 
+def probe_job(args, case, v, place, u):
+    """`wvb simulate --sample` of sample 0 of the campaign's U sub-campaign: the weighted axes
+    a_wx, a_wy, a_wz of the convoy's truck with the largest a_v, and their convoy means."""
+    work = pathlib.Path(args.work)
+    name = f"seat_{case}_{place}_{v:g}kmh"
+    k = 0 if case == "calm" else WINDS.index(u)
+    out = work / "probe" / f"{name}_{u:g}"
+    out.mkdir(parents=True, exist_ok=True)
+    rc, _, cpu = seed001.timed(
+        [args.wvb, "simulate", str(work / f"{name}.toml"), "--sample", str(k * args.samples), "--samples", str(args.samples), "--seed", "1", "--out", str(out)],
+        out.with_suffix(".log"),
+    )
+    row = dict(case=case, speed_kmh=v, place=place, wind_mps=u, rc=rc, cpu_s=round(cpu, 2))
+    if rc == 0:
+        trucks = [r for r in json.loads((out / "summary.json").read_text()) if "vehicle" in r]
+        top = max(trucks, key=lambda r: r["a_v_mps2"])
+        row.update(vehicle=top["vehicle"], a_v=top["a_v_mps2"])
+        for ax in "xyz":
+            row[f"a_w{ax}"] = top[f"a_w{ax}_mps2"]
+            row[f"mean_a_w{ax}"] = sum(r[f"a_w{ax}_mps2"] for r in trucks) / len(trucks)
+        (out / "histories.parquet").unlink(missing_ok=True)
+    return row
+
+
 def per_sample(work, name):
     """{U: {sample_id: row}} of a campaign's samples with every quantity's status ok."""
     import pyarrow.parquet as pq
@@ -143,7 +167,7 @@ def load_rows():
     return rows
 
 
-def tables(jobs):
+def tables(jobs, probes):
     """The generated part of comfort_seat.md."""
     rows = load_rows()
     pick = {(r["case"], r["speed_kmh"], r["wind_mps"]): r for r in rows}
@@ -194,6 +218,19 @@ def tables(jobs):
     out.append("---|---|---")
     for v in SPEEDS:
         out.append(f"{v:g} | " + " | ".join(crossover(pick, v, p) for p in PLACES))
+    if probes:
+        out.append("\n### Which axes: `wvb simulate --sample` of sample 0, the truck with the largest a_v\n")
+        out.append("weighted RMS (m/s²) of that truck, a_wx, a_wy (W_d), a_wz (W_k), and in brackets their means over the 20 trucks")
+        out.append("(the campaign's samples j = 0 of the cells above)\n")
+        out.append("case | V (km/h) | U (m/s) | place | truck | a_v | a_wx | a_wy | a_wz")
+        out.append("---|---|---|---|---|---|---|---|---")
+        for q in probes:
+            if q["rc"] != 0:
+                out.append(f"{lab[q['case']]} | {q['speed_kmh']:g} | {q['wind_mps']:g} | {q['place']} | rc {q['rc']} | | | |")
+                continue
+            ax = " | ".join(f"{q[f'a_w{a}']:.3f} ({q[f'mean_a_w{a}']:.3f})" for a in "xyz")
+            u = "–" if q["case"] == "calm" else f"{q['wind_mps']:g}"
+            out.append(f"{lab[q['case']]} | {q['speed_kmh']:g} | {u} | {'seat' if q['place'] == 'seat' else 'CG'} | {q['vehicle']} | {q['a_v']:.3f} | {ax}")
     out.append("\n### Cost per campaign (`wvb run --threads 1`, campaigns side by side)\n")
     out.append("campaign | samples | rc | wall (s) | CPU (s) | CPU per sample (s) | 1-min load at its end")
     out.append("---|---|---|---|---|---|---")
@@ -201,7 +238,7 @@ def tables(jobs):
         ns = int(j["samples"]) * (1 if j["case"] == "calm" else len(WINDS))
         out.append(f"{j['name']} | {ns} | {j['rc']} | {float(j['wall_s']):.1f} | {float(j['cpu_s']):.1f} | {float(j['cpu_s']) / ns:.2f} | {j['load_1min']}")
     cpu = sum(float(j["cpu_s"]) for j in jobs)
-    out.append(f"\nall campaigns: CPU {cpu:.1f} s")
+    out.append(f"\nall campaigns: CPU {cpu:.1f} s" + (f"; the {len(probes)} probes: CPU {sum(q['cpu_s'] for q in probes):.1f} s" if probes else ""))
     md = OUT / "comfort_seat.md"
     text = md.read_text() if md.exists() else "<!-- tables -->\n<!-- /tables -->\n"
     head, rest = text.split("<!-- tables -->\n", 1)
@@ -254,6 +291,7 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--samples", type=int, default=8, help="samples per (case, V, U)")
     ap.add_argument("--places", default="seat,cg")
+    ap.add_argument("--probes", action="store_true", help="also `wvb simulate --sample` of sample 0 at 30 and 80 km/h, 25 m/s and no wind (WORK/probes.json)")
     ap.add_argument("--plot-only", action="store_true", help="only the tables and the plot, from comfort_seat.csv and WORK/cost.json")
     args = ap.parse_args()
     work = pathlib.Path(args.work)
@@ -274,7 +312,12 @@ def main():
         jobs.sort(key=lambda j: (PLACES.index(j["place"]), CASES.index(j["case"]), j["speed_kmh"]))
         seed001.write_csv(OUT / "comfort_seat.csv", collect(work, jobs))
         cost.write_text(json.dumps(dict(wall_s=round(time.monotonic() - t0, 1), wvb=args.wvb, jobs_in_parallel=args.jobs, campaigns=jobs), indent=1))
-    tables(json.loads(cost.read_text())["campaigns"])
+    probes = work / "probes.json"
+    if args.probes:
+        todo = [(c, v, p, 0.0 if c == "calm" else 25.0) for v in (30.0, 80.0) for c in CASES for p in PLACES]
+        with cf.ThreadPoolExecutor(args.jobs) as ex:
+            probes.write_text(json.dumps(list(ex.map(lambda j: probe_job(args, *j), todo)), indent=1))
+    tables(json.loads(cost.read_text())["campaigns"], json.loads(probes.read_text()) if probes.exists() else [])
     plots()
 
 
