@@ -16,7 +16,11 @@ tables of results/seed001/comfort_seat.md (between its `<!-- tables -->` markers
 results/seed001/comfort_seat.{png,svg}.
 
     python3 scripts/seed001_seat.py [--wvb /work/bin/wvb-main8] [--work /tmp/seed001seat]
-                                    [--jobs 2] [--samples 8] [--plot-only]
+                                    [--jobs 2] [--samples 8] [--plot-only] [--probes]
+
+results/seed001/comfort_seat.md was made with --samples 16, then --plot-only --probes (12 `wvb
+simulate --sample` runs: the weighted axes of sample 0). The page's prose is written by hand from
+these tables.
 """
 
 import argparse
