@@ -8,7 +8,7 @@ use wvb::output::event::{
     add_vehicle_histories, add_wind_histories, histories_table, summary_json, WindRow,
 };
 use wvb::output::table::provenance;
-use wvb::scenario::wind::{WindOutcome, WindSetup};
+use wvb::scenario::wind::{WindOutcome, WindPeaks, WindSetup};
 use wvb::scenario::{Scenario, DEFAULT_SCENARIO};
 use wvb::shared::fsio::write_atomic;
 use wvb::solver::{simulate, ModalExtras, NoLoads, Scratch, Status};
@@ -321,30 +321,17 @@ fn print_wind_rows(basis: &wvb::bridge::ModalBasis, speed: f64, spin_up: f64, ro
     }
 }
 
-/// The wind-on rows of summary.json.
-fn wind_rows(o: &WindOutcome) -> Vec<WindRow> {
-    rows_of(&o.stats, |j| {
-        (o.impact_factor_sub(j), o.impact_factor_tot(j))
-    })
-}
-
-/// The rows of the wind statistics `stats` with (1 + I) sub and tot of response j from `imp`.
-fn rows_of(
-    stats: &[wvb::scenario::wind::WindStats],
-    imp: impl Fn(usize) -> (f64, f64),
-) -> Vec<WindRow> {
-    stats
+/// The wind-on rows of summary.json, of a road or a rail event.
+fn wind_rows<C: WindPeaks>(o: &WindOutcome<C>) -> Vec<WindRow> {
+    o.stats
         .iter()
         .enumerate()
-        .map(|(j, st)| {
-            let (sub, tot) = imp(j);
-            WindRow {
-                impact_factor_sub: sub,
-                impact_factor_tot: tot,
-                mean: st.mean,
-                rms: st.rms,
-                peak: st.peak,
-            }
+        .map(|(j, st)| WindRow {
+            impact_factor_sub: o.impact_factor_sub(j),
+            impact_factor_tot: o.impact_factor_tot(j),
+            mean: st.mean,
+            rms: st.rms,
+            peak: st.peak,
         })
         .collect()
 }
@@ -423,11 +410,7 @@ fn run_trains(sc: &Scenario, a: SimulateArgs) -> Result<()> {
         ("wvb_scenario_hash", scenario_hash(sc)?),
         ("wvb_track_seed", seed.to_string()),
     ];
-    let wind_rows = windy.as_ref().map(|o| {
-        rows_of(&o.stats, |j| {
-            (o.impact_factor_sub(j), o.impact_factor_tot(j))
-        })
-    });
+    let wind_rows = windy.as_ref().map(wind_rows);
     if let (Some(w), Some(o)) = (&wind, &windy) {
         meta.push(("wvb_wind_seed", seed.to_string()));
         meta.push(("wvb_wind_speed_mps", w.speed.to_string()));

@@ -14,14 +14,16 @@
 use anyhow::{anyhow, bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
-use super::wind::{point_wind, wind_stats, DeckWindPlan, WindSample, WindSetup, WindStats};
+use super::wind::{
+    point_wind, wind_stats, DeckWindPlan, WindOutcome, WindPeaks, WindSample, WindSetup,
+};
 use super::Scenario;
 use crate::bridge::ModalBasis;
 use crate::field::track::{TrackConfig, TrackPlan, TrackProfile};
 use crate::solver::rail::{
     rail_span, simulate_rail_with, RailEvent, RailOptions, RailPlacement, RailResult,
 };
-use crate::solver::{Baselines, ExternalLoads, ModalExtras, Scratch, SimResult, SolverOptions};
+use crate::solver::{Baselines, ExternalLoads, ModalExtras, Scratch, SolverOptions};
 use crate::vehicle::rail::wind::{CarWind, TrainWindConfig};
 use crate::vehicle::rail::{RailCar, RailCarParams};
 
@@ -333,25 +335,16 @@ impl ExternalLoads for RailWindLoads<'_, '_> {
     }
 }
 
-/// One wind-on rail event: the coupled run (its `peaks_sub` = ext[R_wt − R_w], `peaks_tot` =
-/// ext[R_wt − R̄_w]), the deck's wind-only run on the same grid and its statistics, as
-/// `scenario::wind::WindOutcome` for road events.
-#[derive(Debug, Clone)]
-pub struct RailWindOutcome {
-    pub coupled: RailResult,
-    pub wind_only: SimResult,
-    pub stats: Vec<WindStats>,
-}
+/// One wind-on rail event: the coupled rail run, the deck's wind-only run on the same grid and
+/// its statistics, as `scenario::wind::WindOutcome` for road events.
+pub type RailWindOutcome = WindOutcome<RailResult>;
 
-impl RailWindOutcome {
-    /// ext[R_wt − R_w] / ext[R_st] per response shape.
-    pub fn impact_factor_sub(&self, j: usize) -> f64 {
-        self.coupled.peaks_sub[j].impact_factor()
+impl WindPeaks for RailResult {
+    fn peaks_sub(&self) -> &[crate::response::Peaks] {
+        &self.peaks_sub
     }
-
-    /// ext[R_wt − R̄_w] / ext[R_st] per response shape.
-    pub fn impact_factor_tot(&self, j: usize) -> f64 {
-        self.coupled.peaks_tot[j].impact_factor()
+    fn peaks_tot(&self) -> &[crate::response::Peaks] {
+        &self.peaks_tot
     }
 }
 

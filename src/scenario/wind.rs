@@ -1158,25 +1158,42 @@ pub struct WindStats {
     pub peak: f64,
 }
 
-/// One wind-on event: the coupled run (its `peaks_sub` = ext[R_wt − R_w], `peaks_tot` =
-/// ext[R_wt − R̄_w]), the wind-only run on the same grid and the wind-only statistics.
+/// A coupled wind-on run's peaks against its two baselines, per response shape: `peaks_sub`
+/// = ext[R_wt − R_w] (the wind-only series subtracted), `peaks_tot` = ext[R_wt − R̄_w] (the mean
+/// static wind response subtracted). Road runs ([`SimResult`]) and rail runs have them.
+pub trait WindPeaks {
+    fn peaks_sub(&self) -> &[crate::response::Peaks];
+    fn peaks_tot(&self) -> &[crate::response::Peaks];
+}
+
+impl WindPeaks for SimResult {
+    fn peaks_sub(&self) -> &[crate::response::Peaks] {
+        &self.peaks_sub
+    }
+    fn peaks_tot(&self) -> &[crate::response::Peaks] {
+        &self.peaks_tot
+    }
+}
+
+/// One wind-on event: the coupled run `C` (a road [`SimResult`] by default, or a rail run), the
+/// deck's wind-only run on the same grid and the wind-only statistics.
 #[derive(Debug, Clone)]
-pub struct WindOutcome {
-    pub coupled: SimResult,
+pub struct WindOutcome<C = SimResult> {
+    pub coupled: C,
     pub wind_only: SimResult,
     /// Per response shape of the basis.
     pub stats: Vec<WindStats>,
 }
 
-impl WindOutcome {
+impl<C: WindPeaks> WindOutcome<C> {
     /// ext[R_wt − R_w] / ext[R_st] per response shape (seed 004 §3.4).
     pub fn impact_factor_sub(&self, j: usize) -> f64 {
-        self.coupled.peaks_sub[j].impact_factor()
+        self.coupled.peaks_sub()[j].impact_factor()
     }
 
     /// ext[R_wt − R̄_w] / ext[R_st] per response shape.
     pub fn impact_factor_tot(&self, j: usize) -> f64 {
-        self.coupled.peaks_tot[j].impact_factor()
+        self.coupled.peaks_tot()[j].impact_factor()
     }
 }
 
