@@ -143,19 +143,18 @@ pub struct WindRow {
     pub peak: f64,
 }
 
-/// The summary list of `summary.json`; `wind`: one row per response shape of a wind-on run;
-/// `models`: with vehicle outputs, each placement's vehicle model (for the wheel names).
-pub fn summary_json(
+/// The per-response rows of `summary.json` (road and rail events): point, span, quantity,
+/// unit, the static and dynamic peaks, (1 + I) and its time; with `wind` (one row per response
+/// shape of a wind-on run) also (1 + I) sub and tot and the wind-only mean, RMS and peak.
+pub fn response_rows(
     basis: &ModalBasis,
-    r: &SimResult,
+    peaks: &[crate::response::Peaks],
     wind: Option<&[WindRow]>,
-    vehicle_name: &dyn Fn(usize) -> String,
-    models: Option<&[&VehicleModel]>,
-) -> serde_json::Value {
-    let mut summary: Vec<serde_json::Value> = basis
+) -> Vec<serde_json::Value> {
+    basis
         .responses
         .iter()
-        .zip(&r.peaks)
+        .zip(peaks)
         .enumerate()
         .map(|(j, (s, p))| {
             let mut row = serde_json::json!({
@@ -177,7 +176,19 @@ pub fn summary_json(
             }
             row
         })
-        .collect();
+        .collect()
+}
+
+/// The summary list of `summary.json`; `wind`: one row per response shape of a wind-on run;
+/// `models`: with vehicle outputs, each placement's vehicle model (for the wheel names).
+pub fn summary_json(
+    basis: &ModalBasis,
+    r: &SimResult,
+    wind: Option<&[WindRow]>,
+    vehicle_name: &dyn Fn(usize) -> String,
+    models: Option<&[&VehicleModel]>,
+) -> serde_json::Value {
+    let mut summary = response_rows(basis, &r.peaks, wind);
     for (v, acc) in r.max_vehicle_acceleration.iter().enumerate() {
         let mut row =
             serde_json::json!({ "vehicle": vehicle_name(v), "max_vehicle_acceleration": acc });

@@ -269,32 +269,7 @@ pub fn rail_summary_json(
     wind: Option<&[WindRow]>,
     car_name: &dyn Fn(usize) -> String,
 ) -> serde_json::Value {
-    let responses: Vec<serde_json::Value> = basis
-        .responses
-        .iter()
-        .zip(&r.peaks)
-        .enumerate()
-        .map(|(j, (s, p))| {
-            let mut row = serde_json::json!({
-                "point": s.point, "span": s.span, "quantity": s.quantity.as_str(),
-                "unit": s.quantity.unit(),
-                "static_peak": p.static_peak(), "dynamic_peak": p.dynamic_peak(),
-                "impact_factor": p.impact_factor(), "t_dynamic_peak_s": p.t_dynamic_peak(),
-            });
-            if let Some(w) = wind.and_then(|w| w.get(j)) {
-                for (k, v) in [
-                    ("impact_factor_sub", w.impact_factor_sub),
-                    ("impact_factor_tot", w.impact_factor_tot),
-                    ("wind_mean", w.mean),
-                    ("wind_rms", w.rms),
-                    ("wind_peak", w.peak),
-                ] {
-                    row[k] = serde_json::json!(v);
-                }
-            }
-            row
-        })
-        .collect();
+    let responses = super::event::response_rows(basis, &r.peaks, wind);
     let cars: Vec<serde_json::Value> = r
         .cars
         .iter()

@@ -14,9 +14,7 @@
 use anyhow::{anyhow, bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
-use super::wind::{
-    point_wind, wind_stats, DeckWindPlan, WindOutcome, WindPeaks, WindSample, WindSetup,
-};
+use super::wind::{point_wind, DeckWindPlan, WindOutcome, WindPeaks, WindSample, WindSetup};
 use super::Scenario;
 use crate::bridge::ModalBasis;
 use crate::field::track::{TrackConfig, TrackPlan, TrackProfile};
@@ -340,6 +338,9 @@ impl ExternalLoads for RailWindLoads<'_, '_> {
 pub type RailWindOutcome = WindOutcome<RailResult>;
 
 impl WindPeaks for RailResult {
+    fn peaks(&self) -> &[crate::response::Peaks] {
+        &self.peaks
+    }
     fn peaks_sub(&self) -> &[crate::response::Peaks] {
         &self.peaks_sub
     }
@@ -430,15 +431,5 @@ pub fn run_rail_wind(
     };
     let mut loads = RailWindLoads::new(&mut wind, event, cars)?;
     let coupled = simulate_rail_with(basis, extras, event, track, &ropts, &mut loads)?;
-    let stats = wind_only
-        .responses
-        .iter()
-        .zip(&coupled.peaks)
-        .map(|(r, p)| wind_stats(r, p.static_peak()))
-        .collect();
-    Ok(RailWindOutcome {
-        coupled,
-        wind_only,
-        stats,
-    })
+    Ok(WindOutcome::new(coupled, wind_only))
 }

@@ -1162,11 +1162,16 @@ pub struct WindStats {
 /// = ext[R_wt − R_w] (the wind-only series subtracted), `peaks_tot` = ext[R_wt − R̄_w] (the mean
 /// static wind response subtracted). Road runs ([`SimResult`]) and rail runs have them.
 pub trait WindPeaks {
+    /// The plain peaks (their static peaks scale the wind-only statistics).
+    fn peaks(&self) -> &[crate::response::Peaks];
     fn peaks_sub(&self) -> &[crate::response::Peaks];
     fn peaks_tot(&self) -> &[crate::response::Peaks];
 }
 
 impl WindPeaks for SimResult {
+    fn peaks(&self) -> &[crate::response::Peaks] {
+        &self.peaks
+    }
     fn peaks_sub(&self) -> &[crate::response::Peaks] {
         &self.peaks_sub
     }
@@ -1186,6 +1191,22 @@ pub struct WindOutcome<C = SimResult> {
 }
 
 impl<C: WindPeaks> WindOutcome<C> {
+    /// The outcome of `coupled` beside `wind_only`, with the wind-only statistics of each
+    /// response shape against the coupled run's static peak.
+    pub fn new(coupled: C, wind_only: SimResult) -> Self {
+        let stats = wind_only
+            .responses
+            .iter()
+            .zip(coupled.peaks())
+            .map(|(r, p)| wind_stats(r, p.static_peak()))
+            .collect();
+        Self {
+            coupled,
+            wind_only,
+            stats,
+        }
+    }
+
     /// ext[R_wt − R_w] / ext[R_st] per response shape (seed 004 §3.4).
     pub fn impact_factor_sub(&self, j: usize) -> f64 {
         self.coupled.peaks_sub()[j].impact_factor()
@@ -1299,17 +1320,7 @@ impl WindSetup {
             v
         });
         let coupled = simulate_in(scratch, basis, extras, event, road, &opts, &mut wind)?;
-        let stats = wind_only
-            .responses
-            .iter()
-            .zip(&coupled.peaks)
-            .map(|(r, p)| wind_stats(r, p.static_peak()))
-            .collect();
-        Ok(WindOutcome {
-            coupled,
-            wind_only,
-            stats,
-        })
+        Ok(WindOutcome::new(coupled, wind_only))
     }
 
     /// The wind-only run of a wind-on run with options `opts` ([`WindSetup::event_options`])
