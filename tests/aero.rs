@@ -1883,3 +1883,54 @@ fn simulate_with_wind_writes_the_wind_on_fields() {
     let t = wvb::output::table::read_parquet(&out.join("histories.parquet")).unwrap();
     assert!(t.column("C_displacement_wind_m").is_some());
 }
+
+/// A run's deck record carries the scenario's band [f_min, f_max] (f_min = 1/`duration_s` by
+/// default: the cells of `wvb wind buffeting`) whatever the run's length, and stays exactly one
+/// synthesis period (the admittance filter's condition): its cells partition the band, so the
+/// variance it carries is the band's to round-off. Before, a run's record started its band at
+/// 1/T of the run: a 405 s run of a 600 s scenario lacked the u power of [1/600, 1/405] Hz
+/// (≈ 3 % of σ_u² for Kaimal at 25 m/s and 60 m), and the time-domain σ of the girder of
+/// tests/responses.rs came out 1.1 / 4.2 / 1.3 % low (vertical / lateral / torsion, 400
+/// records: 2.3 / 4.7 / 2.2 standard errors); with the band kept +0.2 / +0.3 / +0.2 % (0.3–0.4
+/// standard errors; docs/wind.md, *Wind-on runs*).
+#[test]
+fn a_runs_record_carries_the_scenarios_band_whatever_its_length() {
+    use wvb::aero::buffeting::periodic_record;
+    use wvb::field::WindLinePlan;
+    let z = 60.0;
+    let cfg = WindConfig {
+        mean_speed_mps: 25.0,
+        reference_height_m: z,
+        turbulence_intensity_u: Some(0.1),
+        turbulence_intensity_w: Some(0.06),
+        dt_s: 0.05,
+        duration_s: 600.0,
+        ..WindConfig::default()
+    };
+    let (f_min, f_max) = cfg.band();
+    let (su, sw) = (cfg.spectrum_u_at(z), cfg.spectrum_w_at(z));
+    for length in [150.0, 402.5, 600.0, 1000.0] {
+        let record = periodic_record(&cfg, length);
+        let plan = WindLinePlan::periodic(&record, &[0.0, 10.0, 25.0], z).unwrap();
+        let grid = plan.grid();
+        assert_eq!(
+            grid.n_fft,
+            record.n_t(),
+            "one synthesis period ({length} s)"
+        );
+        assert!(record.duration_s >= length);
+        for s in [&su, &sw] {
+            let want = s.band_power(f_min, f_max);
+            let carried: f64 = (grid.k_lo..=grid.k_hi)
+                .map(|k| {
+                    let (a, b) = grid.cell(k);
+                    s.band_power(a, b)
+                })
+                .sum();
+            assert!(
+                (carried / want - 1.0).abs() < 1e-12,
+                "{length} s: {carried} of {want}"
+            );
+        }
+    }
+}

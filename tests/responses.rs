@@ -262,8 +262,12 @@ fn json(path: &Path) -> serde_json::Value {
 /// mean: 300 s records would lose the variance of the slow gusts. The record's step is 0.05 s:
 /// the time domain interpolates the buffeting series linearly between the record's samples,
 /// which scales the load power at f by sinc⁴(fΔt) — at Δt = 0.2 s σ came out 1.6 / 6.5 / 3.5 %
-/// low (vertical / lateral / torsion, 96 records), at 0.05 s 1.5 / 5.1 / 1.3 % (standard errors
-/// 1.0 / 1.9 / 1.2 %): the lateral deficit is 2.7 standard errors, left open.
+/// low (vertical / lateral / torsion, 96 records). At 0.05 s it was still 1.1 / 4.2 / 1.3 % low
+/// (400 records, 2.3 / 4.7 / 2.2 standard errors): the run's 405 s record started its band at
+/// 1/405 Hz instead of the scenario's 1/600 Hz, losing the slowest u gusts; with the record
+/// carrying the scenario's band (tests/aero.rs,
+/// `a_runs_record_carries_the_scenarios_band_whatever_its_length`) +0.1 / +0.5 / +0.1 %
+/// (standard errors 0.5 / 0.9 / 0.6 %).
 #[test]
 fn wind_only_rms_of_lateral_and_torsion_match_the_frequency_domain() {
     let dir = tempfile::tempdir().unwrap();

@@ -46,19 +46,23 @@ pub fn point_gains(aero: &DeckAero, state: &WindState) -> [Vec<f64>; 2] {
     out
 }
 
-/// A copy of the wind configuration whose record covers `length_s` seconds (from its first
-/// sample) and is exactly one synthesis period: n_t is the smallest 2^a·3^b·5^c number of
-/// samples ≥ length/Δt + 1 (and ≥ 1/(f_min Δt) when `f_min_hz` is set), so the FFT length
-/// equals n_t and the admittance filter is exact.
+/// A copy of the wind configuration for a run's deck record covering `length_s` seconds (from
+/// its first sample): exactly one synthesis period of n_t samples, n_t the smallest
+/// 2^a·3^b·5^c number ≥ length/Δt + 1, so the FFT length equals n_t and the admittance filter is
+/// exact ([`crate::field::WindLinePlan::periodic`]). The record keeps the scenario's band
+/// [f_min, f_max] (`f_min_hz`, by default 1/`duration_s` of the scenario: the cells of
+/// `wvb wind buffeting`) whatever the run's length: a run shorter than 1/f_min carries the power
+/// of [f_min, 1.5/T] in its lowest bin 1/T, where every response is quasi-static, so the
+/// variance of each response is the frequency domain's (docs/wind.md, *Wind-on runs*). Before,
+/// the band started at 1/T of the run: a 405 s run of a 600 s scenario lacked 3 % of σ_u² and its
+/// responses 1–4 % of σ (tests/responses.rs).
 pub fn periodic_record(cfg: &WindConfig, length_s: f64) -> WindConfig {
     let dt = cfg.dt_s;
-    let mut need = (length_s / dt - 1e-9).ceil() as usize + 1;
-    if let Some(f) = cfg.f_min_hz {
-        need = need.max((1.0 / (f * dt) - 1e-9).ceil() as usize);
-    }
+    let need = (length_s / dt - 1e-9).ceil() as usize + 1;
     let n_t = smooth_ceil(need.max(4));
     WindConfig {
         duration_s: n_t as f64 * dt,
+        f_min_hz: Some(cfg.band().0),
         ..cfg.clone()
     }
 }

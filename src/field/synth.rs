@@ -102,7 +102,19 @@ impl Grid {
                  f_min = {f_min}, step = {step}); raise the lower band edge or the step"
             );
         }
-        let n_fft = smooth_ceil(n_out.max(need as usize).max(4));
+        Self::of_period(
+            smooth_ceil(n_out.max(need as usize).max(4)),
+            step,
+            f_min,
+            f_max,
+        )
+    }
+
+    /// The grid of one synthesis period of exactly `n_fft` samples at `step`, carrying the band
+    /// `[f_min, f_max]`. Where the band reaches below the grid's resolution (f_min < 1.5 Δf),
+    /// the lowest bin (Δf) carries the power of `[f_min, 1.5 Δf]`: the band's variance is kept
+    /// whatever the period (a run's record, `WindLinePlan::periodic`).
+    pub fn of_period(n_fft: usize, step: f64, f_min: f64, f_max: f64) -> Result<Grid> {
         let df = 1.0 / (n_fft as f64 * step);
         let k_lo = ((f_min / df + 0.5).floor() as usize).max(1);
         let k_hi = ((f_max / df + 0.5).floor() as usize).min((n_fft - 1) / 2);

@@ -507,6 +507,18 @@ pub struct WindLinePlan {
 impl WindLinePlan {
     /// Plans the field at the points `x` (m, strictly increasing) of a line at height `z` (m).
     pub fn new(cfg: &WindConfig, x: &[f64], z: f64) -> Result<WindLinePlan> {
+        Self::build(cfg, x, z, false)
+    }
+
+    /// As [`WindLinePlan::new`], the record being exactly one synthesis period of `n_t` samples
+    /// (`duration_s`/`dt_s`) that carries the band's variance even where the band reaches below
+    /// 1/duration ([`Grid::of_period`]): a run's deck record
+    /// ([`crate::aero::buffeting::periodic_record`]).
+    pub fn periodic(cfg: &WindConfig, x: &[f64], z: f64) -> Result<WindLinePlan> {
+        Self::build(cfg, x, z, true)
+    }
+
+    fn build(cfg: &WindConfig, x: &[f64], z: f64, periodic: bool) -> Result<WindLinePlan> {
         cfg.validate()
             .map_err(|e| anyhow::anyhow!("invalid [wind]: {e}"))?;
         if x.is_empty() {
@@ -524,7 +536,11 @@ impl WindLinePlan {
         let (f_min, f_max) = cfg.band();
         let n_t = cfg.n_t();
         cfg.check_points(&toml_key, x.len())?;
-        let grid = Grid::new(n_t, cfg.dt_s, f_min, f_max, 1.0)?;
+        let grid = if periodic {
+            Grid::of_period(n_t, cfg.dt_s, f_min, f_max)?
+        } else {
+            Grid::new(n_t, cfg.dt_s, f_min, f_max, 1.0)?
+        };
         let su = cfg.spectrum_u_at(z);
         let sw = cfg.spectrum_w_at(z);
         Ok(WindLinePlan {

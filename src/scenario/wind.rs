@@ -711,7 +711,7 @@ impl WindSetup {
     pub fn plan(&self, length_s: f64) -> Result<DeckWindPlan> {
         let cfg = crate::aero::buffeting::periodic_record(&self.field, length_s);
         let plan =
-            crate::field::WindLinePlan::new(&cfg, &self.aero.grid.x, cfg.reference_height_m)?;
+            crate::field::WindLinePlan::periodic(&cfg, &self.aero.grid.x, cfg.reference_height_m)?;
         Ok(DeckWindPlan {
             plan,
             duration: cfg.duration_s,
