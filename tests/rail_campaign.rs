@@ -332,7 +332,28 @@ print("pyarrow ok")
         );
     }
     ok(wvb().arg("fit").arg(&a));
+    // the codes of a railway bridge: EN 1991-2 Φ₂, Φ₃ at the determinant length of the 30 m
+    // simply supported girder (Table 6.2: L_Φ = L), 1.44/(√30 − 0.2) + 0.82 = 1.0929 and
+    // 2.16/(√30 − 0.2) + 0.73 = 1.1393 (docs/validation.md §3); the road columns stay
+    let codes = wvb::output::table::read_parquet(&a.join("codes.parquet")).unwrap();
+    let d = 30f64.sqrt() - 0.2;
+    for (col, want) in [
+        ("determinant_length_m", 30.0),
+        ("en1991_2_phi2", 1.44 / d + 0.82),
+        ("en1991_2_phi3", 2.16 / d + 0.73),
+    ] {
+        let v = codes.f64s(col).unwrap();
+        assert!(
+            !v.is_empty() && v.iter().all(|x| (x - want).abs() < 1e-12),
+            "{col}: {v:?} against {want}"
+        );
+    }
+    assert!(codes.f64s("aashto_lrfd").is_ok());
     let summary = ok(wvb().arg("summary").arg(&a));
+    assert!(
+        summary.contains("EN Φ2") && !summary.contains("AASHTO"),
+        "{summary}"
+    );
     assert!(summary.contains("rail limits exceeded"), "{summary}");
     assert!(summary.contains("12 samples (12 ok"), "{summary}");
     ok(wvb().arg("report").arg(&a));

@@ -343,6 +343,18 @@ impl BridgeConfig {
         }
     }
 
+    /// EN 1991-2 Table 6.2 determinant length L_Φ (m) for a response on a span of `span_m`: of the
+    /// girder's (or family's) spans, continuous ones by k·L_m (`stats::codes`); for other bridges
+    /// (cable-stayed, suspension, imported) the span's own length.
+    pub fn determinant_length(&self, span_m: f64) -> Result<f64> {
+        let spans = match (&self.girder, &self.family) {
+            (Some(g), _) => g.spans.clone(),
+            (_, Some(f)) => f.span_lengths()?,
+            _ => vec![span_m],
+        };
+        crate::stats::codes::eurocode_determinant_length(&spans).map_err(|e| anyhow!("{e}"))
+    }
+
     /// Span label → span length (m): from the response points' `span_length`, or the girder
     /// (or family) spans labelled "1", "2", ….
     pub fn span_lengths(&self) -> std::collections::BTreeMap<String, f64> {

@@ -3,7 +3,7 @@
 //! the point's `fits.parquet` (best-fit row: n, mean, std, p95, characteristic value and its
 //! bootstrap interval) and the (1 + I) of every design code wvb knows.
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{Context, Result};
 
 use super::curves::{CodeCurve, CodeInputs};
 use super::sweep::Sweep;
@@ -11,7 +11,6 @@ use crate::campaign::aggregate::Manifest;
 use crate::campaign::Campaign;
 
 use crate::output::table::{read_parquet, Column, Table};
-use crate::stats::codes;
 
 /// The columns of the table, filled point by point.
 #[derive(Default)]
@@ -91,22 +90,12 @@ impl Rows {
             code.numbers("f1_hz")?,
             code.numbers("mean_axles_per_vehicle")?,
         );
-        // EN 1991-2 determinant length from the girder's spans (one span: L itself)
-        let bridge = &c.scenario.bridge;
-        let girder_spans = match (&bridge.girder, &bridge.family) {
-            (Some(g), _) => Some(g.spans.clone()),
-            (_, Some(f)) => Some(f.span_lengths()?),
-            _ => None,
-        };
         for i in 0..cspan.len() {
             let fi = (0..fspan.len()).find(|&j| {
                 best[j] && fspan[j] == cspan[i] && fpoint[j] == cpoint[i] && fq[j] == cq[i]
             });
-            let l_phi = match &girder_spans {
-                Some(s) => codes::eurocode_determinant_length(s),
-                None => codes::eurocode_determinant_length(&[c_len[i]]),
-            }
-            .map_err(|e| anyhow!("{e}"))?;
+            // EN 1991-2 determinant length from the girder's spans (one span: L itself)
+            let l_phi = c.scenario.bridge.determinant_length(c_len[i])?;
             let inputs = CodeInputs {
                 span_m: c_len[i],
                 f1_hz: c_f1[i],

@@ -193,10 +193,15 @@ impl Manifest {
         self.time_per_sample_s.unwrap_or(self.sample_cpu_s_mean)
     }
 
-    /// The `[campaign]` settings of the manifest's scenario (parsed, no modal basis built).
+    /// The manifest's scenario (parsed, no modal basis built).
+    pub fn parsed_scenario(&self) -> Result<Scenario> {
+        Scenario::parse(&self.scenario, "the scenario recorded in manifest.json")
+    }
+
+    /// The `[campaign]` settings of the manifest's scenario.
     pub fn campaign_config(&self) -> Result<CampaignConfig> {
-        let sc = Scenario::parse(&self.scenario, "the scenario recorded in manifest.json")?;
-        sc.campaign
+        self.parsed_scenario()?
+            .campaign
             .ok_or_else(|| anyhow!("the manifest's scenario has no [campaign]"))
     }
 }
@@ -205,8 +210,7 @@ impl Manifest {
 /// `samples.parquet`, with the settings, first frequency and span lengths of its manifest.
 pub fn fit_directory(dir: &Path) -> Result<()> {
     let m = Manifest::read(dir)?;
-    let cfg = m.campaign_config()?;
-    write_fits(dir, &cfg, m.f1_hz, &m.span_lengths_m, &provenance_of(&m))
+    write_fits(dir, &m, &provenance_of(&m))
 }
 
 /// The provenance metadata of a finished campaign's tables.
@@ -247,14 +251,18 @@ fn provenance_entries(
     ])
 }
 
-/// Writes the fits and codes tables of `dir/samples.parquet`.
+/// Writes the fits and codes tables of `dir/samples.parquet` with the settings, first
+/// frequency, span lengths and bridge of `manifest`.
 pub fn write_fits(
     dir: &Path,
-    cfg: &CampaignConfig,
-    f1_hz: Option<f64>,
-    spans: &BTreeMap<String, f64>,
+    manifest: &Manifest,
     provenance: &BTreeMap<String, String>,
 ) -> Result<()> {
+    let scenario = manifest.parsed_scenario()?;
+    let cfg = scenario
+        .campaign
+        .as_ref()
+        .ok_or_else(|| anyhow!("the manifest's scenario has no [campaign]"))?;
     let samples = dir.join("samples.parquet");
     if !samples.exists() {
         bail!(
@@ -278,7 +286,16 @@ pub fn write_fits(
     fits.metadata = provenance.clone();
     fits.write_parquet(&dir.join("fits.parquet"))?;
     let axles = mean_axles_per_vehicle(&pattern)?;
-    let mut codes = codes_table(&groups, &summaries, f1_hz, spans, axles)?;
+    // a rail campaign (its samples carry the rail columns) compares with EN 1991-2's factors
+    let rail = has_column(&pattern, "max_derailment_qp")?.then_some(&scenario.bridge);
+    let mut codes = codes_table(
+        &groups,
+        &summaries,
+        manifest.f1_hz,
+        &manifest.span_lengths_m,
+        axles,
+        rail,
+    )?;
     codes.metadata = provenance.clone();
     codes.write_parquet(&dir.join("codes.parquet"))?;
     Ok(())
@@ -505,18 +522,22 @@ type CodeRow = (String, String, String, f64, [f64; 5], f64, f64);
 
 /// Per span × point × quantity: code allowances as (1 + I) beside the simulated characteristic.
 /// Inputs: the span length, the first vertical bending frequency of the bridge, and the mean
-/// number of axles per vehicle.
+/// number of axles per vehicle. With `rail` (a rail campaign's bridge) also the determinant
+/// length L_Φ of EN 1991-2 Table 6.2 and the railway dynamic factors Φ₂, Φ₃ (§6.4.5.2) at it,
+/// the codes a railway bridge is designed to (the road columns stay, for the table's layout).
 fn codes_table(
     groups: &[Group],
     summaries: &[Option<GroupSummary>],
     f1: Option<f64>,
     spans: &BTreeMap<String, f64>,
     axles: f64,
+    rail: Option<&crate::bridge::config::BridgeConfig>,
 ) -> Result<Table> {
     let Some(f1) = f1.filter(|f| *f > 0.0 && f.is_finite()) else {
         bail!("the campaign records no first vertical frequency (f1_hz): the modal basis has no vertical mode");
     };
     let mut rows: Vec<CodeRow> = Vec::new();
+    let mut railway: [Vec<f64>; 3] = Default::default();
     for (g, gs) in groups.iter().zip(summaries) {
         let Some(&len) = spans.get(&g.span) else {
             bail!(
@@ -527,6 +548,21 @@ fn codes_table(
         let c = codes::compare_codes(len, f1, axles.round().max(1.0) as u32)
             .map_err(|e| anyhow!("design codes for span {}: {e}", g.span))?;
         let vals = [0, 1, 2, 3, 4].map(|k| c[k].impact_coefficient);
+        if let Some(bridge) = rail {
+            let l_phi = bridge
+                .determinant_length(len)
+                .map_err(|e| anyhow!("EN 1991-2 for span {}: {e}", g.span))?;
+            let phi = |f: fn(f64) -> Result<f64, crate::stats::StatsError>| {
+                f(l_phi).map_err(|e| anyhow!("EN 1991-2 for span {}: {e}", g.span))
+            };
+            let (p2, p3) = (
+                phi(codes::eurocode_rail_phi2)?,
+                phi(codes::eurocode_rail_phi3)?,
+            );
+            for (col, v) in railway.iter_mut().zip([l_phi, p2, p3]) {
+                col.push(v);
+            }
+        }
         let (ch, p95) = gs.as_ref().map_or((f64::NAN, f64::NAN), |gs| {
             (gs.summary.characteristic, gs.summary.p95)
         });
@@ -542,7 +578,7 @@ fn codes_table(
     }
     let col = |f: &dyn Fn(&CodeRow) -> f64| Column::F64(rows.iter().map(f).collect());
     let text = |f: &dyn Fn(&CodeRow) -> String| Column::Cat(rows.iter().map(f).collect());
-    Ok(Table::new()
+    let mut table = Table::new()
         .with("span", text(&|r| r.0.clone()))
         .with("point", text(&|r| r.1.clone()))
         .with("quantity", text(&|r| r.2.clone()))
@@ -558,5 +594,13 @@ fn codes_table(
         .with("ohbdc_1983", col(&|r| r.4[3]))
         .with("ohbdc_1991", col(&|r| r.4[4]))
         .with("simulated_characteristic", col(&|r| r.5))
-        .with("simulated_p95", col(&|r| r.6)))
+        .with("simulated_p95", col(&|r| r.6));
+    if rail.is_some() {
+        let [l_phi, phi2, phi3] = railway;
+        table = table
+            .with("determinant_length_m", Column::F64(l_phi))
+            .with("en1991_2_phi2", Column::F64(phi2))
+            .with("en1991_2_phi3", Column::F64(phi3));
+    }
+    Ok(table)
 }

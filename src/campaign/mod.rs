@@ -1255,14 +1255,7 @@ pub fn finalize(out: &Path, dirs: &[PathBuf], campaign: Option<&Campaign>) -> Re
             plausible::IMPACT
         ));
     }
-    let cfg = manifest.campaign_config()?;
-    aggregate::write_fits(
-        out,
-        &cfg,
-        manifest.f1_hz,
-        &manifest.span_lengths_m,
-        &provenance,
-    )?;
+    aggregate::write_fits(out, &manifest, &provenance)?;
     manifest.write(out)?;
     // the shard files are now in samples.parquet; the shared parts directory is empty
     if dirs.len() == 1 && dirs[0] == out {

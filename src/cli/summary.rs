@@ -125,20 +125,31 @@ pub fn print(dir: &Path) -> Result<()> {
         codes.strs("point")?,
         codes.strs("quantity")?,
     );
-    let code_cols = [
-        "aashto_1996",
-        "aashto_lrfd",
-        "jtg_d60_2004",
-        "ohbdc_1983",
-        "ohbdc_1991",
-    ];
+    // a rail campaign's table carries EN 1991-2's railway factors: those are its codes
+    let rail = codes.column("en1991_2_phi2").is_some();
+    let code_cols: &[(&str, &str)] = if rail {
+        &[("en1991_2_phi2", "EN Φ2"), ("en1991_2_phi3", "EN Φ3")]
+    } else {
+        &[
+            ("aashto_1996", "AASHTO"),
+            ("aashto_lrfd", "LRFD"),
+            ("jtg_d60_2004", "JTG"),
+            ("ohbdc_1983", "OHBDC83"),
+            ("ohbdc_1991", "OHBDC91"),
+        ]
+    };
     let code_vals: Vec<&[f64]> = code_cols
         .iter()
-        .map(|c| codes.f64s(c))
+        .map(|(c, _)| codes.f64s(c))
         .collect::<Result<_, _>>()?;
+    let code_heads: Vec<String> = code_cols.iter().map(|(_, h)| format!("{h:>7}")).collect();
     println!(
-        "{}{:<7} {:<9} {:<12} {:>5} {:>7} {:>7} {:>7} {:<10} {:>23}   {:>7} {:>7} {:>7} {:>7} {:>7}",
-        if wind_keys.is_some() { "def  U m/s  " } else { "" },
+        "{}{:<7} {:<9} {:<12} {:>5} {:>7} {:>7} {:>7} {:<10} {:>23}   {}",
+        if wind_keys.is_some() {
+            "def  U m/s  "
+        } else {
+            ""
+        },
         "span",
         "point",
         "quantity",
@@ -148,11 +159,7 @@ pub fn print(dir: &Path) -> Result<()> {
         "p95",
         "best fit",
         "characteristic [CI]",
-        "AASHTO",
-        "LRFD",
-        "JTG",
-        "OHBDC83",
-        "OHBDC91"
+        code_heads.join(" ")
     );
     for i in (0..dist.len()).filter(|&i| best[i]) {
         let k =
