@@ -343,16 +343,16 @@ impl BridgeConfig {
         }
     }
 
-    /// EN 1991-2 Table 6.2 determinant length L_Φ (m) for a response on a span of `span_m`: of the
-    /// girder's (or family's) spans, continuous ones by k·L_m (`stats::codes`); for other bridges
-    /// (cable-stayed, suspension, imported) the span's own length.
-    pub fn determinant_length(&self, span_m: f64) -> Result<f64> {
-        let spans = match (&self.girder, &self.family) {
+    /// The spans that set a response's EN 1991-2 determinant length (Table 6.2,
+    /// `stats::codes::eurocode_determinant_length`) for a response on a span of `span_m`: the
+    /// girder's (or family's) spans, continuous ones together; on other bridges (cable-stayed,
+    /// suspension, imported) the span alone.
+    pub fn determinant_spans(&self, span_m: f64) -> Result<Vec<f64>> {
+        Ok(match (&self.girder, &self.family) {
             (Some(g), _) => g.spans.clone(),
             (_, Some(f)) => f.span_lengths()?,
             _ => vec![span_m],
-        };
-        crate::stats::codes::eurocode_determinant_length(&spans).map_err(|e| anyhow!("{e}"))
+        })
     }
 
     /// Span label → span length (m): from the response points' `span_length`, or the girder

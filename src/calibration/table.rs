@@ -3,7 +3,7 @@
 //! the point's `fits.parquet` (best-fit row: n, mean, std, p95, characteristic value and its
 //! bootstrap interval) and the (1 + I) of every design code wvb knows.
 
-use anyhow::{Context, Result};
+use anyhow::{anyhow, Context, Result};
 
 use super::curves::{CodeCurve, CodeInputs};
 use super::sweep::Sweep;
@@ -11,6 +11,7 @@ use crate::campaign::aggregate::Manifest;
 use crate::campaign::Campaign;
 
 use crate::output::table::{read_parquet, Column, Table};
+use crate::stats::codes;
 
 /// The columns of the table, filled point by point.
 #[derive(Default)]
@@ -95,7 +96,8 @@ impl Rows {
                 best[j] && fspan[j] == cspan[i] && fpoint[j] == cpoint[i] && fq[j] == cq[i]
             });
             // EN 1991-2 determinant length from the girder's spans (one span: L itself)
-            let l_phi = c.scenario.bridge.determinant_length(c_len[i])?;
+            let spans = c.scenario.bridge.determinant_spans(c_len[i])?;
+            let l_phi = codes::eurocode_determinant_length(&spans).map_err(|e| anyhow!("{e}"))?;
             let inputs = CodeInputs {
                 span_m: c_len[i],
                 f1_hz: c_f1[i],

@@ -549,8 +549,8 @@ fn codes_table(
             .map_err(|e| anyhow!("design codes for span {}: {e}", g.span))?;
         let vals = [0, 1, 2, 3, 4].map(|k| c[k].impact_coefficient);
         if let Some(bridge) = rail {
-            let l_phi = bridge
-                .determinant_length(len)
+            let spans = bridge.determinant_spans(len)?;
+            let l_phi = codes::eurocode_determinant_length(&spans)
                 .map_err(|e| anyhow!("EN 1991-2 for span {}: {e}", g.span))?;
             let phi = |f: fn(f64) -> Result<f64, crate::stats::StatsError>| {
                 f(l_phi).map_err(|e| anyhow!("EN 1991-2 for span {}: {e}", g.span))
