@@ -19,7 +19,7 @@ use wvb::linalg::DMat;
 use wvb::solver::{
     simulate, simulate_bridge_only, Baselines, Coupling, Direction, Event, ExternalLoads, Isa,
     ModalExtras, ModalLag, MonolithicStepper, NoLoads, PartitionedStepper, Placement,
-    SolverOptions, State, Status, StepOutcome, Stepper,
+    SolverOptions, Space, State, Status, StepOutcome, Stepper,
 };
 use wvb::vehicle::library::{ModelKind, VehicleSpec};
 
@@ -872,14 +872,16 @@ fn every_build_of_the_partitioned_step_gives_the_same_bits() {
     // baseline build and the test checks determinism only)
     let (omega, basis, ev, road, opts) = traffic_case();
     let mut rng = Rng(31);
-    for ex in [
-        ModalExtras::default(),
-        extras(&mut rng, &omega, &[1.0, 3.0], false),
+    for (ex, space) in [
+        (ModalExtras::default(), Space::Stations),
+        (ModalExtras::default(), Space::Contacts),
+        (extras(&mut rng, &omega, &[1.0, 3.0], false), Space::Auto),
     ] {
         let run = |isa: Isa| {
             let mut st = PartitionedStepper::new(&basis, &ex, &ev, &road, &opts)
                 .unwrap()
-                .with_isa(isa);
+                .with_isa(isa)
+                .with_space(space);
             let mut s = st.zero_state(State::default());
             for i in 1..=1500 {
                 let t = -0.25 + i as f64 * opts.dt;
@@ -903,6 +905,45 @@ fn every_build_of_the_partitioned_step_gives_the_same_bits() {
             assert_eq!(bits(x), bits(y));
         }
     }
+}
+
+/// The coupling in station space (the contacts' shapes as weights on the touched stations'
+/// component vectors) and on the contacts' own shape vectors solves the same equations: the
+/// three-vehicle traffic (half car, 3-D truck with lateral springs, moving mass) on the rough
+/// road, 1500 steps each way.
+#[test]
+fn station_space_and_contact_shapes_give_the_same_step() {
+    let (_, basis, ev, road, opts) = traffic_case();
+    let ex = ModalExtras::default();
+    let run = |space: Space| {
+        let mut st = PartitionedStepper::new(&basis, &ex, &ev, &road, &opts)
+            .unwrap()
+            .with_space(space);
+        let mut s = st.zero_state(State::default());
+        for i in 1..=1500 {
+            let t = -0.25 + i as f64 * opts.dt;
+            assert!(matches!(
+                st.step(&mut s, t, &mut NoLoads),
+                StepOutcome::Converged { .. }
+            ));
+        }
+        s
+    };
+    let (a, b) = (run(Space::Stations), run(Space::Contacts));
+    assert!(a.active.iter().any(|&x| x), "vehicles were on the deck");
+    let mut worst = 0.0f64;
+    for (x, y) in [(&a.q, &b.q), (&a.u, &b.u), (&a.p, &b.p)] {
+        let scale = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let diff = x
+            .iter()
+            .zip(y)
+            .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+        worst = worst.max(diff / scale);
+    }
+    println!("station space vs contact shapes: largest relative difference {worst:.2e}");
+    // the sums run in another order, and the iteration stops when the forces change by less
+    // than 1e-9 of the largest wheel load, so the two agree to that order relative: 1e-9
+    assert!(worst < 1e-9, "{worst:.3e}");
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -624,12 +624,15 @@ fn contacts_follow_the_wheels_lateral_offsets() {
         let road = RoadProfile::smooth();
         let mut moved = Kinematics::new(&case.basis, &case.event, &case.opts);
         moved.update(&case.basis, &case.event, &road, 1.0, Some(&u));
+        moved.form_shapes(&case.basis, &case.event);
         let mut shifted_event = case.event.clone();
         shifted_event.placements[0].lane_y += d * 0.5;
         let mut shifted = Kinematics::new(&case.basis, &shifted_event, &case.opts);
         shifted.update(&case.basis, &shifted_event, &road, 1.0, None);
+        shifted.form_shapes(&case.basis, &shifted_event);
         let mut lane = Kinematics::new(&case.basis, &case.event, &case.opts);
         lane.update(&case.basis, &case.event, &road, 1.0, None);
+        lane.form_shapes(&case.basis, &case.event);
         assert!(moved.geom.iter().all(|g| g.on_deck));
         for (a, b) in moved.geom.iter().zip(&shifted.geom) {
             assert!((a.y - b.y).abs() < 1e-12, "{dir}: y {} vs {}", a.y, b.y);
@@ -732,6 +735,8 @@ fn contacts_read_the_torsion_at_the_running_surface() {
     for t in [1.3, 1.8, 2.2] {
         ka.update(&a.basis, &a.event, &road, t, None);
         kb.update(&b.basis, &b.event, &road, t, None);
+        ka.form_shapes(&a.basis, &a.event);
+        kb.form_shapes(&b.basis, &b.event);
         for (ci, g) in kb.geom.iter().enumerate() {
             let model = &b.event.models[kb.instances[g.instance].model];
             if !g.on_deck || model.contacts[g.contact].lateral_spring.is_none() {

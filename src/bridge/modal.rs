@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use super::eigen::Eigen;
 use super::model::{Assembled, Element, FeModel};
+use crate::solver::kernels::{add_scaled_rows, mul_in};
 
 /// A response quantity at a response point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
@@ -262,7 +263,7 @@ pub struct DeckShapes {
 }
 
 /// Position of a point in the deck stations: segment index, local coordinate ξ ∈ [0, 1], length.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct DeckLocation {
     pub k: usize,
     pub xi: f64,
@@ -274,6 +275,24 @@ const WX: usize = 1;
 const V: usize = 2;
 const VX: usize = 3;
 const TH: usize = 4;
+
+/// Components [w, w', v, v', θ] stored per deck station.
+pub const STATION_COMPONENTS: usize = 5;
+
+/// The shapes at one point of the deck as weights on the components of the segment's two
+/// stations k, k + 1: entry 5·s + c weighs component c (w, w', v, v', θ) of station k + s, so
+/// φ = Σ_j phi[j]·S_j with S_j the station component vectors over the modes (and likewise φ',
+/// ψ). [`DeckShapes::vertical`] and [`DeckShapes::lateral_at`] evaluate the same sums mode by
+/// mode.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ShapeWeights {
+    /// Vertical surface displacement φ = w + Y·θ.
+    pub phi: [f64; 10],
+    /// Its X-slope φ' = w' + Y·θ' (1/m).
+    pub dphi: [f64; 10],
+    /// Lateral displacement ψ = v − z·θ at the running surface z above the axis.
+    pub psi: [f64; 10],
+}
 
 impl DeckShapes {
     /// Builds from per-station, per-mode components `[w, w', v, v', θ]`.
@@ -313,6 +332,91 @@ impl DeckShapes {
             xi: (x - self.x[k]) / h,
             h,
         })
+    }
+
+    /// Number of deck stations.
+    pub fn n_stations(&self) -> usize {
+        self.x.len()
+    }
+
+    /// The weights of φ, φ' at (X, Y) and ψ at height `z` above the axis (m) on the station
+    /// components of the segment at `loc`: cubic Hermite in w and v, θ linear.
+    #[inline(always)]
+    pub fn weights(&self, loc: DeckLocation, y: f64, z: f64) -> ShapeWeights {
+        let DeckLocation { xi, h, .. } = loc;
+        let (h1, h2, h3, h4) = hermite(xi, h);
+        let (d1, d2, d3, d4) = hermite_d(xi, h);
+        let (t0, t1) = (1.0 - xi, xi);
+        let mut w = ShapeWeights::default();
+        let s = STATION_COMPONENTS;
+        for (o, (a, b, t, dt)) in [(0, (h1, h2, t0, -1.0 / h)), (s, (h3, h4, t1, 1.0 / h))] {
+            w.phi[o + W] = a;
+            w.phi[o + WX] = b;
+            w.phi[o + TH] = y * t;
+            w.psi[o + V] = a;
+            w.psi[o + VX] = b;
+            w.psi[o + TH] = -z * t;
+            w.dphi[o + TH] = y * dt;
+        }
+        (w.dphi[W], w.dphi[WX], w.dphi[s + W], w.dphi[s + WX]) = (d1, d2, d3, d4);
+        w
+    }
+
+    /// The dots of the component vectors of each station in `stations` (ascending) with the
+    /// modal vector x: out[5·s + c] = S_{k,c}·x for k = stations[s], every component with
+    /// `lateral`, else w, w' and θ (v and v' left as they are). With `lateral` a run of
+    /// consecutive stations is one row-major block of the stored data, so each run is one
+    /// matrix–vector product (`kernels::mul_in`, the AVX2 kernel with `avx2`: the same bits).
+    #[inline(always)]
+    pub fn station_dots(
+        &self,
+        stations: &[usize],
+        (lateral, avx2): (bool, bool),
+        x: &[f64],
+        out: &mut [f64],
+    ) {
+        let nm = self.n_modes;
+        let s = STATION_COMPONENTS;
+        if !lateral {
+            for (o, &k) in out.chunks_exact_mut(s).zip(stations) {
+                let rows = &self.data[k * s * nm..(k + 1) * s * nm];
+                mul_in(avx2, &rows[..2 * nm], x, &mut o[W..=WX]);
+                mul_in(avx2, &rows[TH * nm..], x, &mut o[TH..]);
+            }
+            return;
+        }
+        let mut a = 0;
+        while a < stations.len() {
+            let k0 = stations[a];
+            let mut b = a + 1;
+            while b < stations.len() && stations[b] == k0 + (b - a) {
+                b += 1;
+            }
+            let rows = &self.data[k0 * s * nm..(k0 + b - a) * s * nm];
+            mul_in(avx2, rows, x, &mut out[a * s..b * s]);
+            a = b;
+        }
+    }
+
+    /// Adds the station forces to the modal vector: q += Σ_s Σ_c f[5·s + c]·S_{k,c} over the
+    /// stations k = stations[s] in order, all components with `lateral`, else w, w' and θ
+    /// (`kernels::add_scaled_rows`, one pass over q per station).
+    #[inline(always)]
+    pub fn project(&self, stations: &[usize], lateral: bool, f: &[f64], q: &mut [f64]) {
+        let nm = self.n_modes;
+        let s = STATION_COMPONENTS;
+        for (f, &k) in f.chunks_exact(s).zip(stations) {
+            let r = |c: usize| &self.data[(k * s + c) * nm..(k * s + c + 1) * nm];
+            if lateral {
+                add_scaled_rows(
+                    [f[W], f[WX], f[V], f[VX], f[TH]],
+                    [r(W), r(WX), r(V), r(VX), r(TH)],
+                    q,
+                );
+            } else {
+                add_scaled_rows([f[W], f[WX], f[TH]], [r(W), r(WX), r(TH)], q);
+            }
+        }
     }
 
     /// Vertical surface displacement shapes φ_n(X, Y) = w_n + Y·θ_n and their X-derivatives.
@@ -842,6 +946,60 @@ mod tests {
         assert!((p[0] - 3.375).abs() < 1e-12 && (dp[0] - 6.75).abs() < 1e-12);
         assert!((d.curvature(loc, 0) - 9.0).abs() < 1e-12);
         assert!(d.locate(2.1).is_none());
+    }
+
+    #[test]
+    fn station_weights_give_the_interpolated_shapes() {
+        // 3 stations, 6 modes, components of mixed signs and sizes
+        let nm = 6;
+        let d = DeckShapes::new(vec![0.0, 1.5, 4.0], nm, |k, c, n| {
+            ((((k * 5 + c) * nm + n) as f64) * 0.77).sin() * 10f64.powi(c as i32 - 2)
+        });
+        let x: Vec<f64> = (0..nm).map(|n| (0.3 * n as f64 + 0.2).cos()).collect();
+        let (y, z) = (0.8, 1.3);
+        for xp in [0.0, 0.2, 1.5, 3.1, 4.0] {
+            let loc = d.locate(xp).unwrap();
+            let w = d.weights(loc, y, z);
+            let (mut phi, mut dphi, mut psi) = (vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]);
+            d.vertical(loc, y, &mut phi, &mut dphi);
+            d.lateral_at(loc, z, &mut psi);
+            // the weighted station components, mode by mode
+            let comb = |wt: &[f64; 10], n: usize| -> f64 {
+                (0..10)
+                    .map(|j| wt[j] * d.station(loc.k + j / 5, n)[j % 5])
+                    .sum()
+            };
+            let mut sd = [0.0; 10];
+            d.station_dots(&[loc.k, loc.k + 1], (true, false), &x, &mut sd);
+            for (want, wt) in [(&phi, &w.phi), (&dphi, &w.dphi), (&psi, &w.psi)] {
+                // sums of ten terms of the size of the largest: 10 ulps of that
+                let scale = (0..nm)
+                    .flat_map(|n| (0..10).map(move |j| (j, n)))
+                    .map(|(j, n)| (wt[j] * d.station(loc.k + j / 5, n)[j % 5]).abs())
+                    .fold(0.0, f64::max);
+                for n in 0..nm {
+                    let got = comb(wt, n);
+                    assert!(
+                        (got - want[n]).abs() <= 10.0 * f64::EPSILON * scale,
+                        "X {xp} mode {n}: {got} vs {}",
+                        want[n]
+                    );
+                }
+                // the contact's dot from the station dots
+                let direct: f64 = want.iter().zip(&x).map(|(a, b)| a * b).sum();
+                let via: f64 = wt.iter().zip(&sd).map(|(a, b)| a * b).sum();
+                // reassociation of the 10·N products (|x| ≤ 1): 10·N ulps of the largest
+                let tol = (10 * nm) as f64 * f64::EPSILON * scale;
+                assert!((via - direct).abs() <= tol, "X {xp}");
+            }
+            // the projection of station forces: q = Σ f_j S_j
+            let f: [f64; 10] = std::array::from_fn(|j| (j as f64 - 4.5) * 0.3);
+            let mut q = vec![0.0; nm];
+            d.project(&[loc.k, loc.k + 1], true, &f, &mut q);
+            for (n, qn) in q.iter().enumerate() {
+                assert_eq!(*qn, comb(&f, n), "X {xp} mode {n}");
+            }
+        }
     }
 
     #[test]

@@ -47,8 +47,9 @@
 //! like the unilateral release; the deck is loaded with H_sat.
 
 use super::kernels::{dot, dots};
-use super::kinematics::{ContactGeom, ContactShapes, Kinematics};
+use super::kinematics::{weighted, ContactGeom, ContactShapes, Kinematics};
 use super::newmark::Newmark;
+use crate::bridge::modal::ShapeWeights;
 use crate::vehicle::{Contact, ContactSpring, VehicleModel};
 
 /// Vertical tyre law: a bilateral spring (tension allowed: the default, the model of every
@@ -172,8 +173,9 @@ pub struct ShapeDots {
 }
 
 impl ShapeDots {
+    /// From the contact's shape vectors.
     #[inline(always)]
-    pub fn of(shapes: &ContactShapes, ci: usize, lateral: bool, x: &[f64]) -> Self {
+    pub fn of_vectors(shapes: &ContactShapes, ci: usize, lateral: bool, x: &[f64]) -> Self {
         let (phi, dphi) = (shapes.phi(ci), shapes.dphi(ci));
         if lateral {
             let [phi, dphi, psi] = dots([phi, dphi, shapes.psi(ci)], [x, x, x]);
@@ -185,6 +187,17 @@ impl ShapeDots {
                 dphi,
                 psi: 0.0,
             }
+        }
+    }
+
+    /// From the contact's shape weights `w` and the station dots `d` of x at its slot
+    /// (`DeckShapes::station_dots`): φ·x = Σ_j w_j (S_j·x), O(1) per contact.
+    #[inline(always)]
+    pub fn of(w: &ShapeWeights, lateral: bool, d: &[f64]) -> Self {
+        Self {
+            phi: weighted(&w.phi, d),
+            dphi: weighted(&w.dphi, d),
+            psi: if lateral { weighted(&w.psi, d) } else { 0.0 },
         }
     }
 }
@@ -199,8 +212,15 @@ pub struct HistoryDots {
 }
 
 impl HistoryDots {
+    /// From the contact's shape vectors.
     #[inline(always)]
-    pub fn of(shapes: &ContactShapes, ci: usize, tyre: &Tyre, hm: &[f64], hc: &[f64]) -> Self {
+    pub fn of_vectors(
+        shapes: &ContactShapes,
+        ci: usize,
+        tyre: &Tyre,
+        hm: &[f64],
+        hc: &[f64],
+    ) -> Self {
         let phi = shapes.phi(ci);
         let [phi_hc, phi_hm] = if tyre.mass != 0.0 {
             dots([phi, phi], [hc, hm])
@@ -216,6 +236,25 @@ impl HistoryDots {
             phi_hc,
             phi_hm,
             psi_hc,
+        }
+    }
+
+    /// From the contact's shape weights `w` and the station dots of h_c and h_m at its slot
+    /// (`dhm` read only for a moving mass).
+    #[inline(always)]
+    pub fn of(w: &ShapeWeights, tyre: &Tyre, dhm: &[f64], dhc: &[f64]) -> Self {
+        Self {
+            phi_hc: weighted(&w.phi, dhc),
+            phi_hm: if tyre.mass != 0.0 {
+                weighted(&w.phi, dhm)
+            } else {
+                0.0
+            },
+            psi_hc: if tyre.lateral.is_some() {
+                weighted(&w.psi, dhc)
+            } else {
+                0.0
+            },
         }
     }
 }

@@ -239,6 +239,39 @@ unsafe fn avx2_rows<const R: usize>(a: &[f64], x: &[f64], y: &mut [f64], r: usiz
     }
 }
 
+/// y = A x for a row-major A (rows of length x.len()) as 0 + [`mul_add`], with the AVX2 kernel
+/// of [`mul_add_wide`] when `avx2` is set and the CPU has it: the same bits either way (the
+/// caller's build of the step chooses, `partitioned::Isa`). The station-space dots of the
+/// partitioned step (`DeckShapes::station_dots`).
+#[inline(always)]
+pub fn mul_in(avx2: bool, a: &[f64], x: &[f64], y: &mut [f64]) {
+    y.iter_mut().for_each(|v| *v = 0.0);
+    #[cfg(target_arch = "x86_64")]
+    if avx2 && std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2.
+        return unsafe { mul_add_avx2(a, x, y) };
+    }
+    let _ = avx2;
+    mul_add(a, x, y)
+}
+
+/// y += Σ_r c_r a_r over R rows a_r of y.len() values, added row after row for each entry
+/// (((y + c₀a₀) + c₁a₁) + …, the order of R calls of an axpy), so every build gives the same
+/// bits; one pass over y instead of R. The station-space force projection of the partitioned
+/// step (`DeckShapes::project`).
+#[inline(always)]
+pub fn add_scaled_rows<const R: usize>(c: [f64; R], a: [&[f64]; R], y: &mut [f64]) {
+    let n = y.len();
+    let a = a.map(|r| &r[..n]);
+    for i in 0..n {
+        let mut v = y[i];
+        for r in 0..R {
+            v += c[r] * a[r][i];
+        }
+        y[i] = v;
+    }
+}
+
 /// y = A x for a row-major A (rows of length x.len()).
 #[inline(always)]
 pub fn mul(a: &[f64], x: &[f64], y: &mut [f64]) {
@@ -311,6 +344,29 @@ mod tests {
                     "{n}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn scaled_rows_add_in_the_order_of_single_axpys() {
+        for n in [1usize, 7, 8, 9, 20, 70] {
+            let rows: Vec<Vec<f64>> = (0..3)
+                .map(|r| {
+                    (0..n)
+                        .map(|i| (0.3 * (i + 7 * r) as f64).sin() * 1e3)
+                        .collect()
+                })
+                .collect();
+            let c = [0.7, -1.3e-2, 5.0];
+            let mut y: Vec<f64> = (0..n).map(|i| (0.9 * i as f64).cos()).collect();
+            let mut y_seq = y.clone();
+            add_scaled_rows(c, [&rows[0][..], &rows[1][..], &rows[2][..]], &mut y);
+            for (cr, row) in c.iter().zip(&rows) {
+                for (v, a) in y_seq.iter_mut().zip(row) {
+                    *v += cr * a;
+                }
+            }
+            assert_eq!(y, y_seq, "{n}");
         }
     }
 

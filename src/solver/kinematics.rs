@@ -1,7 +1,11 @@
-//! Where every contact is at a given time, and the deck shapes and roughness it sees there.
-//! Shared by both integrators so that they solve the same discrete equations.
+//! Where every contact is at a given time, and the deck shapes and roughness it sees there: the
+//! shapes as weights on the station components of its deck segment (the partitioned step works
+//! with those, in station space), and as vectors over the modes on request
+//! ([`Kinematics::form_shapes`]: the monolithic assembly, the initial acceleration). Shared by
+//! both integrators so that they solve the same discrete equations.
 
 use super::{Event, SolverOptions};
+use crate::bridge::modal::{DeckLocation, ShapeWeights};
 use crate::bridge::ModalBasis;
 use crate::field::RoadProfile;
 
@@ -57,13 +61,30 @@ pub struct Kinematics {
     pub n_modes: usize,
     pub instances: Vec<Instance>,
     pub geom: Vec<ContactGeom>,
-    /// φ (vertical surface shapes), φ' (their X-derivatives) and ψ (lateral shapes), contact-major.
+    /// φ (vertical surface shapes), φ' (their X-derivatives) and ψ (lateral shapes), contact-major,
+    /// as formed by the last [`Kinematics::form_shapes`].
     pub phi: Vec<f64>,
     pub dphi: Vec<f64>,
     pub phil: Vec<f64>,
     /// Contact ci leads a pair: contact ci + 1 is on the same vehicle at the same offset (the
     /// other wheel of its axle), so both shapes come from one pass (`DeckShapes::vertical_pair`).
     pub pair: Vec<bool>,
+    /// Per contact on the deck (stale off it): its segment, its shapes as weights on the
+    /// station components of the segment, and the slot of station k in `stations` (station
+    /// k + 1 is at the next slot).
+    pub loc: Vec<DeckLocation>,
+    pub weights: Vec<ShapeWeights>,
+    pub slot: Vec<usize>,
+    /// The deck stations under the contacts on the deck (each contact's k and k + 1),
+    /// ascending, rebuilt by every update without allocating.
+    pub stations: Vec<usize>,
+    /// Per deck station: touched in this update (cleared as `stations` is built), and its slot.
+    mark: Vec<bool>,
+    slot_of: Vec<usize>,
+    /// Some contact has a lateral tyre spring: the station-space products take v and v' too.
+    pub lateral: bool,
+    /// Contacts on the deck at the current time.
+    pub n_on_deck: usize,
     pub n_vehicle_dofs: usize,
     /// Height of the running surface above the deck axis (m): the lateral shapes ψ of the
     /// contacts are v − z·θ there (`SolverOptions::deck_surface_height`).
@@ -111,6 +132,7 @@ impl Kinematics {
             .unwrap_or_else(|| instances.iter().map(|i| i.t_on).fold(0.0, f64::min));
         let t_last = instances.iter().map(|i| i.t_off).fold(t_start, f64::max);
         let nc = geom.len();
+        let n_st = basis.deck.n_stations();
         let pair = (0..nc)
             .map(|ci| {
                 let Some(b) = geom.get(ci + 1) else {
@@ -129,6 +151,17 @@ impl Kinematics {
             dphi: vec![0.0; nc * n],
             phil: vec![0.0; nc * n],
             pair,
+            loc: vec![DeckLocation::default(); nc],
+            weights: vec![ShapeWeights::default(); nc],
+            slot: vec![0; nc],
+            stations: Vec::with_capacity(n_st),
+            mark: vec![false; n_st],
+            slot_of: vec![0; n_st],
+            lateral: event
+                .models
+                .iter()
+                .any(|m| m.contacts.iter().any(|c| c.lateral_spring.is_some())),
+            n_on_deck: 0,
             n_vehicle_dofs: dofs,
             surface_height: opts.deck_surface_height,
             t_end: opts.t_end.unwrap_or(t_last + opts.free_vibration),
@@ -136,10 +169,12 @@ impl Kinematics {
         }
     }
 
-    /// Updates every contact for time t. With `offsets` (the global vehicle displacements of the
-    /// step's start; slip-angle tyres), a contact with a lateral tyre DOF sits at its wheel's
-    /// lateral displacement: Y = lane_y + d·(lateral + u_y), explicit by one step; otherwise on
-    /// its lane, Y = lane_y + d·lateral.
+    /// Updates every contact for time t: its geometry and, on the deck, its segment and shape
+    /// weights ([`ShapeWeights`]) and the touched stations (`stations`, `slot`); the shape vectors
+    /// themselves only in [`Kinematics::form_shapes`]. With `offsets` (the global vehicle
+    /// displacements of the step's start; slip-angle tyres), a contact with a lateral tyre DOF
+    /// sits at its wheel's lateral displacement: Y = lane_y + d·(lateral + u_y), explicit by one
+    /// step; otherwise on its lane, Y = lane_y + d·lateral.
     #[inline(always)]
     pub fn update(
         &mut self,
@@ -149,9 +184,9 @@ impl Kinematics {
         t: f64,
         offsets: Option<&[f64]>,
     ) {
-        let n = self.n_modes;
         let smooth = road.is_smooth();
         let nc = self.geom.len();
+        let (mut k_lo, mut k_hi) = (usize::MAX, 0);
         let mut ci = 0;
         while ci < nc {
             // a pair's second wheel shares the first's X, activity and location
@@ -172,8 +207,7 @@ impl Kinematics {
             let c = &contacts[g.contact];
             let x = inst.x_front(t) - inst.dir * c.offset;
             let loc = basis.deck.locate(x);
-            let lateral = c.lateral_spring.is_some();
-            for g in &mut self.geom[ci..ci + width] {
+            for (j, g) in self.geom[ci..ci + width].iter_mut().enumerate() {
                 let c = &contacts[g.contact];
                 g.active = true;
                 g.x = x;
@@ -188,32 +222,102 @@ impl Kinematics {
                     road.eval(g.x, g.y)
                 };
                 g.on_deck = loc.is_some();
+                if let Some(loc) = loc {
+                    self.loc[ci + j] = loc;
+                    self.weights[ci + j] = basis.deck.weights(loc, g.y, self.surface_height);
+                }
             }
             if let Some(loc) = loc {
-                let span = ci * n..(ci + width) * n;
-                let (phi, dphi) = (&mut self.phi[span.clone()], &mut self.dphi[span.clone()]);
-                let psi = &mut self.phil[span];
-                if both {
-                    let (pa, pb) = phi.split_at_mut(n);
-                    let (da, db) = dphi.split_at_mut(n);
-                    let ys = (self.geom[ci].y, self.geom[ci + 1].y);
-                    basis.deck.vertical_pair(loc, ys, (pa, da), (pb, db));
-                } else {
-                    basis.deck.vertical(loc, self.geom[ci].y, phi, dphi);
+                self.mark[loc.k] = true;
+                self.mark[loc.k + 1] = true;
+                k_lo = k_lo.min(loc.k);
+                k_hi = k_hi.max(loc.k + 1);
+            }
+            ci += width;
+        }
+        // the touched stations in ascending order, and each deck contact's slot of station k
+        self.stations.clear();
+        if k_lo <= k_hi {
+            for k in k_lo..=k_hi {
+                if self.mark[k] {
+                    self.slot_of[k] = self.stations.len();
+                    self.stations.push(k);
+                    self.mark[k] = false;
                 }
+            }
+        }
+        self.n_on_deck = 0;
+        for (ci, g) in self.geom.iter().enumerate() {
+            if g.on_deck {
+                self.slot[ci] = self.slot_of[self.loc[ci].k];
+                self.n_on_deck += 1;
+            }
+        }
+    }
+
+    /// Station components per touched station in the station-space products: w, w', θ, and
+    /// v, v' with lateral springs.
+    pub fn station_rows(&self) -> usize {
+        if self.lateral {
+            5
+        } else {
+            3
+        }
+    }
+
+    /// Whether the coupling is cheaper in station space at the current time: its products
+    /// pass over `station_rows` N-long rows per touched station, the contacts' own shape
+    /// vectors over about three per contact on the deck (φ·q₁, φ'·q₁ and the projection) after
+    /// forming them. Contacts that share stations (heavy traffic) favour the stations, a few
+    /// vehicles spread over a finely meshed deck their own shapes.
+    pub fn prefers_stations(&self) -> bool {
+        self.stations.len() * self.station_rows() < 3 * self.n_on_deck
+    }
+
+    /// Forms the shape vectors φ, φ' and ψ of every contact on the deck at its location of the
+    /// last [`Kinematics::update`] (for the monolithic assembly and the initial acceleration;
+    /// the partitioned step works in station space and does not form them). The two wheels of
+    /// a pair come from one pass (`DeckShapes::vertical_pair`), the second copies ψ. Inlined,
+    /// so the partitioned step's builds compile it too.
+    #[inline(always)]
+    pub fn form_shapes(&mut self, basis: &ModalBasis, event: &Event) {
+        let n = self.n_modes;
+        let nc = self.geom.len();
+        let mut ci = 0;
+        while ci < nc {
+            let both = self.pair[ci];
+            let width = if both { 2 } else { 1 };
+            let g = &self.geom[ci];
+            if !g.on_deck {
+                ci += width;
+                continue;
+            }
+            let contacts = &event.models[self.instances[g.instance].model].contacts;
+            let lateral = contacts[g.contact].lateral_spring.is_some();
+            let loc = self.loc[ci];
+            let span = ci * n..(ci + width) * n;
+            let (phi, dphi) = (&mut self.phi[span.clone()], &mut self.dphi[span.clone()]);
+            let psi = &mut self.phil[span];
+            if both {
+                let (pa, pb) = phi.split_at_mut(n);
+                let (da, db) = dphi.split_at_mut(n);
+                let ys = (self.geom[ci].y, self.geom[ci + 1].y);
+                basis.deck.vertical_pair(loc, ys, (pa, da), (pb, db));
+            } else {
+                basis.deck.vertical(loc, self.geom[ci].y, phi, dphi);
+            }
+            if lateral {
+                basis
+                    .deck
+                    .lateral_at(loc, self.surface_height, &mut psi[..n]);
+            }
+            let second = contacts[self.geom[ci + width - 1].contact].lateral_spring;
+            if both && second.is_some() {
+                let (a, b) = psi.split_at_mut(n);
                 if lateral {
-                    basis
-                        .deck
-                        .lateral_at(loc, self.surface_height, &mut psi[..n]);
-                }
-                let second = contacts[self.geom[ci + width - 1].contact].lateral_spring;
-                if both && second.is_some() {
-                    let (a, b) = psi.split_at_mut(n);
-                    if lateral {
-                        b.copy_from_slice(a);
-                    } else {
-                        basis.deck.lateral_at(loc, self.surface_height, b);
-                    }
+                    b.copy_from_slice(a);
+                } else {
+                    basis.deck.lateral_at(loc, self.surface_height, b);
                 }
             }
             ci += width;
@@ -231,23 +335,27 @@ impl Kinematics {
         }
     }
 
-    /// Quasi-static modal coordinates of the static axle loads: q_s = −Σ W φ / ω².
-    pub fn static_modal(&self, basis: &ModalBasis, event: &Event, qs: &mut [f64]) {
-        let n = self.n_modes;
-        qs.iter_mut().for_each(|v| *v = 0.0);
-        for (ci, g) in self.geom.iter().enumerate() {
-            if !g.on_deck {
-                continue;
-            }
-            let w = event.models[self.instances[g.instance].model].contacts[g.contact].static_load;
-            for (q, p) in qs.iter_mut().zip(&self.phi[ci * n..(ci + 1) * n]) {
-                *q -= w * p;
-            }
-        }
-        for (q, w) in qs.iter_mut().zip(&basis.omega) {
-            *q /= w * w;
-        }
+    /// φ·x at contact `ci` on the deck for a modal vector x, from its weights (10 station dots).
+    pub fn phi_dot(&self, basis: &ModalBasis, ci: usize, x: &[f64]) -> f64 {
+        let k = self.loc[ci].k;
+        let mut d = [0.0; 10];
+        basis
+            .deck
+            .station_dots(&[k, k + 1], (false, false), x, &mut d);
+        weighted(&self.weights[ci].phi, &d)
     }
+}
+
+/// Σ_j w_j d_j over a contact's ten station weights and the ten station dots of its segment
+/// (`d` from its slot: station k's five components, then station k + 1's), in order.
+#[inline(always)]
+pub fn weighted(w: &[f64; 10], d: &[f64]) -> f64 {
+    let d = &d[..10];
+    let mut s = 0.0;
+    for j in 0..10 {
+        s += w[j] * d[j];
+    }
+    s
 }
 
 /// The shape buffers of every contact (N values per contact, contact-major): vertical surface

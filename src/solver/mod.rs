@@ -42,7 +42,7 @@ use crate::vehicle::VehicleModel;
 pub use crate::shared::Direction;
 pub use contact::{ContactLaw, TyreLateral};
 pub use monolithic::MonolithicStepper;
-pub use partitioned::{Isa, PartitionedStepper};
+pub use partitioned::{Isa, PartitionedStepper, Space};
 pub use state::State;
 pub use stepper::{StepOutcome, Stepper};
 

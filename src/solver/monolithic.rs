@@ -289,6 +289,8 @@ impl<'a> Stepper<'a> for MonolithicStepper<'a> {
 
     fn step(&mut self, s: &mut State, t1: f64, loads: &mut dyn ExternalLoads) -> StepOutcome {
         self.pb.update(t1, &s.u);
+        let (basis, event) = (self.pb.basis, self.pb.event);
+        self.pb.kin.form_shapes(basis, event);
         let nm = self.pb.modal.n;
         // the external loads of the step, once
         self.fext.iter_mut().for_each(|v| *v = 0.0);

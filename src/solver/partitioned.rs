@@ -11,11 +11,16 @@
 //! wheel correction depends on the iterate). The fixed point is the clamped law at the end of
 //! the step; the committed forces are max(P, 0).
 //!
-//! Cost (docs/performance.md): per step the contact shapes (kinematics), the step's history
-//! dots φ·h_c, ψ·h_c per contact and the vehicles' history products; per iteration the force
-//! projection Σ P φ, the bridge solve, three shape dots φ·q₁, φ'·q₁, ψ·q₁ per contact (the
-//! deck velocity and acceleration follow from them and the history dots, [`DeckMotion::in_step`])
-//! and one product with each vehicle's inverted effective matrix. The whole step is compiled
+//! Station space (docs/performance.md, *The coupled step*): a contact's shapes φ, φ', ψ are
+//! fixed combinations of the component vectors (w, w', v, v', θ over the modes) of its deck
+//! segment's two stations (`bridge::modal::ShapeWeights`), so the step never forms them. Per
+//! step the dots of the touched stations' components with the history vectors h_c (and h_m),
+//! from which each contact's φ·h_c, ψ·h_c follow in O(1), and the vehicles' history products;
+//! per iteration the contact forces gathered on the stations (O(1) per contact) and projected,
+//! Q = Q_ext + Σ_station Σ_component F·S, the bridge solve, the stations' dots with q₁ and from
+//! them each contact's φ·q₁, φ'·q₁, ψ·q₁ (the deck velocity and acceleration follow with the
+//! history dots, [`DeckMotion::in_step`]), and one product with each vehicle's inverted
+//! effective matrix. The whole step is compiled
 //! twice, for the x86-64 baseline and for AVX2 ([`Isa`]); the kernels fix the order of every
 //! sum, so both give the same bits, and the AVX2 one runs when the CPU has it.
 
@@ -27,6 +32,7 @@ use super::modes::{DenseStep, Modal};
 use super::state::{zero, State};
 use super::stepper::{Problem, StepOutcome, Stepper};
 use super::{Event, ExternalLoads, ModalExtras, SolverOptions};
+use crate::bridge::modal::STATION_COMPONENTS;
 use crate::bridge::ModalBasis;
 use crate::field::RoadProfile;
 use crate::linalg::Lu;
@@ -111,6 +117,12 @@ pub struct Work {
     active: Vec<bool>,
     deck: Vec<DeckMotion>,
     hdots: Vec<HistoryDots>,
+    /// Station space (5 values per touched deck station, `Kinematics::stations`): the dots of
+    /// the station components with q₁, h_c and h_m, and the contact forces gathered on them.
+    sq: Vec<f64>,
+    shc: Vec<f64>,
+    shm: Vec<f64>,
+    fst: Vec<f64>,
 }
 
 /// The working vectors as slices for one step (so the hot loops keep their pointers in
@@ -136,6 +148,10 @@ struct Slices<'w> {
     active: &'w mut [bool],
     deck: &'w mut [DeckMotion],
     hdots: &'w mut [HistoryDots],
+    sq: &'w mut [f64],
+    shc: &'w mut [f64],
+    shm: &'w mut [f64],
+    fst: &'w mut [f64],
 }
 
 impl Work {
@@ -162,6 +178,10 @@ impl Work {
             active: &mut self.active,
             deck: &mut self.deck,
             hdots: &mut self.hdots,
+            sq: &mut self.sq,
+            shc: &mut self.shc,
+            shm: &mut self.shm,
+            fst: &mut self.fst,
         }
     }
 }
@@ -183,8 +203,12 @@ pub struct PartitionedStepper<'a> {
     /// Slip-angle tyres (`TyreLateral::Slip`): `vinv` is per placement, and the tyres' lateral
     /// forces off the deck are iterated too (their saturation depends on the iterate).
     slip: bool,
+    /// Some tyre is a moving mass: the step needs the station dots of h_m.
+    masses: bool,
     /// The build of the step to run (the widest the CPU has).
     isa: Isa,
+    /// Where the coupling works (station space or the contacts' shape vectors).
+    space: Space,
     /// Floating-point operations of the steps so far, by the flop model of docs/performance.md.
     flops: f64,
     w: Work,
@@ -253,6 +277,8 @@ impl<'a> PartitionedStepper<'a> {
             .max(1.0);
         let (nm, nd, nc) = (basis.n_modes(), pb.kin.n_vehicle_dofs, pb.kin.geom.len());
         let max_dof = event.models.iter().map(|m| m.n_dof()).max().unwrap_or(0);
+        let n_st = STATION_COMPONENTS * basis.deck.n_stations();
+        let masses = pb.tyres.iter().any(|t| t.mass != 0.0);
         for (v, n) in [
             (&mut w.q1, nm),
             (&mut w.qd1, nm),
@@ -271,6 +297,10 @@ impl<'a> PartitionedStepper<'a> {
             (&mut w.res, 2 * nc),
             (&mut w.res_old, 2 * nc),
             (&mut w.p_prev, 2 * nc),
+            (&mut w.sq, n_st),
+            (&mut w.shc, n_st),
+            (&mut w.shm, n_st),
+            (&mut w.fst, n_st),
         ] {
             zero(v, n);
         }
@@ -289,7 +319,9 @@ impl<'a> PartitionedStepper<'a> {
             max_iterations: opts.max_iterations,
             unilateral: opts.contact == ContactLaw::Unilateral,
             slip: opts.tyre_lateral == TyreLateral::Slip,
+            masses,
             isa,
+            space: Space::Auto,
             flops: 0.0,
             w,
         })
@@ -312,6 +344,13 @@ impl<'a> PartitionedStepper<'a> {
         self
     }
 
+    /// Runs the coupling in the given space every step instead of the cheaper one
+    /// (`Space::Auto`), to check that both solve the same equations.
+    pub fn with_space(mut self, space: Space) -> Self {
+        self.space = space;
+        self
+    }
+
     /// The step compiled with AVX2 enabled.
     ///
     /// # Safety
@@ -331,6 +370,15 @@ impl<'a> PartitionedStepper<'a> {
     #[inline(always)]
     fn advance(&mut self, s: &mut State, t1: f64, loads: &mut dyn ExternalLoads) -> StepOutcome {
         self.pb.update(t1, &s.u);
+        let in_stations = match self.space {
+            Space::Auto => self.pb.kin.prefers_stations(),
+            Space::Stations => true,
+            Space::Contacts => false,
+        };
+        if !in_stations {
+            let (basis, event) = (self.pb.basis, self.pb.event);
+            self.pb.kin.form_shapes(basis, event);
+        }
         let pb = &self.pb;
         let Problem {
             kin, tyres, modal, ..
@@ -349,7 +397,18 @@ impl<'a> PartitionedStepper<'a> {
         };
         let vinv_of = |ii: usize, model: usize| if slip { ii } else { model };
         // every buffer as a slice, so the hot loops keep their pointers in registers
-        let (geom, shapes, instances) = (&kin.geom[..], kin.shapes(), &kin.instances[..]);
+        let (geom, instances) = (&kin.geom[..], &kin.instances[..]);
+        // station space: the touched stations, each deck contact's weights and slot there
+        let (shapes, stations, lateral) = (&pb.basis.deck, &kin.stations[..], kin.lateral);
+        let (weights, slot) = (&kin.weights[..], &kin.slot[..]);
+        let ns = if in_stations {
+            stations.len() * STATION_COMPONENTS
+        } else {
+            0
+        };
+        // or the contacts' shape vectors
+        let vectors = kin.shapes();
+        let avx2 = self.isa == Isa::Avx2;
         let tyres: &[Tyre] = tyres;
         let Slices {
             q1,
@@ -372,7 +431,17 @@ impl<'a> PartitionedStepper<'a> {
             active,
             deck,
             hdots,
+            sq,
+            shc,
+            shm,
+            fst,
         } = self.w.slices();
+        let (sq, shc, shm, fst) = (
+            &mut sq[..ns],
+            &mut shc[..ns],
+            &mut shm[..ns],
+            &mut fst[..ns],
+        );
         let (q, qd, qdd) = (&s.q[..], &s.qd[..], &s.qdd[..]);
         let (u, ud, udd) = (&s.u[..], &s.ud[..], &s.udd[..]);
         qext.iter_mut().for_each(|v| *v = 0.0);
@@ -380,8 +449,20 @@ impl<'a> PartitionedStepper<'a> {
         modal.add_explicit_load((q, qd, qdd), &s.y, qf, qext);
         bridge.history(modal, s);
         let (hm, hc) = (&bridge.mpart[..], &bridge.cpart[..]);
+        if in_stations {
+            shapes.station_dots(stations, (lateral, avx2), hc, shc);
+            if self.masses {
+                shapes.station_dots(stations, (lateral, avx2), hm, shm);
+            }
+        }
         // the flop model's counts of this step (docs/performance.md)
-        let mut count = Counts::default();
+        let mut count = Counts {
+            in_stations,
+            stations: stations.len(),
+            rows: kin.station_rows(),
+            masses: self.masses,
+            ..Counts::default()
+        };
         // vehicle history terms and external forces: the constant part of each right-hand side
         for (ii, inst) in instances.iter().enumerate() {
             let m = pb.model(ii);
@@ -422,12 +503,17 @@ impl<'a> PartitionedStepper<'a> {
             }
             if g.on_deck {
                 let t = &tyres[ci];
-                hdots[ci] = HistoryDots::of(&shapes, ci, t, hm, hc);
+                hdots[ci] = if in_stations {
+                    let o = slot[ci] * STATION_COMPONENTS;
+                    HistoryDots::of(&weights[ci], t, &shm[o..], &shc[o..])
+                } else {
+                    HistoryDots::of_vectors(&vectors, ci, t, hm, hc)
+                };
                 let follower = ci > 0 && kin.pair[ci - 1];
                 count.deck += 1;
                 count.pairs += kin.pair[ci] as usize;
-                count.lateral += t.lateral.is_some() as usize;
                 count.lateral_shapes += (t.lateral.is_some() && !follower) as usize;
+                count.lateral += t.lateral.is_some() as usize;
                 count.mass += (t.mass != 0.0) as usize;
             }
         }
@@ -437,7 +523,9 @@ impl<'a> PartitionedStepper<'a> {
         let mut iters = 0;
         for it in 1..=self.max_iterations {
             iters = it;
-            // bridge under the current contact forces
+            // bridge under the current contact forces, gathered on the stations first (or
+            // projected contact by contact)
+            fst.iter_mut().for_each(|v| *v = 0.0);
             qf.copy_from_slice(qext);
             for (ci, g) in geom.iter().enumerate() {
                 if !g.on_deck {
@@ -450,24 +538,48 @@ impl<'a> PartitionedStepper<'a> {
                 if unilateral && tyres[ci].lifted(pv) {
                     pv = 0.0;
                 }
-                let phi = shapes.phi(ci);
+                if !in_stations {
+                    let phi = vectors.phi(ci);
+                    if pl != 0.0 {
+                        let psi = vectors.psi(ci);
+                        for ((f, a), b) in qf.iter_mut().zip(phi).zip(psi) {
+                            *f += pl * b - pv * a;
+                        }
+                    } else {
+                        for (f, a) in qf.iter_mut().zip(phi) {
+                            *f -= pv * a;
+                        }
+                    }
+                    continue;
+                }
+                let o = slot[ci] * STATION_COMPONENTS;
+                let (f, w) = (&mut fst[o..o + 10], &weights[ci]);
                 if pl != 0.0 {
-                    let psi = shapes.psi(ci);
-                    for ((f, a), b) in qf.iter_mut().zip(phi).zip(psi) {
-                        *f += pl * b - pv * a;
+                    for j in 0..10 {
+                        f[j] += pl * w.psi[j] - pv * w.phi[j];
                     }
                 } else {
-                    for (f, a) in qf.iter_mut().zip(phi) {
-                        *f -= pv * a;
+                    for j in 0..10 {
+                        f[j] -= pv * w.phi[j];
                     }
                 }
             }
+            if in_stations {
+                shapes.project(stations, lateral, fst, qf);
+            }
             bridge.solve(modal, qf, q1);
+            if in_stations {
+                shapes.station_dots(stations, (lateral, avx2), q1, sq);
+            }
             // deck motion under each contact
             for (ci, g) in geom.iter().enumerate() {
                 if g.active {
-                    let d = if g.on_deck {
-                        ShapeDots::of(&shapes, ci, tyres[ci].lateral.is_some(), q1)
+                    let lat = tyres[ci].lateral.is_some();
+                    let d = if g.on_deck && in_stations {
+                        let o = slot[ci] * STATION_COMPONENTS;
+                        ShapeDots::of(&weights[ci], lat, &sq[o..])
+                    } else if g.on_deck {
+                        ShapeDots::of_vectors(&vectors, ci, lat, q1)
                     } else {
                         ShapeDots::default()
                     };
@@ -561,7 +673,9 @@ impl<'a> PartitionedStepper<'a> {
                 residual: last_res / self.w_max,
             };
         }
-        if !q1.iter().chain(u1.iter()).all(|v| v.is_finite()) {
+        // without early exit, so the test vectorises
+        let finite = |v: &[f64]| v.iter().fold(true, |ok, x| ok & x.is_finite());
+        if !(finite(q1) && finite(u1)) {
             return StepOutcome::Diverged;
         }
         if slip {
@@ -609,6 +723,18 @@ impl<'a> PartitionedStepper<'a> {
     }
 }
 
+/// Where the coupling of a step works: in station space (the touched deck stations'
+/// component vectors, the contacts' shapes as weights on them), on the contacts' own shape
+/// vectors φ, φ', ψ (formed per step), or in whichever passes over fewer rows at the step
+/// (`Kinematics::prefers_stations`). Both solve the same equations; their sums differ in order,
+/// so results differ at round-off.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Space {
+    Auto,
+    Stations,
+    Contacts,
+}
+
 /// The builds of the partitioned step: the same source compiled for the x86-64 baseline (SSE2)
 /// and with AVX2 (wider vectors only, no fused multiply–add: the same bits). An AVX-512F build
 /// was measured slower on the development machine (docs/performance.md) and is not kept.
@@ -639,12 +765,18 @@ impl Isa {
     }
 }
 
-/// What one step did, for the flop model (docs/performance.md): contacts on the deck, of them
-/// pairs (two wheels of an axle, shapes in one pass), with a lateral spring, lateral shapes
-/// evaluated (a pair's second wheel copies the first's), with a moving mass; the active
-/// vehicles' DOFs n and n².
+/// What one step did, for the flop model (docs/performance.md): whether it worked in station
+/// space, the touched deck stations and the component rows per station (3: w, w', θ; 5 with
+/// lateral springs), whether the station dots of h_m are formed (moving masses); contacts on
+/// the deck, of them pairs (two wheels of an axle, shapes in one pass), with a lateral spring,
+/// lateral shapes evaluated (a pair's second wheel copies the first's), with a moving mass; the
+/// active vehicles' DOFs n and n².
 #[derive(Debug, Default, Clone, Copy)]
 struct Counts {
+    in_stations: bool,
+    stations: usize,
+    rows: usize,
+    masses: bool,
     deck: usize,
     pairs: usize,
     lateral: usize,
@@ -656,22 +788,43 @@ struct Counts {
 
 impl Counts {
     /// Flops of the step with N modes and `iters` coupling iterations (the table of
-    /// docs/performance.md). Per step: shapes φ, φ' (23N per single deck contact, 27N per
-    /// pair) and ψ (7N per evaluation); history dots (2N per deck contact, another 2N each for
-    /// a lateral spring and a moving mass); the recorder's static modal load (2N per deck
-    /// contact); the bridge history and update (16N); per vehicle of n DOFs 4n² and 12n (history
-    /// products and terms). Per iteration: the projection (2N per deck contact, another 2N per
-    /// lateral spring); the bridge solve (4N); shape dots (4N per deck contact, another 2N per
-    /// lateral spring); per vehicle 2n² and 10n (product and Newmark update).
+    /// docs/performance.md). Both spaces: the bridge history and update (16N) and solve (4N
+    /// per iteration); per vehicle of n DOFs 4n² and 12n per step (history products and
+    /// terms), 2n² and 10n per iteration (product and Newmark update).
+    ///
+    /// Station space, per step: the station dots of h_c (2N per row of a touched station,
+    /// again for h_m with moving masses) and the history dots from them (20 per deck contact,
+    /// another 20 each for a lateral spring and a moving mass); per iteration: the projection
+    /// (2N per row; 20 per deck contact, another 20 per lateral spring, to gather the forces),
+    /// the station dots (2N per row) and the contacts' dots from them (40 per deck contact,
+    /// another 20 per lateral spring).
+    ///
+    /// Contact shape vectors, per step: φ, φ' (23N per single deck contact, 27N per pair), ψ
+    /// (7N per evaluation), the history dots (2N per deck contact, another 2N each for a
+    /// lateral spring and a moving mass); per iteration: the projection (2N per deck contact,
+    /// another 2N per lateral spring) and the shape dots (4N per deck contact, another 2N per
+    /// lateral spring).
     fn flops(&self, n_modes: usize, iters: usize) -> f64 {
         let nm = n_modes as f64;
         let (d, l, m) = (self.deck as f64, self.lateral as f64, self.mass as f64);
-        let (pairs, ls) = (self.pairs as f64, self.lateral_shapes as f64);
         let (v, v2) = (self.dofs as f64, self.dofs2 as f64);
-        let shapes = 23.0 * (d - 2.0 * pairs) + 27.0 * pairs + 7.0 * ls;
-        let step =
-            nm * (shapes + 2.0 * d + 2.0 * l + 2.0 * m + 2.0 * d + 16.0) + 4.0 * v2 + 12.0 * v;
-        let iteration = nm * (2.0 * d + 2.0 * l + 4.0 + 4.0 * d + 2.0 * l) + 2.0 * v2 + 10.0 * v;
+        let (step, iteration) = if self.in_stations {
+            let rows = (self.stations * self.rows) as f64;
+            let h_m = if self.masses { 2.0 * rows } else { 0.0 };
+            (
+                nm * (2.0 * rows + h_m) + 20.0 * (d + l + m),
+                nm * 4.0 * rows + 20.0 * (d + l) + 20.0 * (2.0 * d + l),
+            )
+        } else {
+            let (pairs, ls) = (self.pairs as f64, self.lateral_shapes as f64);
+            let shapes = 23.0 * (d - 2.0 * pairs) + 27.0 * pairs + 7.0 * ls;
+            (
+                nm * (shapes + 2.0 * d + 2.0 * l + 2.0 * m),
+                nm * (2.0 * d + 2.0 * l + 4.0 * d + 2.0 * l),
+            )
+        };
+        let step = step + 16.0 * nm + 4.0 * v2 + 12.0 * v;
+        let iteration = iteration + 4.0 * nm + 2.0 * v2 + 10.0 * v;
         step + iters as f64 * iteration
     }
 }

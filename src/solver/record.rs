@@ -4,11 +4,13 @@
 
 use anyhow::{bail, Result};
 
+use super::kernels::add_scaled_rows;
 use super::kernels::dot;
 use super::kinematics::Kinematics;
 use super::state::State;
 use super::stepper::Grid;
 use super::{Event, SimResult, SolverOptions, Status, TyreLateral};
+use crate::bridge::modal::STATION_COMPONENTS;
 use crate::bridge::ModalBasis;
 use crate::response::comfort::{comfort_level, total_value, OnlineWeighting, Weighting};
 use crate::response::{Histories, Peaks};
@@ -177,7 +179,12 @@ pub struct Recorder<'o> {
     in_window_steps: usize,
     max_acc: Vec<f64>,
     hist: Option<Histories>,
-    qs: Vec<f64>,
+    /// Per deck station k, component c and response j (index (5k + c)·n_resp + j):
+    /// S_{k,c}·(r_j/ω²) (r_j the response's modal values), so that a static axle load W at a
+    /// contact with shape weights w adds −W Σ w·S·(r_j/ω²) to the quasi-static response r_j·q_s,
+    /// q_s = −Σ W φ / ω², without forming q_s; and the static responses of the step.
+    static_table: Vec<f64>,
+    sv: Vec<f64>,
     min_force: f64,
     total_iter: usize,
     worst_iter: usize,
@@ -276,7 +283,8 @@ impl<'o> Recorder<'o> {
             in_window_steps: 0,
             max_acc: vec![0.0; kin.instances.len()],
             hist,
-            qs: vec![0.0; basis.n_modes()],
+            static_table: static_table(basis),
+            sv: vec![0.0; n_resp],
             min_force: f64::INFINITY,
             total_iter: 0,
             worst_iter: 0,
@@ -299,12 +307,12 @@ impl<'o> Recorder<'o> {
         self.steps += 1;
         self.total_iter += iterations;
         self.worst_iter = self.worst_iter.max(iterations);
-        kin.static_modal(basis, event, &mut self.qs);
+        self.static_responses(kin, event);
         let in_window = in_window(self.window, t);
         let k = self.in_window_steps;
         let extras = self.series.is_some() || self.offset.is_some() || self.record_responses;
         for (j, r) in basis.responses.iter().enumerate() {
-            let (sv, dv) = (dot(&r.values, &self.qs), dot(&r.values, &s.q));
+            let (sv, dv) = (self.sv[j], dot(&r.values, &s.q));
             if in_window {
                 self.peaks[j].record(t, sv, dv);
                 if extras {
@@ -336,7 +344,7 @@ impl<'o> Recorder<'o> {
             if let Some(h) = self.hist.as_mut() {
                 h.contact_force[ci].push(if g.active { s.p[ci] } else { 0.0 });
                 let deck = if g.active && g.on_deck {
-                    dot(kin.shapes().phi(ci), &s.q)
+                    kin.phi_dot(basis, ci, &s.q)
                 } else {
                     0.0
                 };
@@ -353,6 +361,24 @@ impl<'o> Recorder<'o> {
                 .map(|i| 0.5 * (s.qd[i] * s.qd[i] + (basis.omega[i] * s.q[i]).powi(2)))
                 .sum();
             h.modal_energy.push(e);
+        }
+    }
+
+    /// The quasi-static responses r_j·q_s of the static axle loads on the deck (`sv`), contact by
+    /// contact from `static_table`: per contact the six rows of its φ weights (w, w', θ of its
+    /// two stations), each scaled into all responses at once.
+    fn static_responses(&mut self, kin: &Kinematics, event: &Event) {
+        let nr = self.sv.len();
+        self.sv.iter_mut().for_each(|v| *v = 0.0);
+        for (ci, g) in kin.geom.iter().enumerate() {
+            if !g.on_deck {
+                continue;
+            }
+            let w = event.models[kin.instances[g.instance].model].contacts[g.contact].static_load;
+            let t = &self.static_table[kin.loc[ci].k * STATION_COMPONENTS * nr..];
+            let phi = &kin.weights[ci].phi;
+            let rows = PHI_ROWS.map(|j| &t[j * nr..(j + 1) * nr]);
+            add_scaled_rows(PHI_ROWS.map(|j| -w * phi[j]), rows, &mut self.sv);
         }
     }
 
@@ -485,6 +511,35 @@ impl<'o> Recorder<'o> {
                 .collect(),
         }
     }
+}
+
+/// The entries of a contact's ten station weights that φ uses: w, w', θ of station k, then of
+/// station k + 1.
+const PHI_ROWS: [usize; 6] = [0, 1, 4, 5, 6, 9];
+
+/// The recorder's `static_table` of the basis: the dots of every deck station's components
+/// with each response's modal values over ω².
+fn static_table(basis: &ModalBasis) -> Vec<f64> {
+    let n_st = basis.deck.n_stations();
+    let nr = basis.responses.len();
+    let stations: Vec<usize> = (0..n_st).collect();
+    let mut table = vec![0.0; nr * n_st * STATION_COMPONENTS];
+    let mut dots = vec![0.0; n_st * STATION_COMPONENTS];
+    for (j, r) in basis.responses.iter().enumerate() {
+        let x: Vec<f64> = r
+            .values
+            .iter()
+            .zip(&basis.omega)
+            .map(|(v, w)| v / (w * w))
+            .collect();
+        basis
+            .deck
+            .station_dots(&stations, (false, true), &x, &mut dots);
+        for (row, d) in dots.iter().enumerate() {
+            table[row * nr + j] = *d;
+        }
+    }
+    table
 }
 
 #[inline]

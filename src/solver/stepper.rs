@@ -137,6 +137,7 @@ impl<'a> Problem<'a> {
         }
         let mut mass = mats.mass;
         let zero = vec![0.0; n];
+        self.kin.form_shapes(self.basis, self.event);
         let kin = &self.kin;
         let shapes = kin.shapes();
         for (ci, g) in kin.geom.iter().enumerate() {
