@@ -345,11 +345,18 @@ impl DeckShapes {
     pub fn weights(&self, loc: DeckLocation, y: f64, z: f64) -> ShapeWeights {
         let DeckLocation { xi, h, .. } = loc;
         let (h1, h2, h3, h4) = hermite(xi, h);
-        let (d1, d2, d3, d4) = hermite_d(xi, h);
+        // hermite_d with one division
+        let (inv_h, x2) = (1.0 / h, xi * xi);
+        let (d1, d2, d3, d4) = (
+            (-6.0 * xi + 6.0 * x2) * inv_h,
+            1.0 - 4.0 * xi + 3.0 * x2,
+            (6.0 * xi - 6.0 * x2) * inv_h,
+            3.0 * x2 - 2.0 * xi,
+        );
         let (t0, t1) = (1.0 - xi, xi);
         let mut w = ShapeWeights::default();
         let s = STATION_COMPONENTS;
-        for (o, (a, b, t, dt)) in [(0, (h1, h2, t0, -1.0 / h)), (s, (h3, h4, t1, 1.0 / h))] {
+        for (o, (a, b, t, dt)) in [(0, (h1, h2, t0, -inv_h)), (s, (h3, h4, t1, inv_h))] {
             w.phi[o + W] = a;
             w.phi[o + WX] = b;
             w.phi[o + TH] = y * t;

@@ -76,15 +76,22 @@ pub struct Kinematics {
     pub weights: Vec<ShapeWeights>,
     pub slot: Vec<usize>,
     /// The deck stations under the contacts on the deck (each contact's k and k + 1),
-    /// ascending, rebuilt by every update without allocating.
+    /// ascending, rebuilt without allocating by every update that chooses station space
+    /// (`in_stations`; empty otherwise) with the contacts' `slot`s.
     pub stations: Vec<usize>,
-    /// Per deck station: touched in this update (cleared as `stations` is built), and its slot.
-    mark: Vec<bool>,
+    /// Per deck station: the update that last touched it (`stamp`, the current one's number),
+    /// and its slot in `stations`.
+    touched: Vec<u64>,
+    stamp: u64,
     slot_of: Vec<usize>,
     /// Some contact has a lateral tyre spring: the station-space products take v and v' too.
     pub lateral: bool,
-    /// Contacts on the deck at the current time.
+    /// Contacts on the deck and distinct stations under them at the current time.
     pub n_on_deck: usize,
+    pub n_touched: usize,
+    /// Where the partitioned coupling works ([`Space`]), and the choice of the last update.
+    pub space: Space,
+    pub in_stations: bool,
     pub n_vehicle_dofs: usize,
     /// Height of the running surface above the deck axis (m): the lateral shapes ψ of the
     /// contacts are v − z·θ there (`SolverOptions::deck_surface_height`).
@@ -155,13 +162,17 @@ impl Kinematics {
             weights: vec![ShapeWeights::default(); nc],
             slot: vec![0; nc],
             stations: Vec::with_capacity(n_st),
-            mark: vec![false; n_st],
+            touched: vec![0; n_st],
+            stamp: 0,
             slot_of: vec![0; n_st],
             lateral: event
                 .models
                 .iter()
                 .any(|m| m.contacts.iter().any(|c| c.lateral_spring.is_some())),
             n_on_deck: 0,
+            n_touched: 0,
+            space: Space::Auto,
+            in_stations: false,
             n_vehicle_dofs: dofs,
             surface_height: opts.deck_surface_height,
             t_end: opts.t_end.unwrap_or(t_last + opts.free_vibration),
@@ -187,6 +198,8 @@ impl Kinematics {
         let smooth = road.is_smooth();
         let nc = self.geom.len();
         let (mut k_lo, mut k_hi) = (usize::MAX, 0);
+        self.stamp += 1;
+        (self.n_on_deck, self.n_touched) = (0, 0);
         let mut ci = 0;
         while ci < nc {
             // a pair's second wheel shares the first's X, activity and location
@@ -228,29 +241,37 @@ impl Kinematics {
                 }
             }
             if let Some(loc) = loc {
-                self.mark[loc.k] = true;
-                self.mark[loc.k + 1] = true;
+                self.n_on_deck += width;
+                for k in [loc.k, loc.k + 1] {
+                    if self.touched[k] != self.stamp {
+                        self.touched[k] = self.stamp;
+                        self.n_touched += 1;
+                    }
+                }
                 k_lo = k_lo.min(loc.k);
                 k_hi = k_hi.max(loc.k + 1);
             }
             ci += width;
         }
-        // the touched stations in ascending order, and each deck contact's slot of station k
+        self.in_stations = match self.space {
+            Space::Auto => self.prefers_stations(),
+            Space::Stations => true,
+            Space::Contacts => false,
+        };
+        // in station space: the touched stations in ascending order, each deck contact's slot
         self.stations.clear();
-        if k_lo <= k_hi {
-            for k in k_lo..=k_hi {
-                if self.mark[k] {
-                    self.slot_of[k] = self.stations.len();
-                    self.stations.push(k);
-                    self.mark[k] = false;
-                }
+        if !self.in_stations || k_lo > k_hi {
+            return;
+        }
+        for k in k_lo..=k_hi {
+            if self.touched[k] == self.stamp {
+                self.slot_of[k] = self.stations.len();
+                self.stations.push(k);
             }
         }
-        self.n_on_deck = 0;
         for (ci, g) in self.geom.iter().enumerate() {
             if g.on_deck {
                 self.slot[ci] = self.slot_of[self.loc[ci].k];
-                self.n_on_deck += 1;
             }
         }
     }
@@ -271,7 +292,7 @@ impl Kinematics {
     /// forming them. Contacts that share stations (heavy traffic) favour the stations, a few
     /// vehicles spread over a finely meshed deck their own shapes.
     pub fn prefers_stations(&self) -> bool {
-        self.stations.len() * self.station_rows() < 3 * self.n_on_deck
+        self.n_touched * self.station_rows() < 3 * self.n_on_deck
     }
 
     /// Forms the shape vectors φ, φ' and ψ of every contact on the deck at its location of the
@@ -344,6 +365,18 @@ impl Kinematics {
             .station_dots(&[k, k + 1], (false, false), x, &mut d);
         weighted(&self.weights[ci].phi, &d)
     }
+}
+
+/// Where the partitioned coupling of a step works: in station space (the touched deck
+/// stations' component vectors, the contacts' shapes as weights on them), on the contacts' own
+/// shape vectors φ, φ', ψ (formed per step), or in whichever passes over fewer rows at the step
+/// ([`Kinematics::prefers_stations`]). Both solve the same equations; their sums differ in
+/// order, so results differ at round-off.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Space {
+    Auto,
+    Stations,
+    Contacts,
 }
 
 /// Σ_j w_j d_j over a contact's ten station weights and the ten station dots of its segment

@@ -28,6 +28,7 @@ use anyhow::Result;
 
 use super::contact::{ContactLaw, DeckMotion, HistoryDots, ShapeDots, Tyre, TyreLateral};
 use super::kernels::{self, Fused};
+pub use super::kinematics::Space;
 use super::modes::{DenseStep, Modal};
 use super::state::{zero, State};
 use super::stepper::{Problem, StepOutcome, Stepper};
@@ -207,8 +208,7 @@ pub struct PartitionedStepper<'a> {
     masses: bool,
     /// The build of the step to run (the widest the CPU has).
     isa: Isa,
-    /// Where the coupling works (station space or the contacts' shape vectors).
-    space: Space,
+
     /// Floating-point operations of the steps so far, by the flop model of docs/performance.md.
     flops: f64,
     w: Work,
@@ -321,7 +321,6 @@ impl<'a> PartitionedStepper<'a> {
             slip: opts.tyre_lateral == TyreLateral::Slip,
             masses,
             isa,
-            space: Space::Auto,
             flops: 0.0,
             w,
         })
@@ -347,7 +346,7 @@ impl<'a> PartitionedStepper<'a> {
     /// Runs the coupling in the given space every step instead of the cheaper one
     /// (`Space::Auto`), to check that both solve the same equations.
     pub fn with_space(mut self, space: Space) -> Self {
-        self.space = space;
+        self.pb.kin.space = space;
         self
     }
 
@@ -370,11 +369,7 @@ impl<'a> PartitionedStepper<'a> {
     #[inline(always)]
     fn advance(&mut self, s: &mut State, t1: f64, loads: &mut dyn ExternalLoads) -> StepOutcome {
         self.pb.update(t1, &s.u);
-        let in_stations = match self.space {
-            Space::Auto => self.pb.kin.prefers_stations(),
-            Space::Stations => true,
-            Space::Contacts => false,
-        };
+        let in_stations = self.pb.kin.in_stations;
         if !in_stations {
             let (basis, event) = (self.pb.basis, self.pb.event);
             self.pb.kin.form_shapes(basis, event);
@@ -401,11 +396,8 @@ impl<'a> PartitionedStepper<'a> {
         // station space: the touched stations, each deck contact's weights and slot there
         let (shapes, stations, lateral) = (&pb.basis.deck, &kin.stations[..], kin.lateral);
         let (weights, slot) = (&kin.weights[..], &kin.slot[..]);
-        let ns = if in_stations {
-            stations.len() * STATION_COMPONENTS
-        } else {
-            0
-        };
+        // (empty with the contacts' shape vectors)
+        let ns = stations.len() * STATION_COMPONENTS;
         // or the contacts' shape vectors
         let vectors = kin.shapes();
         let avx2 = self.isa == Isa::Avx2;
@@ -721,18 +713,6 @@ impl<'a> PartitionedStepper<'a> {
         self.pb.commit(s);
         StepOutcome::Converged { iterations: iters }
     }
-}
-
-/// Where the coupling of a step works: in station space (the touched deck stations'
-/// component vectors, the contacts' shapes as weights on them), on the contacts' own shape
-/// vectors φ, φ', ψ (formed per step), or in whichever passes over fewer rows at the step
-/// (`Kinematics::prefers_stations`). Both solve the same equations; their sums differ in order,
-/// so results differ at round-off.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Space {
-    Auto,
-    Stations,
-    Contacts,
 }
 
 /// The builds of the partitioned step: the same source compiled for the x86-64 baseline (SSE2)
