@@ -14,7 +14,6 @@ use serde::{Deserialize, Serialize};
 
 use super::eigen::Eigen;
 use super::model::{Assembled, Element, FeModel};
-use crate::solver::kernels::{add_scaled_rows, mul_in};
 
 /// A response quantity at a response point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
@@ -369,61 +368,12 @@ impl DeckShapes {
         w
     }
 
-    /// The dots of the component vectors of each station in `stations` (ascending) with the
-    /// modal vector x: out[5·s + c] = S_{k,c}·x for k = stations[s], every component with
-    /// `lateral`, else w, w' and θ (v and v' left as they are). With `lateral` a run of
-    /// consecutive stations is one row-major block of the stored data, so each run is one
-    /// matrix–vector product (`kernels::mul_in`, the AVX2 kernel with `avx2`: the same bits).
+    /// The stored components of stations k0..k1 as one row-major block of N-long rows: row
+    /// 5·(k − k0) + c is component c (w, w', v, v', θ) of station k.
     #[inline(always)]
-    pub fn station_dots(
-        &self,
-        stations: &[usize],
-        (lateral, avx2): (bool, bool),
-        x: &[f64],
-        out: &mut [f64],
-    ) {
-        let nm = self.n_modes;
-        let s = STATION_COMPONENTS;
-        if !lateral {
-            for (o, &k) in out.chunks_exact_mut(s).zip(stations) {
-                let rows = &self.data[k * s * nm..(k + 1) * s * nm];
-                mul_in(avx2, &rows[..2 * nm], x, &mut o[W..=WX]);
-                mul_in(avx2, &rows[TH * nm..], x, &mut o[TH..]);
-            }
-            return;
-        }
-        let mut a = 0;
-        while a < stations.len() {
-            let k0 = stations[a];
-            let mut b = a + 1;
-            while b < stations.len() && stations[b] == k0 + (b - a) {
-                b += 1;
-            }
-            let rows = &self.data[k0 * s * nm..(k0 + b - a) * s * nm];
-            mul_in(avx2, rows, x, &mut out[a * s..b * s]);
-            a = b;
-        }
-    }
-
-    /// Adds the station forces to the modal vector: q += Σ_s Σ_c f[5·s + c]·S_{k,c} over the
-    /// stations k = stations[s] in order, all components with `lateral`, else w, w' and θ
-    /// (`kernels::add_scaled_rows`, one pass over q per station).
-    #[inline(always)]
-    pub fn project(&self, stations: &[usize], lateral: bool, f: &[f64], q: &mut [f64]) {
-        let nm = self.n_modes;
-        let s = STATION_COMPONENTS;
-        for (f, &k) in f.chunks_exact(s).zip(stations) {
-            let r = |c: usize| &self.data[(k * s + c) * nm..(k * s + c + 1) * nm];
-            if lateral {
-                add_scaled_rows(
-                    [f[W], f[WX], f[V], f[VX], f[TH]],
-                    [r(W), r(WX), r(V), r(VX), r(TH)],
-                    q,
-                );
-            } else {
-                add_scaled_rows([f[W], f[WX], f[TH]], [r(W), r(WX), r(TH)], q);
-            }
-        }
+    pub fn station_rows(&self, k0: usize, k1: usize) -> &[f64] {
+        let s = STATION_COMPONENTS * self.n_modes;
+        &self.data[k0 * s..k1 * s]
     }
 
     /// Vertical surface displacement shapes φ_n(X, Y) = w_n + Y·θ_n and their X-derivatives.
@@ -962,7 +912,6 @@ mod tests {
         let d = DeckShapes::new(vec![0.0, 1.5, 4.0], nm, |k, c, n| {
             ((((k * 5 + c) * nm + n) as f64) * 0.77).sin() * 10f64.powi(c as i32 - 2)
         });
-        let x: Vec<f64> = (0..nm).map(|n| (0.3 * n as f64 + 0.2).cos()).collect();
         let (y, z) = (0.8, 1.3);
         for xp in [0.0, 0.2, 1.5, 3.1, 4.0] {
             let loc = d.locate(xp).unwrap();
@@ -976,8 +925,6 @@ mod tests {
                     .map(|j| wt[j] * d.station(loc.k + j / 5, n)[j % 5])
                     .sum()
             };
-            let mut sd = [0.0; 10];
-            d.station_dots(&[loc.k, loc.k + 1], (true, false), &x, &mut sd);
             for (want, wt) in [(&phi, &w.phi), (&dphi, &w.dphi), (&psi, &w.psi)] {
                 // sums of ten terms of the size of the largest: 10 ulps of that
                 let scale = (0..nm)
@@ -992,19 +939,6 @@ mod tests {
                         want[n]
                     );
                 }
-                // the contact's dot from the station dots
-                let direct: f64 = want.iter().zip(&x).map(|(a, b)| a * b).sum();
-                let via: f64 = wt.iter().zip(&sd).map(|(a, b)| a * b).sum();
-                // reassociation of the 10·N products (|x| ≤ 1): 10·N ulps of the largest
-                let tol = (10 * nm) as f64 * f64::EPSILON * scale;
-                assert!((via - direct).abs() <= tol, "X {xp}");
-            }
-            // the projection of station forces: q = Σ f_j S_j
-            let f: [f64; 10] = std::array::from_fn(|j| (j as f64 - 4.5) * 0.3);
-            let mut q = vec![0.0; nm];
-            d.project(&[loc.k, loc.k + 1], true, &f, &mut q);
-            for (n, qn) in q.iter().enumerate() {
-                assert_eq!(*qn, comb(&f, n), "X {xp} mode {n}");
             }
         }
     }

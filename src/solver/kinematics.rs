@@ -4,8 +4,9 @@
 //! ([`Kinematics::form_shapes`]: the monolithic assembly, the initial acceleration). Shared by
 //! both integrators so that they solve the same discrete equations.
 
+use super::kernels::{add_scaled_rows, mul_in};
 use super::{Event, SolverOptions};
-use crate::bridge::modal::{DeckLocation, ShapeWeights};
+use crate::bridge::modal::{DeckLocation, DeckShapes, ShapeWeights, STATION_COMPONENTS};
 use crate::bridge::ModalBasis;
 use crate::field::RoadProfile;
 
@@ -360,12 +361,73 @@ impl Kinematics {
     pub fn phi_dot(&self, basis: &ModalBasis, ci: usize, x: &[f64]) -> f64 {
         let k = self.loc[ci].k;
         let mut d = [0.0; 10];
-        basis
-            .deck
-            .station_dots(&[k, k + 1], (false, false), x, &mut d);
+        station_dots(&basis.deck, &[k, k + 1], (false, false), x, &mut d);
         weighted(&self.weights[ci].phi, &d)
     }
 }
+
+/// The dots of the component vectors of each deck station in `stations` (ascending) with the
+/// modal vector x: out[5·s + c] = S_{k,c}·x for k = stations[s], every component with
+/// `lateral`, else w, w' and θ (v and v' left as they are). With `lateral` a run of consecutive
+/// stations is one row-major block of the stored data, so each run is one matrix–vector
+/// product (`kernels::mul_in`, the AVX2 kernel with `avx2`: the same bits).
+#[inline(always)]
+pub fn station_dots(
+    deck: &DeckShapes,
+    stations: &[usize],
+    (lateral, avx2): (bool, bool),
+    x: &[f64],
+    out: &mut [f64],
+) {
+    let (nm, s) = (deck.n_modes, STATION_COMPONENTS);
+    if !lateral {
+        for (o, &k) in out.chunks_exact_mut(s).zip(stations) {
+            let rows = deck.station_rows(k, k + 1);
+            mul_in(avx2, &rows[..2 * nm], x, &mut o[W..=WX]);
+            mul_in(avx2, &rows[TH * nm..], x, &mut o[TH..]);
+        }
+        return;
+    }
+    let mut a = 0;
+    while a < stations.len() {
+        let k0 = stations[a];
+        let mut b = a + 1;
+        while b < stations.len() && stations[b] == k0 + (b - a) {
+            b += 1;
+        }
+        let rows = deck.station_rows(k0, k0 + b - a);
+        mul_in(avx2, rows, x, &mut out[a * s..b * s]);
+        a = b;
+    }
+}
+
+/// Adds station forces to the modal vector: q += Σ_s Σ_c f[5·s + c]·S_{k,c} over the deck
+/// stations k = stations[s] in order, all components with `lateral`, else w, w' and θ
+/// (`kernels::add_scaled_rows`, one pass over q per station).
+#[inline(always)]
+pub fn project(deck: &DeckShapes, stations: &[usize], lateral: bool, f: &[f64], q: &mut [f64]) {
+    let nm = deck.n_modes;
+    for (f, &k) in f.chunks_exact(STATION_COMPONENTS).zip(stations) {
+        let rows = deck.station_rows(k, k + 1);
+        let r = |c: usize| &rows[c * nm..(c + 1) * nm];
+        if lateral {
+            add_scaled_rows(
+                [f[W], f[WX], f[V], f[VX], f[TH]],
+                [r(W), r(WX), r(V), r(VX), r(TH)],
+                q,
+            );
+        } else {
+            add_scaled_rows([f[W], f[WX], f[TH]], [r(W), r(WX), r(TH)], q);
+        }
+    }
+}
+
+/// Station components (w, w', v, v', θ) in the order `DeckShapes` stores them.
+const W: usize = 0;
+const WX: usize = 1;
+const V: usize = 2;
+const VX: usize = 3;
+const TH: usize = 4;
 
 /// Where the partitioned coupling of a step works: in station space (the touched deck
 /// stations' component vectors, the contacts' shapes as weights on them), on the contacts' own
@@ -413,5 +475,59 @@ impl<'k> ContactShapes<'k> {
     #[inline]
     pub fn psi(&self, ci: usize) -> &'k [f64] {
         &self.psi[ci * self.n..(ci + 1) * self.n]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The station dots and the projection against the station components one by one, on
+    /// three stations of six modes, with and without the lateral components.
+    #[test]
+    fn station_dots_and_projection_match_the_components() {
+        let nm = 6;
+        let d = DeckShapes::new(vec![0.0, 1.5, 4.0], nm, |k, c, n| {
+            ((((k * 5 + c) * nm + n) as f64) * 0.77).sin() * 10f64.powi(c as i32 - 2)
+        });
+        let x: Vec<f64> = (0..nm).map(|n| (0.3 * n as f64 + 0.2).cos()).collect();
+        let comp =
+            |k: usize, c: usize| -> Vec<f64> { (0..nm).map(|n| d.station(k, n)[c]).collect() };
+        for (stations, lateral) in [
+            (vec![0, 1, 2], true),
+            (vec![0, 2], true),
+            (vec![1, 2], false),
+        ] {
+            for avx2 in [false, true] {
+                let mut out = vec![7.0; 5 * stations.len()];
+                station_dots(&d, &stations, (lateral, avx2), &x, &mut out);
+                for (s, &k) in stations.iter().enumerate() {
+                    for c in 0..5 {
+                        let want = if lateral || c == W || c == WX || c == TH {
+                            crate::solver::kernels::dot(&comp(k, c), &x)
+                        } else {
+                            7.0
+                        };
+                        assert_eq!(out[5 * s + c].to_bits(), want.to_bits(), "{stations:?} {c}");
+                    }
+                }
+            }
+            let f: Vec<f64> = (0..5 * stations.len())
+                .map(|j| (j as f64 - 4.5) * 0.3)
+                .collect();
+            let mut q = vec![0.25; nm];
+            project(&d, &stations, lateral, &f, &mut q);
+            let mut want = vec![0.25; nm];
+            for (s, &k) in stations.iter().enumerate() {
+                for c in 0..5 {
+                    if lateral || c == W || c == WX || c == TH {
+                        for (w, v) in want.iter_mut().zip(comp(k, c)) {
+                            *w += f[5 * s + c] * v;
+                        }
+                    }
+                }
+            }
+            assert_eq!(q, want, "{stations:?}");
+        }
     }
 }

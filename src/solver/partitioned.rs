@@ -29,6 +29,7 @@ use anyhow::Result;
 use super::contact::{ContactLaw, DeckMotion, HistoryDots, ShapeDots, Tyre, TyreLateral};
 use super::kernels::{self, Fused};
 pub use super::kinematics::Space;
+use super::kinematics::{project, station_dots};
 use super::modes::{DenseStep, Modal};
 use super::state::{zero, State};
 use super::stepper::{Problem, StepOutcome, Stepper};
@@ -442,9 +443,9 @@ impl<'a> PartitionedStepper<'a> {
         bridge.history(modal, s);
         let (hm, hc) = (&bridge.mpart[..], &bridge.cpart[..]);
         if in_stations {
-            shapes.station_dots(stations, (lateral, avx2), hc, shc);
+            station_dots(shapes, stations, (lateral, avx2), hc, shc);
             if self.masses {
-                shapes.station_dots(stations, (lateral, avx2), hm, shm);
+                station_dots(shapes, stations, (lateral, avx2), hm, shm);
             }
         }
         // the flop model's counts of this step (docs/performance.md)
@@ -557,11 +558,11 @@ impl<'a> PartitionedStepper<'a> {
                 }
             }
             if in_stations {
-                shapes.project(stations, lateral, fst, qf);
+                project(shapes, stations, lateral, fst, qf);
             }
             bridge.solve(modal, qf, q1);
             if in_stations {
-                shapes.station_dots(stations, (lateral, avx2), q1, sq);
+                station_dots(shapes, stations, (lateral, avx2), q1, sq);
             }
             // deck motion under each contact
             for (ci, g) in geom.iter().enumerate() {

@@ -6,7 +6,7 @@ use anyhow::{bail, Result};
 
 use super::kernels::add_scaled_rows;
 use super::kernels::dot;
-use super::kinematics::Kinematics;
+use super::kinematics::{station_dots, Kinematics};
 use super::state::State;
 use super::stepper::Grid;
 use super::{Event, SimResult, SolverOptions, Status, TyreLateral};
@@ -532,9 +532,7 @@ fn static_table(basis: &ModalBasis) -> Vec<f64> {
             .zip(&basis.omega)
             .map(|(v, w)| v / (w * w))
             .collect();
-        basis
-            .deck
-            .station_dots(&stations, (false, true), &x, &mut dots);
+        station_dots(&basis.deck, &stations, (false, true), &x, &mut dots);
         for (row, d) in dots.iter().enumerate() {
             table[row * nr + j] = *d;
         }
