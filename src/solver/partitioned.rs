@@ -125,6 +125,10 @@ pub struct Work {
     shc: Vec<f64>,
     shm: Vec<f64>,
     fst: Vec<f64>,
+    /// The step's active contacts and active vehicles with DOFs (ascending; capacity for all,
+    /// so building them allocates nothing): the iteration visits only these.
+    act: Vec<usize>,
+    insts: Vec<usize>,
 }
 
 /// The working vectors as slices for one step (so the hot loops keep their pointers in
@@ -154,6 +158,8 @@ struct Slices<'w> {
     shc: &'w mut [f64],
     shm: &'w mut [f64],
     fst: &'w mut [f64],
+    act: &'w mut Vec<usize>,
+    insts: &'w mut Vec<usize>,
 }
 
 impl Work {
@@ -184,6 +190,8 @@ impl Work {
             shc: &mut self.shc,
             shm: &mut self.shm,
             fst: &mut self.fst,
+            act: &mut self.act,
+            insts: &mut self.insts,
         }
     }
 }
@@ -311,6 +319,10 @@ impl<'a> PartitionedStepper<'a> {
         w.deck.resize(nc, DeckMotion::default());
         w.hdots.clear();
         w.hdots.resize(nc, HistoryDots::default());
+        w.act.clear();
+        w.act.reserve(nc);
+        w.insts.clear();
+        w.insts.reserve(pb.kin.instances.len());
         Ok(Self {
             pb,
             bridge,
@@ -428,6 +440,8 @@ impl<'a> PartitionedStepper<'a> {
             shc,
             shm,
             fst,
+            act,
+            insts,
         } = self.w.slices();
         let (sq, shc, shm, fst) = (
             &mut sq[..ns],
@@ -457,12 +471,14 @@ impl<'a> PartitionedStepper<'a> {
             ..Counts::default()
         };
         // vehicle history terms and external forces: the constant part of each right-hand side
+        insts.clear();
         for (ii, inst) in instances.iter().enumerate() {
             let m = pb.model(ii);
             let n = m.n_dof();
             if n == 0 || !inst.active(t1) {
                 continue;
             }
+            insts.push(ii);
             let o = inst.first_dof;
             for i in 0..n {
                 (tmp_m[i], tmp_c[i]) = nbk.history(u[o + i], ud[o + i], udd[o + i]);
@@ -478,11 +494,13 @@ impl<'a> PartitionedStepper<'a> {
         // predictor: linear extrapolation of converged forces; static load for new contacts
         // (whose "previous" force is then the static load too); the next state's p_prev;
         // the step's history dots of the contacts on the deck
+        act.clear();
         for (ci, g) in geom.iter().enumerate() {
             active[ci] = g.active;
             if !g.active {
                 continue;
             }
+            act.push(ci);
             if !s.active[ci] {
                 p[ci] = tyres[ci].static_load;
                 p[nc + ci] = 0.0;
@@ -520,8 +538,8 @@ impl<'a> PartitionedStepper<'a> {
             // projected contact by contact)
             fst.iter_mut().for_each(|v| *v = 0.0);
             qf.copy_from_slice(qext);
-            for (ci, g) in geom.iter().enumerate() {
-                if !g.on_deck {
+            for &ci in act.iter() {
+                if !geom[ci].on_deck {
                     continue;
                 }
                 let (mut pv, mut pl) = (p[ci], p[nc + ci]);
@@ -565,27 +583,24 @@ impl<'a> PartitionedStepper<'a> {
                 station_dots(shapes, stations, (lateral, avx2), q1, sq);
             }
             // deck motion under each contact
-            for (ci, g) in geom.iter().enumerate() {
-                if g.active {
-                    let lat = tyres[ci].lateral.is_some();
-                    let d = if g.on_deck && in_stations {
-                        let o = slot[ci] * STATION_COMPONENTS;
-                        ShapeDots::of(&weights[ci], lat, &sq[o..])
-                    } else if g.on_deck {
-                        ShapeDots::of_vectors(&vectors, ci, lat, q1)
-                    } else {
-                        ShapeDots::default()
-                    };
-                    deck[ci] = DeckMotion::in_step(g, &d, &hdots[ci], &nbk);
-                }
+            for &ci in act.iter() {
+                let g = &geom[ci];
+                let lat = tyres[ci].lateral.is_some();
+                let d = if g.on_deck && in_stations {
+                    let o = slot[ci] * STATION_COMPONENTS;
+                    ShapeDots::of(&weights[ci], lat, &sq[o..])
+                } else if g.on_deck {
+                    ShapeDots::of_vectors(&vectors, ci, lat, q1)
+                } else {
+                    ShapeDots::default()
+                };
+                deck[ci] = DeckMotion::in_step(g, &d, &hdots[ci], &nbk);
             }
             // vehicles under the deck motion
-            for (ii, inst) in instances.iter().enumerate() {
+            for &ii in insts.iter() {
+                let inst = &instances[ii];
                 let m = pb.model(ii);
                 let n = m.n_dof();
-                if n == 0 || !inst.active(t1) {
-                    continue;
-                }
                 let o = inst.first_dof;
                 let rhs = &mut rhs[..n];
                 rhs.copy_from_slice(&ghist[o..o + n]);
@@ -606,10 +621,8 @@ impl<'a> PartitionedStepper<'a> {
             }
             // contact forces implied by the new states, and the residual
             let mut r_max = 0.0f64;
-            for (ci, g) in geom.iter().enumerate() {
-                if !g.active {
-                    continue;
-                }
+            for &ci in act.iter() {
+                let g = &geom[ci];
                 let (pv, pl) = tyres[ci].forces(&deck[ci], u1, ud1, steer);
                 pn[ci] = pv;
                 pn[nc + ci] = pl;
@@ -630,14 +643,15 @@ impl<'a> PartitionedStepper<'a> {
                 converged = true;
                 break;
             }
-            // Aitken relaxation on the on-deck residual
+            // Aitken relaxation on the on-deck residual (the contacts out of the simulation are
+            // not iterated and would add nothing)
             let (mut num, mut den) = (0.0, 0.0);
-            for (ci, g) in geom.iter().enumerate() {
+            for &ci in act.iter() {
                 // off the deck only the forces of `off_deck` are iterated
-                let (iv, il) = match (g.on_deck, g.active) {
-                    (true, _) => (true, true),
-                    (false, true) => off_deck(&tyres[ci]),
-                    (false, false) => (false, false),
+                let (iv, il) = if geom[ci].on_deck {
+                    (true, true)
+                } else {
+                    off_deck(&tyres[ci])
                 };
                 for (k, iterated) in [(ci, iv), (nc + ci, il)] {
                     res[k] = if iterated { pn[k] - p[k] } else { 0.0 };
@@ -651,13 +665,15 @@ impl<'a> PartitionedStepper<'a> {
             if it > 1 && den > 0.0 {
                 omega_relax = -omega_relax * num / den;
             }
-            for k in 0..2 * nc {
-                p[k] = if res[k] != 0.0 {
-                    p[k] + omega_relax * res[k]
-                } else {
-                    pn[k]
-                };
-                res_old[k] = res[k];
+            for &ci in act.iter() {
+                for k in [ci, nc + ci] {
+                    p[k] = if res[k] != 0.0 {
+                        p[k] + omega_relax * res[k]
+                    } else {
+                        pn[k]
+                    };
+                    res_old[k] = res[k];
+                }
             }
         }
         self.flops += count.flops(nm, iters);
@@ -672,15 +688,13 @@ impl<'a> PartitionedStepper<'a> {
             return StepOutcome::Diverged;
         }
         if slip {
-            for (ci, g) in geom.iter().enumerate() {
-                if g.active {
-                    pn[nc + ci] = tyres[ci].saturated(pn[ci], pn[nc + ci]);
-                }
+            for &ci in act.iter() {
+                pn[nc + ci] = tyres[ci].saturated(pn[ci], pn[nc + ci]);
             }
         }
         if unilateral {
-            for (ci, g) in geom.iter().enumerate() {
-                if g.active && tyres[ci].lifted(pn[ci]) {
+            for &ci in act.iter() {
+                if tyres[ci].lifted(pn[ci]) {
                     pn[ci] = 0.0;
                 }
             }
@@ -694,14 +708,13 @@ impl<'a> PartitionedStepper<'a> {
             Some(d) => d.advance_lags(&mut s.y, q1),
             None => modal.advance_lags(&mut s.y, &s.qd, qd1, qf),
         }
-        for inst in instances {
+        for &ii in insts.iter() {
+            let inst = &instances[ii];
             let n = pb.event.models[inst.model].n_dof();
             let o = inst.first_dof;
-            if n > 0 && inst.active(t1) {
-                s.u[o..o + n].copy_from_slice(&u1[o..o + n]);
-                s.ud[o..o + n].copy_from_slice(&ud1[o..o + n]);
-                s.udd[o..o + n].copy_from_slice(&udd1[o..o + n]);
-            }
+            s.u[o..o + n].copy_from_slice(&u1[o..o + n]);
+            s.ud[o..o + n].copy_from_slice(&ud1[o..o + n]);
+            s.udd[o..o + n].copy_from_slice(&udd1[o..o + n]);
         }
         let w = &mut self.w;
         std::mem::swap(&mut s.p, &mut w.pn);
