@@ -279,7 +279,7 @@ impl Kinematics {
 
     /// Station components per touched station in the station-space products: w, w', θ, and
     /// v, v' with lateral springs.
-    pub fn station_rows(&self) -> usize {
+    pub fn rows_per_station(&self) -> usize {
         if self.lateral {
             5
         } else {
@@ -288,12 +288,12 @@ impl Kinematics {
     }
 
     /// Whether the coupling is cheaper in station space at the current time: its products
-    /// pass over `station_rows` N-long rows per touched station, the contacts' own shape
+    /// pass over `rows_per_station` N-long rows per touched station, the contacts' own shape
     /// vectors over about three per contact on the deck (φ·q₁, φ'·q₁ and the projection) after
     /// forming them. Contacts that share stations (heavy traffic) favour the stations, a few
     /// vehicles spread over a finely meshed deck their own shapes.
     pub fn prefers_stations(&self) -> bool {
-        self.n_touched * self.station_rows() < 3 * self.n_on_deck
+        self.n_touched * self.rows_per_station() < 3 * self.n_on_deck
     }
 
     /// Forms the shape vectors φ, φ' and ψ of every contact on the deck at its location of the

@@ -466,7 +466,7 @@ impl<'a> PartitionedStepper<'a> {
         let mut count = Counts {
             in_stations,
             stations: stations.len(),
-            rows: kin.station_rows(),
+            rows: kin.rows_per_station(),
             masses: self.masses,
             ..Counts::default()
         };
