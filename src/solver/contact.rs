@@ -191,7 +191,7 @@ impl ShapeDots {
     }
 
     /// From the contact's shape weights `w` and the station dots `d` of x at its slot
-    /// (`DeckShapes::station_dots`): φ·x = Σ_j w_j (S_j·x), O(1) per contact.
+    /// (`kinematics::station_dots`): φ·x = Σ_j w_j (S_j·x), O(1) per contact.
     #[inline(always)]
     pub fn of(w: &ShapeWeights, lateral: bool, d: &[f64]) -> Self {
         Self {

@@ -242,7 +242,7 @@ unsafe fn avx2_rows<const R: usize>(a: &[f64], x: &[f64], y: &mut [f64], r: usiz
 /// y = A x for a row-major A (rows of length x.len()) as 0 + [`mul_add`], with the AVX2 kernel
 /// of [`mul_add_wide`] when `avx2` is set and the CPU has it: the same bits either way (the
 /// caller's build of the step chooses, `partitioned::Isa`). The station-space dots of the
-/// partitioned step (`DeckShapes::station_dots`).
+/// partitioned step (`kinematics::station_dots`).
 #[inline(always)]
 pub fn mul_in(avx2: bool, a: &[f64], x: &[f64], y: &mut [f64]) {
     y.iter_mut().for_each(|v| *v = 0.0);
@@ -258,7 +258,7 @@ pub fn mul_in(avx2: bool, a: &[f64], x: &[f64], y: &mut [f64]) {
 /// y += Σ_r c_r a_r over R rows a_r of y.len() values, added row after row for each entry
 /// (((y + c₀a₀) + c₁a₁) + …, the order of R calls of an axpy), so every build gives the same
 /// bits; one pass over y instead of R. The station-space force projection of the partitioned
-/// step (`DeckShapes::project`).
+/// step (`kinematics::project`).
 #[inline(always)]
 pub fn add_scaled_rows<const R: usize>(c: [f64; R], a: [&[f64]; R], y: &mut [f64]) {
     let n = y.len();
