@@ -262,7 +262,7 @@ pub struct DeckShapes {
 }
 
 /// Position of a point in the deck stations: segment index, local coordinate ξ ∈ [0, 1], length.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct DeckLocation {
     pub k: usize,
     pub xi: f64,
@@ -274,6 +274,24 @@ const WX: usize = 1;
 const V: usize = 2;
 const VX: usize = 3;
 const TH: usize = 4;
+
+/// Components [w, w', v, v', θ] stored per deck station.
+pub const STATION_COMPONENTS: usize = 5;
+
+/// The shapes at one point of the deck as weights on the components of the segment's two
+/// stations k, k + 1: entry 5·s + c weighs component c (w, w', v, v', θ) of station k + s, so
+/// φ = Σ_j phi[j]·S_j with S_j the station component vectors over the modes (and likewise φ',
+/// ψ). [`DeckShapes::vertical`] and [`DeckShapes::lateral_at`] evaluate the same sums mode by
+/// mode.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ShapeWeights {
+    /// Vertical surface displacement φ = w + Y·θ.
+    pub phi: [f64; 10],
+    /// Its X-slope φ' = w' + Y·θ' (1/m).
+    pub dphi: [f64; 10],
+    /// Lateral displacement ψ = v − z·θ at the running surface z above the axis.
+    pub psi: [f64; 10],
+}
 
 impl DeckShapes {
     /// Builds from per-station, per-mode components `[w, w', v, v', θ]`.
@@ -313,6 +331,49 @@ impl DeckShapes {
             xi: (x - self.x[k]) / h,
             h,
         })
+    }
+
+    /// Number of deck stations.
+    pub fn n_stations(&self) -> usize {
+        self.x.len()
+    }
+
+    /// The weights of φ, φ' at (X, Y) and ψ at height `z` above the axis (m) on the station
+    /// components of the segment at `loc`: cubic Hermite in w and v, θ linear.
+    #[inline(always)]
+    pub fn weights(&self, loc: DeckLocation, y: f64, z: f64) -> ShapeWeights {
+        let DeckLocation { xi, h, .. } = loc;
+        let (h1, h2, h3, h4) = hermite(xi, h);
+        // hermite_d with one division
+        let (inv_h, x2) = (1.0 / h, xi * xi);
+        let (d1, d2, d3, d4) = (
+            (-6.0 * xi + 6.0 * x2) * inv_h,
+            1.0 - 4.0 * xi + 3.0 * x2,
+            (6.0 * xi - 6.0 * x2) * inv_h,
+            3.0 * x2 - 2.0 * xi,
+        );
+        let (t0, t1) = (1.0 - xi, xi);
+        let mut w = ShapeWeights::default();
+        let s = STATION_COMPONENTS;
+        for (o, (a, b, t, dt)) in [(0, (h1, h2, t0, -inv_h)), (s, (h3, h4, t1, inv_h))] {
+            w.phi[o + W] = a;
+            w.phi[o + WX] = b;
+            w.phi[o + TH] = y * t;
+            w.psi[o + V] = a;
+            w.psi[o + VX] = b;
+            w.psi[o + TH] = -z * t;
+            w.dphi[o + TH] = y * dt;
+        }
+        (w.dphi[W], w.dphi[WX], w.dphi[s + W], w.dphi[s + WX]) = (d1, d2, d3, d4);
+        w
+    }
+
+    /// The stored components of stations k0..k1 as one row-major block of N-long rows: row
+    /// 5·(k − k0) + c is component c (w, w', v, v', θ) of station k.
+    #[inline(always)]
+    pub fn station_rows(&self, k0: usize, k1: usize) -> &[f64] {
+        let s = STATION_COMPONENTS * self.n_modes;
+        &self.data[k0 * s..k1 * s]
     }
 
     /// Vertical surface displacement shapes φ_n(X, Y) = w_n + Y·θ_n and their X-derivatives.
@@ -842,6 +903,44 @@ mod tests {
         assert!((p[0] - 3.375).abs() < 1e-12 && (dp[0] - 6.75).abs() < 1e-12);
         assert!((d.curvature(loc, 0) - 9.0).abs() < 1e-12);
         assert!(d.locate(2.1).is_none());
+    }
+
+    #[test]
+    fn station_weights_give_the_interpolated_shapes() {
+        // 3 stations, 6 modes, components of mixed signs and sizes
+        let nm = 6;
+        let d = DeckShapes::new(vec![0.0, 1.5, 4.0], nm, |k, c, n| {
+            ((((k * 5 + c) * nm + n) as f64) * 0.77).sin() * 10f64.powi(c as i32 - 2)
+        });
+        let (y, z) = (0.8, 1.3);
+        for xp in [0.0, 0.2, 1.5, 3.1, 4.0] {
+            let loc = d.locate(xp).unwrap();
+            let w = d.weights(loc, y, z);
+            let (mut phi, mut dphi, mut psi) = (vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]);
+            d.vertical(loc, y, &mut phi, &mut dphi);
+            d.lateral_at(loc, z, &mut psi);
+            // the weighted station components, mode by mode
+            let comb = |wt: &[f64; 10], n: usize| -> f64 {
+                (0..10)
+                    .map(|j| wt[j] * d.station(loc.k + j / 5, n)[j % 5])
+                    .sum()
+            };
+            for (want, wt) in [(&phi, &w.phi), (&dphi, &w.dphi), (&psi, &w.psi)] {
+                // sums of ten terms of the size of the largest: 10 ulps of that
+                let scale = (0..nm)
+                    .flat_map(|n| (0..10).map(move |j| (j, n)))
+                    .map(|(j, n)| (wt[j] * d.station(loc.k + j / 5, n)[j % 5]).abs())
+                    .fold(0.0, f64::max);
+                for n in 0..nm {
+                    let got = comb(wt, n);
+                    assert!(
+                        (got - want[n]).abs() <= 10.0 * f64::EPSILON * scale,
+                        "X {xp} mode {n}: {got} vs {}",
+                        want[n]
+                    );
+                }
+            }
+        }
     }
 
     #[test]
