@@ -692,7 +692,8 @@ fn implausible_results_are_flagged_and_fit_reads_the_manifest() {
 }
 
 /// A scenario without `[wind]` gives the tables it gave before wind-on campaigns existed
-/// (tests/data/windless_reference, written by main at the stepper merge), value for value.
+/// (tests/data/windless_reference, its README: regenerated at round-off changes of the coupled
+/// step), value for value.
 #[test]
 fn windless_campaigns_are_unchanged_by_the_wind() {
     let out = tmp("windless_reference");
@@ -701,11 +702,10 @@ fn windless_campaigns_are_unchanged_by_the_wind() {
         let name = format!("{f}.parquet");
         let reference =
             read_parquet(&repo(&format!("tests/data/windless_reference/{name}"))).unwrap();
-        let mut table = read_parquet(&out.join(&name)).unwrap();
+        let table = read_parquet(&out.join(&name)).unwrap();
         if f == "fits" {
-            // the one column added since: `definition` = `windless` first, then the reference's
-            // columns, compared value for value
-            let (first, definition) = table.columns.remove(0);
+            // the column wind-on campaigns added: `definition` = `windless` first
+            let (first, definition) = &table.columns[0];
             assert_eq!(first, "definition");
             match definition {
                 Column::Cat(d) => {
