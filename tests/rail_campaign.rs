@@ -225,6 +225,47 @@ fn a_sample_is_the_simulate_run_of_its_trains() {
         .fold(f64::NEG_INFINITY, f64::max);
     let k = *rows.values().next().unwrap();
     assert!(close(qp, t.f64s("max_derailment_qp").unwrap()[k]));
+
+    // `wvb simulate --sample 5` runs sample 5 again with histories: its peaks and its largest
+    // Q/P are the rows' bit for bit (summary.json's doubles read back exactly)
+    let sim5 = out.join("sample5");
+    ok(wvb()
+        .args(["simulate", SMALL, "--sample", "5", "--out"])
+        .arg(&sim5));
+    let js: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(sim5.join("summary.json")).unwrap()).unwrap();
+    let rows = rows_of(&t, 5);
+    for resp in js["responses"].as_array().unwrap() {
+        let k = rows[&(
+            resp["point"].as_str().unwrap().to_string(),
+            resp["quantity"].as_str().unwrap().to_string(),
+        )];
+        for col in ["static_peak", "dynamic_peak"] {
+            let (a, b) = (resp[col].as_f64().unwrap(), t.f64s(col).unwrap()[k]);
+            assert_eq!(
+                a.to_bits(),
+                b.to_bits(),
+                "--sample 5 {col} {a} vs its row {b}"
+            );
+        }
+    }
+    let qp = js["cars"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["derailment_q_over_p"].as_f64().unwrap())
+        .fold(f64::NEG_INFINITY, f64::max);
+    let k = *rows.values().next().unwrap();
+    assert_eq!(
+        qp.to_bits(),
+        t.f64s("max_derailment_qp").unwrap()[k].to_bits()
+    );
+    let h = wvb::output::table::read_parquet(&sim5.join("histories.parquet")).unwrap();
+    assert!(
+        h.n_rows() > 100,
+        "the sample's histories: {} rows",
+        h.n_rows()
+    );
 }
 
 /// Starts an 80-sample run and SIGKILLs it once a few batches are on disk.

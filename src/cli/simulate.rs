@@ -1,5 +1,5 @@
 //! `wvb simulate [scenario] --out DIR`: one event; `histories.parquet` and `summary.json`.
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use wvb::campaign::{Campaign, Overrides, SampleRun};
@@ -136,9 +136,12 @@ pub fn run(a: SimulateArgs) -> Result<()> {
 /// `wvb simulate --sample N`: sample N of the scenario's campaign run again with histories. Its
 /// peaks are those of its rows in samples.parquet, bit for bit (`Campaign::simulate_sample`).
 fn run_sample(sc: Scenario, i: u64, a: SimulateArgs) -> Result<()> {
+    if sc.campaign.is_some() && sc.rail_traffic.is_some() {
+        return run_rail_sample(sc, i, a);
+    }
     if sc.campaign.is_none() || sc.traffic.is_none() {
         bail!(
-            "{}: --sample needs a campaign scenario ([campaign] and [traffic])",
+            "{}: --sample needs a campaign scenario ([campaign] and [traffic] or [rail_traffic])",
             sc.origin
         );
     }
@@ -342,6 +345,69 @@ pub fn scenario_hash(sc: &Scenario) -> Result<String> {
     Ok(wvb::shared::fnv1a(text.as_bytes()))
 }
 
+/// `wvb simulate --sample N` of a rail campaign: sample N's trains on its track irregularity
+/// (`Campaign::rail_sample_inputs`, exactly what the campaign ran) again with histories; its
+/// peaks and railway indices are those of its rows in samples.parquet, bit for bit.
+fn run_rail_sample(sc: Scenario, i: u64, a: SimulateArgs) -> Result<()> {
+    let ov = Overrides {
+        samples: a.samples,
+        seed: a.seed,
+        ..Overrides::default()
+    };
+    let c = Campaign::new(sc, &ov)?;
+    if i >= c.run.samples {
+        bail!(
+            "--sample {i}: the campaign has samples 0..{} ([campaign] samples)",
+            c.run.samples
+        );
+    }
+    let Some(inp) = c.rail_sample_inputs(i)? else {
+        bail!(
+            "sample {i} of {} has no train in its window: nothing to simulate",
+            c.scenario.name
+        );
+    };
+    let opts = wvb::solver::rail::RailOptions {
+        record_histories: true,
+        ..inp.opts.clone()
+    };
+    let t0 = std::time::Instant::now();
+    let r = wvb::solver::rail::simulate_rail(
+        c.basis(),
+        &ModalExtras::default(),
+        &inp.event,
+        &inp.track,
+        &opts,
+    )?;
+    let elapsed = t0.elapsed().as_secs_f64();
+    if r.status != Status::Ok {
+        bail!("rail sample {i} failed: {}", r.status.label());
+    }
+    let sc = &c.scenario;
+    let out = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("results").join(format!("{}_sample{i}", sc.name)));
+    let meta = vec![
+        ("wvb_campaign_hash", c.run.scenario_hash.clone()),
+        ("wvb_campaign_seed", c.config.seed.to_string()),
+        ("wvb_sample_id", i.to_string()),
+    ];
+    write_rail_event(
+        &RailRun {
+            sc,
+            basis: c.basis(),
+            r: &r,
+            names: &inp.names,
+            dt: opts.dt,
+            elapsed,
+            wind: None,
+            seed: c.config.seed,
+        },
+        &out,
+        meta,
+    )
+}
+
 /// The `[[trains]]` event (docs/rail.md): the cars over the deck on the scenario's `[track]`
 /// (seeded by `--seed`, stream `TRACK`), with the deck wind of `[wind]` and `[wind.deck]` (seed
 /// stream `WIND`, as road events) and the wind on the trains of `[trains.wind]`;
@@ -399,19 +465,61 @@ fn run_trains(sc: &Scenario, a: SimulateArgs) -> Result<()> {
     let out = a
         .out
         .unwrap_or_else(|| PathBuf::from("results").join(&sc.name));
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let meta = vec![
+        ("wvb_scenario_hash", scenario_hash(sc)?),
+        ("wvb_track_seed", seed.to_string()),
+    ];
+    write_rail_event(
+        &RailRun {
+            sc,
+            basis: &basis,
+            r: &r,
+            names: &names,
+            dt: opts.dt,
+            elapsed,
+            wind: wind.as_ref().zip(windy.as_ref()),
+            seed,
+        },
+        &out,
+        meta,
+    )
+}
+
+/// A finished rail event to write: the run, its cars' names and the wind runs of a wind-on event.
+struct RailRun<'a> {
+    sc: &'a Scenario,
+    basis: &'a wvb::bridge::ModalBasis,
+    r: &'a wvb::solver::rail::RailResult,
+    names: &'a [String],
+    dt: f64,
+    elapsed: f64,
+    wind: Option<(&'a WindSetup, &'a wvb::scenario::track::RailWindOutcome)>,
+    /// The seed of the wind streams (recorded with a wind-on event).
+    seed: u64,
+}
+
+/// `histories.parquet` and `summary.json` of a rail event (provenance `meta`), and its tables on
+/// the terminal.
+fn write_rail_event(run: &RailRun, out: &Path, mut meta: Vec<(&str, String)>) -> Result<()> {
+    let RailRun {
+        sc,
+        basis,
+        r,
+        names,
+        dt,
+        elapsed,
+        wind,
+        seed,
+    } = *run;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let h = r
         .histories
         .as_ref()
         .ok_or_else(|| anyhow::anyhow!("the rail run recorded no histories"))?;
     let name = |c: usize| names[c].clone();
-    let mut table = wvb::output::rail::rail_histories_table(&basis, h, &name);
-    let mut meta = vec![
-        ("wvb_scenario_hash", scenario_hash(sc)?),
-        ("wvb_track_seed", seed.to_string()),
-    ];
-    let wind_rows = windy.as_ref().map(wind_rows);
-    if let (Some(w), Some(o)) = (&wind, &windy) {
+    let mut table = wvb::output::rail::rail_histories_table(basis, h, &name);
+    let wind_rows = wind.map(|(_, o)| wind_rows(o));
+    if let Some((w, o)) = wind {
         meta.push(("wvb_wind_seed", seed.to_string()));
         meta.push(("wvb_wind_speed_mps", w.speed.to_string()));
         let hw = o
@@ -419,15 +527,15 @@ fn run_trains(sc: &Scenario, a: SimulateArgs) -> Result<()> {
             .histories
             .as_ref()
             .ok_or_else(|| anyhow::anyhow!("the wind-only run recorded no histories"))?;
-        add_wind_histories(&mut table, &basis, hw);
+        add_wind_histories(&mut table, basis, hw);
     }
     table.metadata = provenance(&meta);
     table.write_parquet(&out.join("histories.parquet"))?;
     write_atomic(
         &out.join("summary.json"),
         serde_json::to_string_pretty(&wvb::output::rail::rail_summary_json(
-            &basis,
-            &r,
+            basis,
+            r,
             wind_rows.as_deref(),
             &name,
         ))?
@@ -438,12 +546,12 @@ fn run_trains(sc: &Scenario, a: SimulateArgs) -> Result<()> {
         sc.name,
         names.len(),
         r.steps,
-        opts.dt,
+        dt,
         basis.n_modes(),
         elapsed,
         r.mean_iterations
     );
-    print_peaks(&basis, &r.peaks);
+    print_peaks(basis, &r.peaks);
     println!(
         "{:<10} {:>6} {:>7} {:>8} {:>6} {:>8} {:>8} {:>5} {:>5}",
         "car", "Q/P", "ΔP/P̄", "H kN", "D", "a_z", "a_y", "W_z", "W_y"
@@ -465,8 +573,8 @@ fn run_trains(sc: &Scenario, a: SimulateArgs) -> Result<()> {
             eprintln!("warning: {}: {f}", names[c]);
         }
     }
-    if let (Some(w), Some(rows)) = (&wind, &wind_rows) {
-        print_wind_rows(&basis, w.speed, w.spin_up_s, rows);
+    if let (Some((w, _)), Some(rows)) = (wind, &wind_rows) {
+        print_wind_rows(basis, w.speed, w.spin_up_s, rows);
     }
     println!("wrote {}/histories.parquet and summary.json", out.display());
     Ok(())
