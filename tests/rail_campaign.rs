@@ -195,46 +195,37 @@ fn a_sample_is_the_simulate_run_of_its_trains() {
     assert_eq!(track, inp.track);
     let r = simulate_rail(&basis, &ModalExtras::default(), &ev, &track, &opts).unwrap();
     assert_rows_are_the_run(&t, 0, &c, &r, "sample 0 with histories");
-    // and through the binary: summary.json to the precision of serde_json's parser (it is not
-    // correctly rounded: equal to the last bits)
+    // and through the binary: summary.json's doubles read back exactly (serde_json's
+    // `float_roundtrip`)
     let sim = dir.join("out");
     ok(wvb()
         .args(["simulate"])
         .arg(&file)
         .args(["--seed", &seed.to_string(), "--out"])
         .arg(&sim));
-    let js: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(sim.join("summary.json")).unwrap()).unwrap();
-    let rows = rows_of(&t, 0);
-    let close = |a: f64, b: f64| (a - b).abs() <= 2e-16 * a.abs().max(b.abs());
-    for resp in js["responses"].as_array().unwrap() {
-        let k = rows[&(
-            resp["point"].as_str().unwrap().to_string(),
-            resp["quantity"].as_str().unwrap().to_string(),
-        )];
-        for col in ["static_peak", "dynamic_peak"] {
-            let (a, b) = (resp[col].as_f64().unwrap(), t.f64s(col).unwrap()[k]);
-            assert!(close(a, b), "wvb simulate {col} {a} vs sample 0 {b}");
-        }
-    }
-    let qp = js["cars"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|c| c["derailment_q_over_p"].as_f64().unwrap())
-        .fold(f64::NEG_INFINITY, f64::max);
-    let k = *rows.values().next().unwrap();
-    assert!(close(qp, t.f64s("max_derailment_qp").unwrap()[k]));
+    assert_summary_is_the_rows(&sim, &t, 0, "wvb simulate of sample 0's trains");
 
     // `wvb simulate --sample 5` runs sample 5 again with histories: its peaks and its largest
-    // Q/P are the rows' bit for bit (summary.json's doubles read back exactly)
+    // Q/P are the rows' bit for bit
     let sim5 = out.join("sample5");
     ok(wvb()
         .args(["simulate", SMALL, "--sample", "5", "--out"])
         .arg(&sim5));
+    assert_summary_is_the_rows(&sim5, &t, 5, "wvb simulate --sample 5");
+    let h = wvb::output::table::read_parquet(&sim5.join("histories.parquet")).unwrap();
+    assert!(
+        h.n_rows() > 100,
+        "the sample's histories: {} rows",
+        h.n_rows()
+    );
+}
+
+/// `dir/summary.json` of a rail event against sample i's rows: the static and dynamic peaks of
+/// every response and the largest Q/P of its cars, bit for bit.
+fn assert_summary_is_the_rows(dir: &Path, t: &Table, i: u64, what: &str) {
     let js: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(sim5.join("summary.json")).unwrap()).unwrap();
-    let rows = rows_of(&t, 5);
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let rows = rows_of(t, i);
     for resp in js["responses"].as_array().unwrap() {
         let k = rows[&(
             resp["point"].as_str().unwrap().to_string(),
@@ -245,7 +236,7 @@ fn a_sample_is_the_simulate_run_of_its_trains() {
             assert_eq!(
                 a.to_bits(),
                 b.to_bits(),
-                "--sample 5 {col} {a} vs its row {b}"
+                "{what}: {col} {a} vs sample {i}'s {b}"
             );
         }
     }
@@ -256,16 +247,8 @@ fn a_sample_is_the_simulate_run_of_its_trains() {
         .map(|c| c["derailment_q_over_p"].as_f64().unwrap())
         .fold(f64::NEG_INFINITY, f64::max);
     let k = *rows.values().next().unwrap();
-    assert_eq!(
-        qp.to_bits(),
-        t.f64s("max_derailment_qp").unwrap()[k].to_bits()
-    );
-    let h = wvb::output::table::read_parquet(&sim5.join("histories.parquet")).unwrap();
-    assert!(
-        h.n_rows() > 100,
-        "the sample's histories: {} rows",
-        h.n_rows()
-    );
+    let want = t.f64s("max_derailment_qp").unwrap()[k];
+    assert_eq!(qp.to_bits(), want.to_bits(), "{what}: Q/P {qp} vs {want}");
 }
 
 /// Starts an 80-sample run and SIGKILLs it once a few batches are on disk.

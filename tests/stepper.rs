@@ -878,19 +878,8 @@ fn every_build_of_the_partitioned_step_gives_the_same_bits() {
         (extras(&mut rng, &omega, &[1.0, 3.0], false), Space::Auto),
     ] {
         let run = |isa: Isa| {
-            let mut st = PartitionedStepper::new(&basis, &ex, &ev, &road, &opts)
-                .unwrap()
-                .with_isa(isa)
-                .with_space(space);
-            let mut s = st.zero_state(State::default());
-            for i in 1..=1500 {
-                let t = -0.25 + i as f64 * opts.dt;
-                assert!(matches!(
-                    st.step(&mut s, t, &mut NoLoads),
-                    StepOutcome::Converged { .. }
-                ));
-            }
-            s
+            let st = PartitionedStepper::new(&basis, &ex, &ev, &road, &opts).unwrap();
+            traffic_steps(st.with_isa(isa).with_space(space), opts.dt)
         };
         let (a, b) = (run(Isa::Baseline), run(Isa::Avx2));
         assert!(a.active.iter().any(|&x| x), "vehicles were on the deck");
@@ -907,6 +896,20 @@ fn every_build_of_the_partitioned_step_gives_the_same_bits() {
     }
 }
 
+/// 1500 converged steps of Δt from t = −0.25 s (the traffic case's vehicles on the deck), from
+/// rest; the end state.
+fn traffic_steps(mut st: PartitionedStepper, dt: f64) -> State {
+    let mut s = st.zero_state(State::default());
+    for i in 1..=1500 {
+        let t = -0.25 + i as f64 * dt;
+        assert!(matches!(
+            st.step(&mut s, t, &mut NoLoads),
+            StepOutcome::Converged { .. }
+        ));
+    }
+    s
+}
+
 /// The coupling in station space (the contacts' shapes as weights on the touched stations'
 /// component vectors) and on the contacts' own shape vectors solves the same equations: the
 /// three-vehicle traffic (half car, 3-D truck with lateral springs, moving mass) on the rough
@@ -916,18 +919,8 @@ fn station_space_and_contact_shapes_give_the_same_step() {
     let (_, basis, ev, road, opts) = traffic_case();
     let ex = ModalExtras::default();
     let run = |space: Space| {
-        let mut st = PartitionedStepper::new(&basis, &ex, &ev, &road, &opts)
-            .unwrap()
-            .with_space(space);
-        let mut s = st.zero_state(State::default());
-        for i in 1..=1500 {
-            let t = -0.25 + i as f64 * opts.dt;
-            assert!(matches!(
-                st.step(&mut s, t, &mut NoLoads),
-                StepOutcome::Converged { .. }
-            ));
-        }
-        s
+        let st = PartitionedStepper::new(&basis, &ex, &ev, &road, &opts).unwrap();
+        traffic_steps(st.with_space(space), opts.dt)
     };
     let (a, b) = (run(Space::Stations), run(Space::Contacts));
     assert!(a.active.iter().any(|&x| x), "vehicles were on the deck");

@@ -136,10 +136,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
 /// `wvb simulate --sample N`: sample N of the scenario's campaign run again with histories. Its
 /// peaks are those of its rows in samples.parquet, bit for bit (`Campaign::simulate_sample`).
 fn run_sample(sc: Scenario, i: u64, a: SimulateArgs) -> Result<()> {
-    if sc.campaign.is_some() && sc.rail_traffic.is_some() {
-        return run_rail_sample(sc, i, a);
-    }
-    if sc.campaign.is_none() || sc.traffic.is_none() {
+    if sc.campaign.is_none() || (sc.traffic.is_none() && sc.rail_traffic.is_none()) {
         bail!(
             "{}: --sample needs a campaign scenario ([campaign] and [traffic] or [rail_traffic])",
             sc.origin
@@ -162,6 +159,18 @@ fn run_sample(sc: Scenario, i: u64, a: SimulateArgs) -> Result<()> {
             }
         );
     }
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("results").join(format!("{}_sample{i}", c.scenario.name)));
+    let meta = vec![
+        ("wvb_campaign_hash", c.run.scenario_hash.clone()),
+        ("wvb_campaign_seed", c.config.seed.to_string()),
+        ("wvb_sample_id", i.to_string()),
+    ];
+    if c.rail_traffic().is_some() {
+        return run_rail_sample(&c, i, &out, meta);
+    }
     let t0 = std::time::Instant::now();
     let Some((event, ran, speed)) = c.simulate_sample(i)? else {
         bail!(
@@ -171,14 +180,7 @@ fn run_sample(sc: Scenario, i: u64, a: SimulateArgs) -> Result<()> {
     };
     let elapsed = t0.elapsed().as_secs_f64();
     let sc = &c.scenario;
-    let out = a
-        .out
-        .unwrap_or_else(|| PathBuf::from("results").join(format!("{}_sample{i}", sc.name)));
-    let mut meta = vec![
-        ("wvb_campaign_hash", c.run.scenario_hash.clone()),
-        ("wvb_campaign_seed", c.config.seed.to_string()),
-        ("wvb_sample_id", i.to_string()),
-    ];
+    let mut meta = meta;
     if let Some(u) = speed {
         meta.push(("wvb_wind_speed_mps", u.to_string()));
     }
@@ -348,19 +350,7 @@ pub fn scenario_hash(sc: &Scenario) -> Result<String> {
 /// `wvb simulate --sample N` of a rail campaign: sample N's trains on its track irregularity
 /// (`Campaign::rail_sample_inputs`, exactly what the campaign ran) again with histories; its
 /// peaks and railway indices are those of its rows in samples.parquet, bit for bit.
-fn run_rail_sample(sc: Scenario, i: u64, a: SimulateArgs) -> Result<()> {
-    let ov = Overrides {
-        samples: a.samples,
-        seed: a.seed,
-        ..Overrides::default()
-    };
-    let c = Campaign::new(sc, &ov)?;
-    if i >= c.run.samples {
-        bail!(
-            "--sample {i}: the campaign has samples 0..{} ([campaign] samples)",
-            c.run.samples
-        );
-    }
+fn run_rail_sample(c: &Campaign, i: u64, out: &Path, meta: Vec<(&str, String)>) -> Result<()> {
     let Some(inp) = c.rail_sample_inputs(i)? else {
         bail!(
             "sample {i} of {} has no train in its window: nothing to simulate",
@@ -383,18 +373,9 @@ fn run_rail_sample(sc: Scenario, i: u64, a: SimulateArgs) -> Result<()> {
     if r.status != Status::Ok {
         bail!("rail sample {i} failed: {}", r.status.label());
     }
-    let sc = &c.scenario;
-    let out = a
-        .out
-        .unwrap_or_else(|| PathBuf::from("results").join(format!("{}_sample{i}", sc.name)));
-    let meta = vec![
-        ("wvb_campaign_hash", c.run.scenario_hash.clone()),
-        ("wvb_campaign_seed", c.config.seed.to_string()),
-        ("wvb_sample_id", i.to_string()),
-    ];
     write_rail_event(
         &RailRun {
-            sc,
+            sc: &c.scenario,
             basis: c.basis(),
             r: &r,
             names: &inp.names,
@@ -403,7 +384,7 @@ fn run_rail_sample(sc: Scenario, i: u64, a: SimulateArgs) -> Result<()> {
             wind: None,
             seed: c.config.seed,
         },
-        &out,
+        out,
         meta,
     )
 }
